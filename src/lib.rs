@@ -1,0 +1,18 @@
+//! `swarm`: the paper's robots as real OS processes over iceoryx2 shared memory.
+//!
+//! The library holds everything the three binaries share: the maths (potentials, bounds,
+//! control laws), the config and its validation, the sensing rule, the world's stepper, the
+//! verdict, the wire types and the iceoryx2 setup. The binaries only wire these together.
+
+pub mod bounds;
+pub mod config;
+pub mod control;
+pub mod dynamics;
+pub mod potential;
+pub mod scenario;
+pub mod sensing;
+pub mod sim;
+pub mod stepper;
+pub mod validate;
+pub mod verdict;
+pub mod wire;
