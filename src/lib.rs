@@ -8,7 +8,13 @@ pub mod bounds;
 pub mod config;
 pub mod control;
 pub mod dynamics;
+pub mod iox;
+
+pub mod plot;
 pub mod potential;
+pub mod recorder;
+
+pub mod report;
 pub mod scenario;
 pub mod sensing;
 pub mod sim;

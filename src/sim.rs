@@ -1,5 +1,5 @@
-//! The in-process simulation: the world's stepper, the agents' control law and the
-//! supervisor's judge in one loop, with no processes and no shared memory.
+//! The in-process simulation: the world's stepper and the agents' control law in one loop,
+//! with no processes and no shared memory.
 //!
 //! It is the reference the multi-process runtime is tested against (same trajectory to the
 //! last bit), and the fast path for sweeps.
@@ -10,7 +10,47 @@ use crate::control::Controller;
 use crate::scenario::Scenario;
 use crate::stepper::Stepper;
 use crate::verdict::{Judge, Measures, Outcome};
-use crate::wire::RobotState;
+use crate::wire::{Neighbour, RobotState};
+
+/// The whole swarm stepping in one process.
+pub struct InProcess {
+    controllers: Vec<Controller>,
+    stepper: Stepper,
+    entries: Vec<Neighbour>,
+    commands: Vec<Option<Vector2<f64>>>,
+    record: Vec<RobotState>,
+}
+
+impl InProcess {
+    /// The swarm of `scn` at tick 0.
+    pub fn new(scn: &Scenario) -> Self {
+        let n = scn.robots.len();
+        Self {
+            controllers: (0..n).map(|i| Controller::for_robot(scn, i)).collect(),
+            stepper: Stepper::new(scn),
+            entries: Vec::new(),
+            commands: vec![None; n],
+            record: Vec::with_capacity(n),
+        }
+    }
+
+    /// Runs one tick: every robot observes and commands, the world integrates. Returns the
+    /// tick's number and record (positions before the step, velocities applied).
+    pub fn step(&mut self) -> (u64, &[RobotState]) {
+        for (i, controller) in self.controllers.iter().enumerate() {
+            let header = self.stepper.observe(i, &mut self.entries);
+            self.commands[i] = Some(controller.velocity(&header, &self.entries));
+        }
+        let tick = self.stepper.tick();
+        self.stepper.advance(&self.commands, &mut self.record);
+        (tick, &self.record)
+    }
+
+    /// Commands the world saturated so far.
+    pub fn saturated(&self) -> u64 {
+        self.stepper.saturated()
+    }
+}
 
 /// How an in-process run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,25 +63,13 @@ pub struct SimResult {
     pub measures: Measures,
 }
 
-/// Runs `scn` to its verdict, handing every tick's record to `on_tick`.
-pub fn simulate(scn: &Scenario, mut on_tick: impl FnMut(u64, &[RobotState])) -> SimResult {
-    let controllers: Vec<Controller> = (0..scn.robots.len())
-        .map(|i| Controller::for_robot(scn, i))
-        .collect();
-    let mut stepper = Stepper::new(scn);
+/// Runs `scn` to its verdict in-process.
+pub fn simulate(scn: &Scenario) -> SimResult {
+    let mut swarm = InProcess::new(scn);
     let mut judge = Judge::new(scn);
-    let mut entries = Vec::new();
-    let mut commands: Vec<Option<Vector2<f64>>> = vec![None; controllers.len()];
-    let mut record = Vec::with_capacity(controllers.len());
     loop {
-        for (i, controller) in controllers.iter().enumerate() {
-            let header = stepper.observe(i, &mut entries);
-            commands[i] = Some(controller.velocity(&header, &entries));
-        }
-        let tick = stepper.tick();
-        stepper.advance(&commands, &mut record);
-        on_tick(tick, &record);
-        if let Some(outcome) = judge.observe(tick, &record) {
+        let (tick, record) = swarm.step();
+        if let Some(outcome) = judge.observe(tick, record) {
             return SimResult {
                 outcome,
                 ticks: tick + 1,

@@ -14,7 +14,7 @@ pub const FLAG_SENSED: u32 = 2;
 pub const FLAG_OBSTACLE: u32 = 4;
 
 /// Header of agent i's observation for one tick: what the robot knows of itself.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("swarm::ObservationHeader")]
 #[repr(C)]
 pub struct ObservationHeader {
@@ -31,7 +31,7 @@ pub struct ObservationHeader {
 }
 
 /// One thing robot i may know about: a robot of N_i ∪ M_i or a sensed obstacle.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("swarm::Neighbour")]
 #[repr(C)]
 pub struct Neighbour {
@@ -55,7 +55,7 @@ impl Neighbour {
 }
 
 /// An agent's velocity command for one tick.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("swarm::Command")]
 #[repr(C)]
 pub struct Command {
@@ -66,7 +66,7 @@ pub struct Command {
 }
 
 /// Header of the world's state sample: one per tick, for the supervisor and tools.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("swarm::StateHeader")]
 #[repr(C)]
 pub struct StateHeader {
@@ -79,7 +79,7 @@ pub struct StateHeader {
 }
 
 /// One robot's entry in the world state.
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
 #[type_name("swarm::RobotState")]
 #[repr(C)]
 pub struct RobotState {

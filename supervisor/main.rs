@@ -1,1 +1,143 @@
-fn main() {}
+//! `supervisor`: the command a user runs. It validates a config, launches the world and one
+//! agent per robot in the run's own iceoryx2 namespace, follows the state, decides the
+//! verdict, stops everything, cleans up, and writes the report.
+//!
+//! Exit codes: 0 converged, 1 not converged (trapped, collision, timeout), 2 bad config or
+//! usage, 3 runtime failure (a process died, the run was interrupted).
+
+mod check;
+mod children;
+mod outdir;
+mod progress;
+mod run;
+mod simulate;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use swarm::iox::{quiet_iceoryx2_log, Namespace};
+use swarm::report::Report;
+use swarm::scenario::Scenario;
+
+/// Launch and judge robot swarms as real processes over iceoryx2 shared memory.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Run a config as processes (world + one agent per robot) and report the verdict.
+    Run {
+        /// The config file (see configs/).
+        config: PathBuf,
+        /// Run directory (default: runs/<config>-<UTC time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// iceoryx2 prefix of the run (default: a unique one).
+        #[arg(long, requires = "iox_root")]
+        iox_prefix: Option<String>,
+        /// iceoryx2 root directory of the run (default: a unique one under the temp dir).
+        #[arg(long, requires = "iox_prefix")]
+        iox_root: Option<PathBuf>,
+        /// Make every agent log each observation it receives (out/observations/agent-<id>.csv).
+        #[arg(long)]
+        record_observations: bool,
+    },
+    /// Run a config in-process (no processes, same maths) and write the same files.
+    Simulate {
+        /// The config file.
+        config: PathBuf,
+        /// Run directory (default: runs/<config>-sim-<UTC time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Validate a config and print the paper's gain bound without running.
+    Check {
+        /// The config file.
+        config: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    quiet_iceoryx2_log();
+    let cli = Cli::parse();
+    let config = match &cli.command {
+        Cmd::Run { config, .. } | Cmd::Simulate { config, .. } | Cmd::Check { config } => {
+            config.clone()
+        }
+    };
+    let scn = match Scenario::load(&config) {
+        Ok(scn) => scn,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let outcome = match cli.command {
+        Cmd::Check { .. } => {
+            check::print(&scn);
+            return ExitCode::SUCCESS;
+        }
+        Cmd::Simulate { out, .. } => {
+            let out = out.unwrap_or_else(|| outdir::default_for(&scn.name, "sim"));
+            check::print(&scn);
+            simulate::simulate(&scn, &config, &out)
+        }
+        Cmd::Run {
+            out,
+            iox_prefix,
+            iox_root,
+            record_observations,
+            ..
+        } => {
+            let out = out.unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
+            let namespace = match (iox_prefix, iox_root) {
+                (Some(prefix), Some(root)) => Namespace { prefix, root },
+                _ => Namespace::unique(),
+            };
+            check::print(&scn);
+            let opts = run::RunOptions {
+                config: config.clone(),
+                out,
+                namespace,
+                record_observations,
+            };
+            run::run(&scn, &opts).map(|r| (r, opts.out))
+        }
+    };
+    match outcome {
+        Ok((report, out)) => {
+            print_verdict(&report, &out);
+            ExitCode::from(report.outcome.exit_code() as u8)
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(3)
+        }
+    }
+}
+
+fn print_verdict(report: &Report, out: &std::path::Path) {
+    println!();
+    println!("verdict: {}", report.outcome.name());
+    println!("  {}", report.summary);
+    println!(
+        "  min separation {:.6}, wall time {:.2} s",
+        report.measures.min_separation, report.wall_time_s
+    );
+    println!("  {}", report.bound.statement);
+    println!(
+        "  results: {}/report.json, trajectory.csv, trajectory.svg",
+        out.display()
+    );
+}

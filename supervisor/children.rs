@@ -1,0 +1,121 @@
+//! The run's child processes: spawned so that they die with the supervisor, stopped by
+//! escalation (SIGTERM, then SIGKILL), and always reaped.
+
+use std::fs::File;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+
+/// A process of the run, with the log file its output goes to.
+pub struct RunChild {
+    /// "world" or "agent 3".
+    pub name: String,
+    /// Where its stdout and stderr go.
+    pub log: PathBuf,
+    child: Child,
+    status: Option<ExitStatus>,
+}
+
+/// The directory of the running supervisor binary, where `world` and `agent` are built too.
+pub fn sibling_binary(name: &str) -> Result<PathBuf> {
+    let me = std::env::current_exe().context("locate the supervisor binary")?;
+    let path = me.with_file_name(name);
+    anyhow::ensure!(
+        path.exists(),
+        "{} not found next to {}: build all binaries (cargo build --release)",
+        name,
+        me.display()
+    );
+    Ok(path)
+}
+
+impl RunChild {
+    /// Spawns `program args` with output to `log`, dying with the supervisor.
+    pub fn spawn(name: String, program: &Path, args: &[String], log: PathBuf) -> Result<Self> {
+        let out = File::create(&log).with_context(|| format!("create log {}", log.display()))?;
+        let err = out.try_clone()?;
+        let parent = std::process::id() as libc::pid_t;
+        let mut command = Command::new(program);
+        command
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(err);
+        // SAFETY: only async-signal-safe calls (prctl, getppid, _exit) between fork and exec.
+        unsafe {
+            command.pre_exec(move || {
+                // Die with the supervisor, even when it is SIGKILLed.
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                // The supervisor may have died before prctl took effect.
+                if libc::getppid() != parent {
+                    libc::_exit(1);
+                }
+                Ok(())
+            });
+        }
+        // Own process group: a terminal's Ctrl-C reaches the supervisor, which stops the run
+        // in order, instead of killing the agents under the world.
+        command.process_group(0);
+        let child = command
+            .spawn()
+            .with_context(|| format!("spawn {}", program.display()))?;
+        Ok(Self {
+            name,
+            log,
+            child,
+            status: None,
+        })
+    }
+
+    /// The process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// The exit status once the process has ended (reaping it).
+    pub fn exited(&mut self) -> Option<ExitStatus> {
+        if self.status.is_none() {
+            self.status = self.child.try_wait().ok().flatten();
+        }
+        self.status
+    }
+
+    fn signal(&self, signal: libc::c_int) {
+        // SAFETY: kill(2) on our own unreaped child's pid.
+        unsafe {
+            libc::kill(self.child.id() as libc::pid_t, signal);
+        }
+    }
+
+    /// The last lines of the child's log, for error messages.
+    pub fn log_tail(&self, lines: usize) -> String {
+        let text = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let all: Vec<&str> = text.lines().collect();
+        all[all.len().saturating_sub(lines)..].join("\n")
+    }
+}
+
+/// Stops every child: SIGTERM, up to `grace` to exit, then SIGKILL; reaps them all.
+pub fn stop_all(children: &mut [RunChild], grace: Duration) {
+    for c in children.iter_mut() {
+        if c.exited().is_none() {
+            c.signal(libc::SIGTERM);
+        }
+    }
+    let start = Instant::now();
+    while children.iter_mut().any(|c| c.exited().is_none()) && start.elapsed() < grace {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    for c in children.iter_mut() {
+        if c.exited().is_none() {
+            tracing::warn!(child = %c.name, pid = c.pid(), "did not stop on SIGTERM; killing");
+            c.signal(libc::SIGKILL);
+            c.status = c.child.wait().ok();
+        }
+    }
+}

@@ -1,0 +1,230 @@
+//! `supervisor run`: one multi-process run, from spawn to report.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, Context, Result};
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use swarm::control::{Controller, Law};
+use swarm::iox::{self, Namespace};
+use swarm::recorder::Recorder;
+use swarm::report::Report;
+use swarm::scenario::Scenario;
+use swarm::verdict::Outcome;
+use swarm::wire::service;
+
+use crate::children::{sibling_binary, stop_all, RunChild};
+use crate::progress::Progress;
+
+/// What `run` needs besides the scenario.
+pub struct RunOptions {
+    /// The config file, as given.
+    pub config: PathBuf,
+    /// The run directory.
+    pub out: PathBuf,
+    /// The run's iceoryx2 namespace.
+    pub namespace: Namespace,
+    /// Make every agent record what it received into `out/observations/`.
+    pub record_observations: bool,
+}
+
+/// Runs `scn` as processes and writes its results; the run's files are removed in any case.
+pub fn run(scn: &Scenario, opts: &RunOptions) -> Result<Report> {
+    let logs = opts.out.join("logs");
+    std::fs::create_dir_all(&logs).with_context(|| format!("create {}", logs.display()))?;
+    let mut children = Vec::with_capacity(scn.robots.len() + 1);
+    let started = Instant::now();
+    let result = drive(scn, opts, &logs, &mut children, started);
+    stop_all(&mut children, Duration::from_secs(3));
+    let cleanup = iox::remove_namespace(&opts.namespace);
+    let (outcome, recorder) = result?;
+    cleanup.context("remove the run's iceoryx2 files")?;
+    let report = recorder.finish(
+        outcome,
+        "run",
+        started.elapsed(),
+        0,
+        &vec![0; scn.robots.len()],
+    )?;
+    Ok(report)
+}
+
+/// Spawns, follows and judges the run; returns the outcome and the recording.
+fn drive(
+    scn: &Scenario,
+    opts: &RunOptions,
+    logs: &Path,
+    children: &mut Vec<RunChild>,
+    started: Instant,
+) -> Result<(Outcome, Recorder)> {
+    let node = iox::node(&opts.namespace, "supervisor")?;
+    let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
+    let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
+    let mut world_args = vec!["--config".to_string(), config.display().to_string()];
+    world_args.extend(opts.namespace.to_args());
+    children.push(RunChild::spawn(
+        "world".into(),
+        &sibling_binary("world")?,
+        &world_args,
+        logs.join("world.log"),
+    )?);
+    let state_service = wait_for_world(&node, &mut children[0])?;
+    let states = state_service
+        .subscriber_builder()
+        .buffer_size(iox::STATE_BUFFER)
+        .create()
+        .map_err(|e| anyhow!("state subscriber: {e:?}"))?;
+    let wake_service = iox::open_event(&node, service::STATE_WAKE)?;
+    let wake = wake_service
+        .listener_builder()
+        .create()
+        .map_err(|e| anyhow!("state listener: {e:?}"))?;
+    spawn_agents(scn, opts, logs, children)?;
+    tracing::info!(
+        agents = scn.robots.len(),
+        elapsed_ms = started.elapsed().as_millis() as u64,
+        "spawned"
+    );
+
+    let waitset = WaitSetBuilder::new()
+        .create::<ipc::Service>()
+        .map_err(|e| anyhow!("waitset: {e:?}"))?;
+    let _guard = waitset
+        .attach_notification(&wake)
+        .map_err(|e| anyhow!("attach: {e:?}"))?;
+    let mut progress = Progress::new(scn);
+    let mut expected_tick = 0u64;
+    let mut last_health_check = Instant::now();
+    loop {
+        let result = waitset
+            .wait_and_process_once_with_timeout(
+                |_| {
+                    let _ = wake.try_wait(|_| {});
+                    CallbackProgression::Continue
+                },
+                Duration::from_millis(50),
+            )
+            .map_err(|e| anyhow!("wait for states: {e:?}"))?;
+        if result == WaitSetRunResult::TerminationRequest {
+            return Ok((
+                Outcome::Failed {
+                    reason: "interrupted by a signal".into(),
+                },
+                recorder,
+            ));
+        }
+        while let Some(sample) = states
+            .receive()
+            .map_err(|e| anyhow!("receive state: {e:?}"))?
+        {
+            let tick = sample.user_header().tick;
+            if tick != expected_tick {
+                let reason =
+                    format!("state of tick {expected_tick} never arrived (got tick {tick})");
+                return Ok((Outcome::Failed { reason }, recorder));
+            }
+            expected_tick += 1;
+            progress.tick(tick, sample.payload());
+            if let Some(outcome) = recorder.tick(tick, sample.payload())? {
+                progress.done();
+                return Ok((outcome, recorder));
+            }
+        }
+        if last_health_check.elapsed() >= Duration::from_millis(50) {
+            last_health_check = Instant::now();
+            if let Some(reason) = dead_child(children) {
+                progress.done();
+                return Ok((Outcome::Failed { reason }, recorder));
+            }
+        }
+    }
+}
+
+/// Waits until the world has created every service (the state service comes last).
+fn wait_for_world(node: &Node<ipc::Service>, world: &mut RunChild) -> Result<iox::StateService> {
+    let start = Instant::now();
+    loop {
+        if let Ok(service) = iox::open_state(node) {
+            return Ok(service);
+        }
+        if let Some(status) = world.exited() {
+            anyhow::bail!(
+                "world exited before it was ready ({status}):\n{}",
+                world.log_tail(20)
+            );
+        }
+        if start.elapsed() > Duration::from_secs(30) {
+            anyhow::bail!("world did not create its services within 30 s");
+        }
+        if node.wait(Duration::from_millis(2)).is_err() {
+            anyhow::bail!("interrupted while waiting for the world");
+        }
+    }
+}
+
+fn spawn_agents(
+    scn: &Scenario,
+    opts: &RunOptions,
+    logs: &Path,
+    children: &mut Vec<RunChild>,
+) -> Result<()> {
+    let agent = sibling_binary("agent")?;
+    let record_dir = opts.out.join("observations");
+    if opts.record_observations {
+        std::fs::create_dir_all(&record_dir)?;
+    }
+    for (index, robot) in scn.robots.iter().enumerate() {
+        let ctl = Controller::for_robot(scn, index);
+        let law = match ctl.law {
+            Law::Navigation => "navigation",
+            Law::Formation => "formation",
+        };
+        let mut args = opts.namespace.to_args();
+        for (flag, value) in [
+            ("--id", robot.id.to_string()),
+            ("--index", index.to_string()),
+            ("--law", law.to_string()),
+            ("--gain", format!("{:?}", ctl.gain)),
+            ("--k-r", format!("{:?}", ctl.repulsive.k_r())),
+            ("--c", format!("{:?}", ctl.repulsive.c())),
+            ("--d", format!("{:?}", ctl.repulsive.d())),
+            ("--robot-radius", format!("{:?}", ctl.robot_radius)),
+        ] {
+            args.push(flag.into());
+            args.push(value);
+        }
+        if opts.record_observations {
+            args.push("--record".into());
+            args.push(
+                record_dir
+                    .join(format!("agent-{}.csv", robot.id))
+                    .display()
+                    .to_string(),
+            );
+        }
+        let log = logs.join(format!("agent-{}.log", robot.id));
+        children.push(RunChild::spawn(
+            format!("agent {}", robot.id),
+            &agent,
+            &args,
+            log,
+        )?);
+    }
+    Ok(())
+}
+
+/// The first child found dead, described.
+fn dead_child(children: &mut [RunChild]) -> Option<String> {
+    for c in children.iter_mut() {
+        if let Some(status) = c.exited() {
+            return Some(format!(
+                "{} exited early ({status}); log {}:\n{}",
+                c.name,
+                c.log.display(),
+                c.log_tail(10)
+            ));
+        }
+    }
+    None
+}

@@ -1,0 +1,32 @@
+//! `supervisor simulate`: the same run in one process, writing the same files as `run`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Result;
+use swarm::recorder::Recorder;
+use swarm::report::Report;
+use swarm::scenario::Scenario;
+use swarm::sim::InProcess;
+
+/// Simulates `scn` in-process into `out`.
+pub fn simulate(scn: &Scenario, config: &Path, out: &Path) -> Result<(Report, PathBuf)> {
+    let started = Instant::now();
+    let mut recorder = Recorder::create(scn, config, out)?;
+    let mut swarm = InProcess::new(scn);
+    let outcome = loop {
+        let (tick, record) = swarm.step();
+        if let Some(outcome) = recorder.tick(tick, record)? {
+            break outcome;
+        }
+    };
+    let restarts = vec![0; scn.robots.len()];
+    let report = recorder.finish(
+        outcome,
+        "simulate",
+        started.elapsed(),
+        swarm.saturated(),
+        &restarts,
+    )?;
+    Ok((report, out.to_path_buf()))
+}
