@@ -3,7 +3,7 @@
 //! Parsing ([`crate::config`]) guarantees shape and types; this module guarantees that the
 //! run can be simulated at all, and names the field and value when it cannot.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 use std::path::Path;
 use std::time::Duration;
 
@@ -290,65 +290,79 @@ fn edges(
 }
 
 /// Places every robot so that each edge's offset holds, or names the edge that cannot hold.
-fn shape(
-    ck: &Checker,
-    robots: &[Robot],
-    edges: &[Edge],
-    f: &FormationSection,
-) -> Result<Vec<Vector2<f64>>, ConfigError> {
+///
+/// Edges are taken in file order with a weighted union-find (each robot's offset from its
+/// set's root); the edge reported is the first one that closes an inconsistent cycle.
+fn shape(ck: &Checker, robots: &[Robot], edges: &[Edge], f: &FormationSection) -> Result<Vec<Vector2<f64>>, ConfigError> {
     let n = robots.len();
-    let mut adjacency: Vec<Vec<(usize, Vector2<f64>)>> = vec![Vec::new(); n];
-    for e in edges {
-        adjacency[e.i].push((e.j, -e.offset));
-        adjacency[e.j].push((e.i, e.offset));
-    }
-    let mut placed: Vec<Option<Vector2<f64>>> = vec![None; n];
-    placed[0] = Some(Vector2::zeros());
-    let mut queue = VecDeque::from([0usize]);
-    while let Some(i) = queue.pop_front() {
-        let pi = placed[i].expect("queued robots are placed");
-        for &(j, rel) in &adjacency[i] {
-            if placed[j].is_none() {
-                placed[j] = Some(pi + rel);
-                queue.push_back(j);
+    let mut sets = OffsetSets::new(n);
+    let scale = edges.iter().map(|e| e.offset.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    for (k, e) in edges.iter().enumerate() {
+        if let Some(residual) = sets.join(e.i, e.j, e.offset) {
+            if residual > 1e-9 * scale {
+                return Err(ck.fail(
+                    format!("formation.edges[{k}].offset"),
+                    f.edges[k].offset,
+                    format!(
+                        "the offsets cannot all hold at once: this edge closes a cycle whose offsets miss by {residual:.3e} (they must sum to zero around every cycle)"
+                    ),
+                ));
             }
         }
     }
-    if let Some(k) = placed.iter().position(Option::is_none) {
+    let (root, _) = sets.find(0);
+    if let Some(k) = (0..n).find(|&k| sets.find(k).0 != root) {
         return Err(ck.fail(
             "formation.edges",
             f.edges.len(),
-            format!(
-                "the graph is disconnected: robot {} cannot be reached from robot {}",
-                robots[k].id, robots[0].id
-            ),
+            format!("the graph is disconnected: robot {} cannot be reached from robot {}", robots[k].id, robots[0].id),
         ));
     }
-    let placed: Vec<Vector2<f64>> = placed.into_iter().flatten().collect();
-    let scale = edges
-        .iter()
-        .map(|e| e.offset.norm())
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
-    for (k, raw) in f.edges.iter().enumerate() {
-        let e = edges.iter().find(|e| {
-            let ids = [robots[e.i].id, robots[e.j].id];
-            ids == raw.robots || ids == [raw.robots[1], raw.robots[0]]
-        });
-        let e = e.expect("every raw edge was converted");
-        let residual = (placed[e.i] - placed[e.j] - e.offset).norm();
-        if residual > 1e-9 * scale {
-            return Err(ck.fail(
-                format!("formation.edges[{k}].offset"),
-                raw.offset,
-                format!(
-                    "the offsets cannot all hold at once: around a cycle through this edge they miss by {residual:.3e} (offsets must sum to zero around every cycle)"
-                ),
-            ));
-        }
-    }
+    let placed: Vec<Vector2<f64>> = (0..n).map(|k| sets.find(k).1).collect();
     let centroid = placed.iter().sum::<Vector2<f64>>() / n as f64;
     Ok(placed.into_iter().map(|p| p - centroid).collect())
+}
+
+/// Disjoint sets of robots, each robot knowing its position relative to its set's root.
+struct OffsetSets {
+    parent: Vec<usize>,
+    /// q_k − q_parent(k).
+    to_parent: Vec<Vector2<f64>>,
+}
+
+impl OffsetSets {
+    fn new(n: usize) -> Self {
+        Self {
+            parent: (0..n).collect(),
+            to_parent: vec![Vector2::zeros(); n],
+        }
+    }
+
+    /// The root of `k`'s set and q_k − q_root.
+    fn find(&mut self, k: usize) -> (usize, Vector2<f64>) {
+        let p = self.parent[k];
+        if p == k {
+            return (k, Vector2::zeros());
+        }
+        let (root, p_to_root) = self.find(p);
+        self.parent[k] = root;
+        self.to_parent[k] += p_to_root;
+        (root, self.to_parent[k])
+    }
+
+    /// Records q_i − q_j = offset; when i and j were already joined, returns how far the
+    /// existing placement misses the offset.
+    fn join(&mut self, i: usize, j: usize, offset: Vector2<f64>) -> Option<f64> {
+        let (ri, pi) = self.find(i);
+        let (rj, pj) = self.find(j);
+        if ri == rj {
+            return Some((pi - pj - offset).norm());
+        }
+        // q_rj − q_ri = (q_j − q_i) + pi − pj = −offset + pi − pj.
+        self.parent[rj] = ri;
+        self.to_parent[rj] = pi - pj - offset;
+        None
+    }
 }
 
 fn first_overlap(positions: &[Vector2<f64>], min_distance: f64) -> Option<(usize, usize, f64)> {

@@ -1,0 +1,162 @@
+//! Bad configs are refused by the real supervisor with exit code 2 and a message naming the
+//! file and the field (or line), never with a panic.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+const FORMATION: &str = r#"version = 1
+[run]
+dt = 0.005
+max_ticks = 1000
+[repulsive]
+k_r = 1e-9
+d = 3e-4
+[convergence]
+tolerance = 1e-4
+speed_tolerance = 1e-4
+hold_time = 0.5
+[formation]
+robot_radius = 0.004
+gain = 0.5
+[[formation.robots]]
+id = 1
+start = [0.03, 0.0]
+[[formation.robots]]
+id = 2
+start = [0.0, 0.0]
+[[formation.robots]]
+id = 3
+start = [0.0, 0.03]
+[[formation.edges]]
+robots = [1, 2]
+offset = [0.02, 0.0]
+[[formation.edges]]
+robots = [2, 3]
+offset = [0.0, -0.02]
+"#;
+
+const NAVIGATION: &str = r#"version = 1
+[run]
+dt = 0.01
+max_ticks = 1000
+[repulsive]
+k_r = 0.02
+d = 3.0
+c = 1.0
+[convergence]
+tolerance = 0.01
+speed_tolerance = 1e-3
+hold_time = 1.0
+[navigation]
+k_a = 0.2
+start = [0.0, -6.0]
+goal = [0.0, 6.0]
+[[obstacles]]
+center = [0.0, 0.0]
+radius = 1.0
+[[obstacles]]
+center = [3.0, 0.0]
+radius = 1.0
+"#;
+
+/// (name, base, text to replace, replacement, words the message must contain)
+const CASES: &[(&str, &str, &str, &str, &[&str])] = &[
+    ("syntax error", "F", "[run]", "[run", &["line"]),
+    ("unknown top-level key", "F", "version = 1", "version = 1\ncolour = \"red\"", &["colour"]),
+    ("unknown key in run", "F", "dt = 0.005", "dt = 0.005\nsteps = 3", &["steps"]),
+    ("mistyped key", "N", "k_a = 0.2", "ka = 0.2", &["ka"]),
+    ("wrong type", "F", "max_ticks = 1000", "max_ticks = \"many\"", &["max_ticks"]),
+    ("missing section", "F", "[convergence]\ntolerance = 1e-4\nspeed_tolerance = 1e-4\nhold_time = 0.5\n", "", &["convergence"]),
+    ("missing field", "F", "gain = 0.5\n", "", &["gain"]),
+    ("wrong version", "F", "version = 1", "version = 7", &["version"]),
+    ("negative dt", "F", "dt = 0.005", "dt = -0.005", &["run.dt"]),
+    ("nan dt", "F", "dt = 0.005", "dt = nan", &["run.dt"]),
+    ("zero ticks", "F", "max_ticks = 1000", "max_ticks = 0", &["run.max_ticks"]),
+    ("infinite speed limit", "F", "max_ticks = 1000", "max_ticks = 1000\nspeed_limit = inf", &["run.speed_limit"]),
+    ("negative k_r", "F", "k_r = 1e-9", "k_r = -1e-9", &["repulsive.k_r"]),
+    ("zero d", "F", "d = 3e-4", "d = 0.0", &["repulsive.d"]),
+    ("c too small", "N", "c = 1.0", "c = 0.4", &["repulsive.c"]),
+    ("c above d", "N", "c = 1.0", "c = 3.5", &["repulsive.c"]),
+    ("negative tolerance", "F", "tolerance = 1e-4", "tolerance = -1.0", &["convergence.tolerance"]),
+    ("negative robot radius", "F", "robot_radius = 0.004", "robot_radius = -0.004", &["formation.robot_radius"]),
+    ("nan gain", "F", "gain = 0.5", "gain = nan", &["formation.gain"]),
+    ("zero robots", "F", "[[formation.robots]]\nid = 1\nstart = [0.03, 0.0]\n[[formation.robots]]\nid = 2\nstart = [0.0, 0.0]\n[[formation.robots]]\nid = 3\nstart = [0.0, 0.03]\n", "robots = []\n", &["formation.robots"]),
+    ("duplicate id", "F", "id = 3", "id = 2", &["formation.robots[2].id", "duplicate"]),
+    ("id zero", "F", "id = 3", "id = 0", &["formation.robots[2].id"]),
+    ("edge to unknown robot", "F", "robots = [2, 3]", "robots = [2, 9]", &["formation.edges[1].robots", "9"]),
+    ("self edge", "F", "robots = [2, 3]", "robots = [2, 2]", &["formation.edges[1].robots"]),
+    ("duplicate edge", "F", "robots = [2, 3]", "robots = [2, 1]", &["formation.edges[1].robots", "duplicate"]),
+    ("disconnected graph", "F", "[[formation.edges]]\nrobots = [2, 3]\noffset = [0.0, -0.02]\n", "", &["formation.edges", "disconnected"]),
+    ("inconsistent offsets", "F", "offset = [0.0, -0.02]\n", "offset = [0.0, -0.02]\n[[formation.edges]]\nrobots = [1, 3]\noffset = [0.5, 0.5]\n", &["formation.edges[2].offset", "cycle"]),
+    ("overlapping starts", "F", "start = [0.0, 0.03]", "start = [0.001, 0.0]", &["formation.robots[2].start", "overlap"]),
+    ("shape overlaps", "F", "offset = [0.0, -0.02]", "offset = [0.0, -0.001]", &["offsets place", "overlapping"]),
+    ("nan start", "F", "start = [0.0, 0.03]", "start = [nan, 0.03]", &["formation.robots[2].start"]),
+    ("start inside obstacle", "N", "start = [0.0, -6.0]", "start = [0.2, 0.1]", &["navigation.start", "obstacles[0]"]),
+    ("goal inside obstacle", "N", "goal = [0.0, 6.0]", "goal = [3.0, 0.5]", &["navigation.goal", "obstacles[1]"]),
+    ("overlapping obstacles", "N", "center = [3.0, 0.0]", "center = [1.5, 0.0]", &["obstacles[1].center"]),
+    ("negative obstacle radius", "N", "radius = 1.0\n[[obstacles]]", "radius = -1.0\n[[obstacles]]", &["obstacles[0].radius"]),
+    ("obstacles in a formation", "F", "version = 1", "version = 1\n[[obstacles]]\ncenter = [5.0, 5.0]\nradius = 1.0", &["obstacles"]),
+    ("both tasks", "N", "[[obstacles]]", "[formation]\nrobot_radius = 0.1\ngain = 1.0\nrobots = []\nedges = []\n[[obstacles]]", &["navigation/formation"]),
+    ("too many robots", "F", "[[formation.robots]]\nid = 1\n", "<MANY>", &["formation.robots", "at most"]),
+];
+
+fn many_robots() -> String {
+    (1..=600).map(|k| format!("[[formation.robots]]\nid = {}\nstart = [{}.0, 0.0]\n", k + 100, k)).collect::<String>()
+        + "[[formation.robots]]\nid = 1\n"
+}
+
+fn check(path: &std::path::Path) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_supervisor"))
+        .arg("check")
+        .arg(path)
+        .output()
+        .expect("run supervisor");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+fn scratch_dir() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("swarm-bad-configs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn the_bases_are_valid() {
+    let dir = scratch_dir();
+    for (k, base) in [FORMATION, NAVIGATION].iter().enumerate() {
+        let path = dir.join(format!("base-{k}.toml"));
+        std::fs::write(&path, base).unwrap();
+        let (code, err) = check(&path);
+        assert_eq!(code, 0, "base {k} refused: {err}");
+    }
+}
+
+#[test]
+fn every_bad_config_is_refused_with_its_field_named() {
+    let dir = scratch_dir();
+    assert!(CASES.len() >= 30);
+    let mut failures = Vec::new();
+    for (k, (name, base, from, to, words)) in CASES.iter().enumerate() {
+        let base = if *base == "F" { FORMATION } else { NAVIGATION };
+        assert!(base.contains(from), "case {name:?}: base lacks {from:?}");
+        let to = if *to == "<MANY>" { many_robots() } else { to.to_string() };
+        let text = base.replacen(from, &to, 1);
+        let path = dir.join(format!("case-{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let (code, err) = check(&path);
+        let file = path.file_name().unwrap().to_string_lossy().into_owned();
+        let named = words.iter().all(|w| err.contains(w)) && err.contains(&file);
+        if code != 2 || !named || err.contains("panicked") {
+            failures.push(format!("{name}: exit {code}, message: {err}"));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn an_unreadable_file_is_refused() {
+    let (code, err) = check(std::path::Path::new("/nonexistent/swarm.toml"));
+    assert_eq!(code, 2);
+    assert!(err.contains("/nonexistent/swarm.toml") && err.contains("cannot read"), "{err}");
+}

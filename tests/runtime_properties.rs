@@ -1,0 +1,147 @@
+//! Properties of the multi-process runtime, through the real binaries: determinism, equality
+//! with the in-process simulation, and the sensing rule as the agents actually saw it.
+
+mod common;
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use common::{config, trajectory, Sandbox};
+use swarm::scenario::{Scenario, Task};
+
+fn run(name: &str, extra: &[&str]) -> Sandbox {
+    let mut sb = Sandbox::new(name.trim_end_matches(".toml"));
+    let path = config(name);
+    let mut args = vec!["run", path.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let done = sb.run(&args);
+    assert!(done.code == 0 || done.code == 1, "exit {}: {}", done.code, done.stderr);
+    sb.assert_clean();
+    sb
+}
+
+fn csv(sb: &Sandbox) -> Vec<u8> {
+    std::fs::read(sb.out.join("trajectory.csv")).expect("trajectory.csv")
+}
+
+#[test]
+fn two_runs_of_one_config_give_byte_identical_trajectories() {
+    let a = run("paper-fig2-d-large.toml", &[]);
+    let b = run("paper-fig2-d-large.toml", &[]);
+    assert!(csv(&a).len() > 1000);
+    assert!(csv(&a) == csv(&b), "trajectories differ between two runs");
+}
+
+#[test]
+fn processes_and_in_process_simulation_agree_to_the_last_bit() {
+    for name in ["paper-fig2-d-small.toml", "paper-fig1-reaches-goal.toml"] {
+        let processes = run(name, &[]);
+        let mut sim = Sandbox::new("sim");
+        let path = config(name);
+        let done = sim.run(&["simulate", path.to_str().unwrap()]);
+        assert!(done.code == 0 || done.code == 1, "{}", done.stderr);
+        assert!(csv(&processes) == csv(&sim), "{name}: run and simulate differ");
+        assert_eq!(processes.report()["outcome"], sim.report()["outcome"]);
+    }
+}
+
+/// One row of an agent's observation log.
+struct Seen {
+    tick: u64,
+    id: u32,
+    flags: u32,
+    x: f64,
+    y: f64,
+    offset: (f64, f64),
+}
+
+fn observations(sb: &Sandbox, id: u32) -> Vec<Seen> {
+    let path = sb.out.join("observations").join(format!("agent-{id}.csv"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Seen {
+                tick: f[0].parse().unwrap(),
+                id: f[1].parse().unwrap(),
+                flags: f[2].parse().unwrap(),
+                x: f[3].parse().unwrap(),
+                y: f[4].parse().unwrap(),
+                offset: (f[6].parse().unwrap(), f[7].parse().unwrap()),
+            }
+        })
+        .collect()
+}
+
+/// Checks, tick by tick, that each agent received exactly its communication set, the robots
+/// with β_ij < d and the obstacles with β_o < d, at their true positions — computed here from
+/// the trajectory, independently of the world's code.
+fn audit(name: &str) -> usize {
+    let sb = run(name, &["--record-observations"]);
+    let scn = Scenario::load(&config(name)).unwrap();
+    let rows = trajectory(&sb.out);
+    let n = scn.robots.len();
+    let d = scn.repulsive.d();
+    let r0 = scn.robot_radius();
+    let mut neighbours: BTreeMap<(usize, usize), (f64, f64)> = BTreeMap::new();
+    if let Task::Formation { edges, .. } = &scn.task {
+        for e in edges {
+            neighbours.insert((e.i, e.j), (e.offset.x, e.offset.y));
+            neighbours.insert((e.j, e.i), (-e.offset.x, -e.offset.y));
+        }
+    }
+    let mut sensed_entries = 0;
+    for (i, robot) in scn.robots.iter().enumerate() {
+        let seen = observations(&sb, robot.id);
+        let mut by_tick: BTreeMap<u64, Vec<&Seen>> = BTreeMap::new();
+        for s in &seen {
+            by_tick.entry(s.tick).or_default().push(s);
+        }
+        let ticks = rows.len() / n;
+        assert!(by_tick.len() >= ticks, "agent {} saw {} of {ticks} ticks", robot.id, by_tick.len());
+        for (&tick, entries) in by_tick.iter().filter(|(&t, _)| (t as usize) < ticks) {
+            let at = &rows[tick as usize * n..(tick as usize + 1) * n];
+            let me = at[i];
+            let own = entries[0];
+            assert_eq!((own.id, own.flags, own.x, own.y), (robot.id, 0, me.x, me.y), "tick {tick}: own position");
+            let mut expected = BTreeSet::new();
+            for (k, o) in scn.obstacles().iter().enumerate() {
+                let beta = (me.x - o.center.x).powi(2) + (me.y - o.center.y).powi(2) - o.radius * o.radius;
+                if beta < d {
+                    expected.insert((4 | 2, k as u32, o.center.x.to_bits(), o.center.y.to_bits(), 0u64, 0u64));
+                }
+            }
+            for (j, other) in at.iter().enumerate().filter(|(j, _)| *j != i) {
+                let beta = (me.x - other.x).powi(2) + (me.y - other.y).powi(2) - 4.0 * r0 * r0;
+                let sensed = beta < d;
+                let comm = neighbours.get(&(i, j));
+                if !sensed && comm.is_none() {
+                    continue;
+                }
+                let flags = u32::from(comm.is_some()) | if sensed { 2 } else { 0 };
+                let (ox, oy) = comm.copied().unwrap_or((0.0, 0.0));
+                expected.insert((flags, other.id, other.x.to_bits(), other.y.to_bits(), ox.to_bits(), oy.to_bits()));
+            }
+            let got: BTreeSet<_> = entries[1..]
+                .iter()
+                .map(|s| (s.flags, s.id, s.x.to_bits(), s.y.to_bits(), s.offset.0.to_bits(), s.offset.1.to_bits()))
+                .collect();
+            assert_eq!(got.len(), entries.len() - 1, "tick {tick}: duplicate entries for agent {}", robot.id);
+            assert_eq!(got, expected, "tick {tick}: agent {} saw the wrong set", robot.id);
+            sensed_entries += got.iter().filter(|e| e.0 & 2 != 0).count();
+        }
+    }
+    sensed_entries
+}
+
+#[test]
+fn formation_agents_receive_exactly_their_communication_and_sensed_sets() {
+    let sensed = audit("paper-fig2-d-large.toml");
+    assert!(sensed > 0, "the audit must cover ticks where robots sensed each other");
+}
+
+#[test]
+fn navigation_agent_receives_exactly_the_obstacles_it_senses() {
+    let sensed = audit("paper-fig1-reaches-goal.toml");
+    assert!(sensed > 0, "the audit must cover ticks where the robot sensed an obstacle");
+}
