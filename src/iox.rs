@@ -55,7 +55,7 @@ impl Namespace {
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.as_nanos() as u64)
             .unwrap_or_default();
-        let id = format!("{:x}{:x}", std::process::id(), nanos & 0xffff_ffff_ff);
+        let id = format!("{:x}{:x}", std::process::id(), nanos & 0x00ff_ffff_ffff);
         Self {
             prefix: format!("sw_{id}_"),
             root: std::env::temp_dir().join(format!("sw_{id}")),

@@ -293,10 +293,19 @@ fn edges(
 ///
 /// Edges are taken in file order with a weighted union-find (each robot's offset from its
 /// set's root); the edge reported is the first one that closes an inconsistent cycle.
-fn shape(ck: &Checker, robots: &[Robot], edges: &[Edge], f: &FormationSection) -> Result<Vec<Vector2<f64>>, ConfigError> {
+fn shape(
+    ck: &Checker,
+    robots: &[Robot],
+    edges: &[Edge],
+    f: &FormationSection,
+) -> Result<Vec<Vector2<f64>>, ConfigError> {
     let n = robots.len();
     let mut sets = OffsetSets::new(n);
-    let scale = edges.iter().map(|e| e.offset.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let scale = edges
+        .iter()
+        .map(|e| e.offset.norm())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
     for (k, e) in edges.iter().enumerate() {
         if let Some(residual) = sets.join(e.i, e.j, e.offset) {
             if residual > 1e-9 * scale {
@@ -315,7 +324,10 @@ fn shape(ck: &Checker, robots: &[Robot], edges: &[Edge], f: &FormationSection) -
         return Err(ck.fail(
             "formation.edges",
             f.edges.len(),
-            format!("the graph is disconnected: robot {} cannot be reached from robot {}", robots[k].id, robots[0].id),
+            format!(
+                "the graph is disconnected: robot {} cannot be reached from robot {}",
+                robots[k].id, robots[0].id
+            ),
         ));
     }
     let placed: Vec<Vector2<f64>> = (0..n).map(|k| sets.find(k).1).collect();

@@ -47,7 +47,7 @@ mod tests {
     #[test]
     fn stamps_known_dates() {
         assert_eq!(super::utc_stamp(0), "19700101-000000");
-        assert_eq!(super::utc_stamp(1_797_170_000), "20261213-120320");
+        assert_eq!(super::utc_stamp(1_797_170_000), "20261213-135320");
         assert_eq!(super::utc_stamp(951_782_400), "20000229-000000");
     }
 }

@@ -101,7 +101,15 @@ const CASES: &[(&str, &str, &str, &str, &[&str])] = &[
 ];
 
 fn many_robots() -> String {
-    (1..=600).map(|k| format!("[[formation.robots]]\nid = {}\nstart = [{}.0, 0.0]\n", k + 100, k)).collect::<String>()
+    (1..=600)
+        .map(|k| {
+            format!(
+                "[[formation.robots]]\nid = {}\nstart = [{}.0, 0.0]\n",
+                k + 100,
+                k
+            )
+        })
+        .collect::<String>()
         + "[[formation.robots]]\nid = 1\n"
 }
 
@@ -111,7 +119,10 @@ fn check(path: &std::path::Path) -> (i32, String) {
         .arg(path)
         .output()
         .expect("run supervisor");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn scratch_dir() -> PathBuf {
@@ -139,7 +150,11 @@ fn every_bad_config_is_refused_with_its_field_named() {
     for (k, (name, base, from, to, words)) in CASES.iter().enumerate() {
         let base = if *base == "F" { FORMATION } else { NAVIGATION };
         assert!(base.contains(from), "case {name:?}: base lacks {from:?}");
-        let to = if *to == "<MANY>" { many_robots() } else { to.to_string() };
+        let to = if *to == "<MANY>" {
+            many_robots()
+        } else {
+            to.to_string()
+        };
         let text = base.replacen(from, &to, 1);
         let path = dir.join(format!("case-{k}.toml"));
         std::fs::write(&path, text).unwrap();
@@ -158,5 +173,8 @@ fn every_bad_config_is_refused_with_its_field_named() {
 fn an_unreadable_file_is_refused() {
     let (code, err) = check(std::path::Path::new("/nonexistent/swarm.toml"));
     assert_eq!(code, 2);
-    assert!(err.contains("/nonexistent/swarm.toml") && err.contains("cannot read"), "{err}");
+    assert!(
+        err.contains("/nonexistent/swarm.toml") && err.contains("cannot read"),
+        "{err}"
+    );
 }

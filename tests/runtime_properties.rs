@@ -14,7 +14,12 @@ fn run(name: &str, extra: &[&str]) -> Sandbox {
     let mut args = vec!["run", path.to_str().unwrap()];
     args.extend_from_slice(extra);
     let done = sb.run(&args);
-    assert!(done.code == 0 || done.code == 1, "exit {}: {}", done.code, done.stderr);
+    assert!(
+        done.code == 0 || done.code == 1,
+        "exit {}: {}",
+        done.code,
+        done.stderr
+    );
     sb.assert_clean();
     sb
 }
@@ -39,7 +44,10 @@ fn processes_and_in_process_simulation_agree_to_the_last_bit() {
         let path = config(name);
         let done = sim.run(&["simulate", path.to_str().unwrap()]);
         assert!(done.code == 0 || done.code == 1, "{}", done.stderr);
-        assert!(csv(&processes) == csv(&sim), "{name}: run and simulate differ");
+        assert!(
+            csv(&processes) == csv(&sim),
+            "{name}: run and simulate differ"
+        );
         assert_eq!(processes.report()["outcome"], sim.report()["outcome"]);
     }
 }
@@ -98,17 +106,34 @@ fn audit(name: &str) -> usize {
             by_tick.entry(s.tick).or_default().push(s);
         }
         let ticks = rows.len() / n;
-        assert!(by_tick.len() >= ticks, "agent {} saw {} of {ticks} ticks", robot.id, by_tick.len());
+        assert!(
+            by_tick.len() >= ticks,
+            "agent {} saw {} of {ticks} ticks",
+            robot.id,
+            by_tick.len()
+        );
         for (&tick, entries) in by_tick.iter().filter(|(&t, _)| (t as usize) < ticks) {
             let at = &rows[tick as usize * n..(tick as usize + 1) * n];
             let me = at[i];
             let own = entries[0];
-            assert_eq!((own.id, own.flags, own.x, own.y), (robot.id, 0, me.x, me.y), "tick {tick}: own position");
+            assert_eq!(
+                (own.id, own.flags, own.x, own.y),
+                (robot.id, 0, me.x, me.y),
+                "tick {tick}: own position"
+            );
             let mut expected = BTreeSet::new();
             for (k, o) in scn.obstacles().iter().enumerate() {
-                let beta = (me.x - o.center.x).powi(2) + (me.y - o.center.y).powi(2) - o.radius * o.radius;
+                let beta =
+                    (me.x - o.center.x).powi(2) + (me.y - o.center.y).powi(2) - o.radius * o.radius;
                 if beta < d {
-                    expected.insert((4 | 2, k as u32, o.center.x.to_bits(), o.center.y.to_bits(), 0u64, 0u64));
+                    expected.insert((
+                        4 | 2,
+                        k as u32,
+                        o.center.x.to_bits(),
+                        o.center.y.to_bits(),
+                        0u64,
+                        0u64,
+                    ));
                 }
             }
             for (j, other) in at.iter().enumerate().filter(|(j, _)| *j != i) {
@@ -120,14 +145,39 @@ fn audit(name: &str) -> usize {
                 }
                 let flags = u32::from(comm.is_some()) | if sensed { 2 } else { 0 };
                 let (ox, oy) = comm.copied().unwrap_or((0.0, 0.0));
-                expected.insert((flags, other.id, other.x.to_bits(), other.y.to_bits(), ox.to_bits(), oy.to_bits()));
+                expected.insert((
+                    flags,
+                    other.id,
+                    other.x.to_bits(),
+                    other.y.to_bits(),
+                    ox.to_bits(),
+                    oy.to_bits(),
+                ));
             }
             let got: BTreeSet<_> = entries[1..]
                 .iter()
-                .map(|s| (s.flags, s.id, s.x.to_bits(), s.y.to_bits(), s.offset.0.to_bits(), s.offset.1.to_bits()))
+                .map(|s| {
+                    (
+                        s.flags,
+                        s.id,
+                        s.x.to_bits(),
+                        s.y.to_bits(),
+                        s.offset.0.to_bits(),
+                        s.offset.1.to_bits(),
+                    )
+                })
                 .collect();
-            assert_eq!(got.len(), entries.len() - 1, "tick {tick}: duplicate entries for agent {}", robot.id);
-            assert_eq!(got, expected, "tick {tick}: agent {} saw the wrong set", robot.id);
+            assert_eq!(
+                got.len(),
+                entries.len() - 1,
+                "tick {tick}: duplicate entries for agent {}",
+                robot.id
+            );
+            assert_eq!(
+                got, expected,
+                "tick {tick}: agent {} saw the wrong set",
+                robot.id
+            );
             sensed_entries += got.iter().filter(|e| e.0 & 2 != 0).count();
         }
     }
@@ -137,11 +187,17 @@ fn audit(name: &str) -> usize {
 #[test]
 fn formation_agents_receive_exactly_their_communication_and_sensed_sets() {
     let sensed = audit("paper-fig2-d-large.toml");
-    assert!(sensed > 0, "the audit must cover ticks where robots sensed each other");
+    assert!(
+        sensed > 0,
+        "the audit must cover ticks where robots sensed each other"
+    );
 }
 
 #[test]
 fn navigation_agent_receives_exactly_the_obstacles_it_senses() {
     let sensed = audit("paper-fig1-reaches-goal.toml");
-    assert!(sensed > 0, "the audit must cover ticks where the robot sensed an obstacle");
+    assert!(
+        sensed > 0,
+        "the audit must cover ticks where the robot sensed an obstacle"
+    );
 }

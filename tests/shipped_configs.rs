@@ -99,3 +99,67 @@ fn fig2_with_small_d_converges_without_collision() {
     let (_sb, rows) = run_expecting("paper-fig2-d-small.toml", "converged", 0);
     assert_formation("paper-fig2-d-small.toml", &rows);
 }
+
+#[test]
+fn fig1_small_gain_is_trapped() {
+    let (sb, rows) = run_expecting("paper-fig1-trapped.toml", "trapped", 1);
+    let report = sb.report();
+    assert_eq!(report["bound"]["holds"], false);
+    let last = rows.last().unwrap();
+    let goal_distance = (last.x.powi(2) + (last.y - 2.0).powi(2)).sqrt();
+    assert!(
+        goal_distance > 1.0,
+        "trapped robot is {goal_distance} from the goal"
+    );
+    let clearance = report["measures"]["min_separation"].as_f64().unwrap();
+    assert!(clearance > 0.0, "the robot touched an obstacle");
+}
+
+#[test]
+fn fig1_large_gain_reaches_the_goal() {
+    let (sb, rows) = run_expecting("paper-fig1-reaches-goal.toml", "converged", 0);
+    let last = rows.last().unwrap();
+    assert!((last.x.powi(2) + (last.y - 2.0).powi(2)).sqrt() < 0.01);
+    assert!(sb.report()["measures"]["min_separation"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn trapped_despite_bound_says_both_plainly() {
+    let (sb, _) = run_expecting("trapped-despite-bound.toml", "trapped", 1);
+    let report = sb.report();
+    assert_eq!(
+        report["bound"]["holds"], true,
+        "the config must satisfy bound (6)"
+    );
+    assert!(report["bound"]["margin"].as_f64().unwrap() > 5.0);
+    let statement = report["bound"]["statement"].as_str().unwrap();
+    assert!(
+        statement.contains("holds") && statement.contains("did not converge (measured: trapped)"),
+        "{statement}"
+    );
+    assert!(
+        statement.contains("sufficient condition for a positive Laplacian"),
+        "{statement}"
+    );
+}
+
+#[test]
+fn grid16_forms_without_collision() {
+    let (_sb, rows) = run_expecting("grid16.toml", "converged", 0);
+    assert_formation("grid16.toml", &rows);
+}
+
+#[test]
+fn every_shipped_config_is_covered_here() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    let source = include_str!("shipped_configs.rs");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".toml") {
+            assert!(
+                source.contains(&format!("\"{name}\"")),
+                "no test runs {name}"
+            );
+        }
+    }
+}
