@@ -12,7 +12,7 @@ use clap::Parser;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use swarm::control::{Controller, Law};
-use swarm::iox::{self, quiet_iceoryx2_log, Namespace};
+use swarm::iox::{self, Namespace};
 use swarm::potential::Repulsive;
 use swarm::wire::{service, Command};
 
@@ -56,14 +56,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
-        )
-        .with_writer(std::io::stderr)
-        .with_ansi(false)
-        .init();
-    quiet_iceoryx2_log();
+    swarm::logging::init("info");
     let args = Args::parse();
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,

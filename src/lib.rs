@@ -9,6 +9,7 @@ pub mod config;
 pub mod control;
 pub mod dynamics;
 pub mod iox;
+pub mod logging;
 
 pub mod plot;
 pub mod potential;

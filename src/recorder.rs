@@ -13,6 +13,23 @@ use crate::scenario::{Scenario, Task};
 use crate::verdict::{Judge, Outcome};
 use crate::wire::RobotState;
 
+/// What the runner knows of a run besides its states.
+#[derive(Debug, Clone, Default)]
+pub struct RunFacts {
+    /// "run" (processes) or "simulate" (in-process).
+    pub mode: &'static str,
+    /// Wall time from the first spawn (or the first tick) to the verdict.
+    pub wall: Duration,
+    /// Commands the world saturated or replaced.
+    pub saturated: u64,
+    /// Restarts per robot, in robot order.
+    pub restarts: Vec<u32>,
+    /// How each agent process ended, in robot order (`None` in-process).
+    pub agent_exits: Vec<Option<String>>,
+    /// How the world process ended (`None` in-process).
+    pub world_exit: Option<String>,
+}
+
 /// A run in progress: the judge, the trajectory file and what the picture needs.
 pub struct Recorder {
     scn: Scenario,
@@ -63,14 +80,7 @@ impl Recorder {
     }
 
     /// Writes `report.json` and `trajectory.svg` and returns the report.
-    pub fn finish(
-        mut self,
-        outcome: Outcome,
-        mode: &str,
-        wall: Duration,
-        saturated: u64,
-        restarts: &[u32],
-    ) -> std::io::Result<Report> {
+    pub fn finish(mut self, outcome: Outcome, facts: RunFacts) -> std::io::Result<Report> {
         self.writer.finish()?;
         let bound = GainBound::of(&self.scn);
         let targets = self.scn.formation_targets();
@@ -87,7 +97,8 @@ impl Recorder {
                     .map_or([r.start.x, r.start.y], |s| s.position),
                 target: targets.as_ref().map(|t| [t[i].x, t[i].y]),
                 deadline_misses: self.misses[i],
-                restarts: restarts.get(i).copied().unwrap_or(0),
+                restarts: facts.restarts.get(i).copied().unwrap_or(0),
+                exit: facts.agent_exits.get(i).cloned().flatten(),
             })
             .collect();
         let measures = self.judge.measures().clone();
@@ -97,12 +108,12 @@ impl Recorder {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
             description: self.scn.description.clone(),
-            mode: mode.to_string(),
+            mode: facts.mode.to_string(),
             outcome: outcome.clone(),
             summary,
             ticks: self.ticks,
             simulated_time: self.ticks as f64 * self.scn.dt,
-            wall_time_s: wall.as_secs_f64(),
+            wall_time_s: facts.wall.as_secs_f64(),
             dt: self.scn.dt,
             measures,
             tolerance: self.scn.tolerances.tolerance,
@@ -111,7 +122,8 @@ impl Recorder {
                 bound,
                 statement,
             },
-            saturated_commands: saturated,
+            saturated_commands: facts.saturated,
+            world_exit: facts.world_exit.clone(),
             agents,
         };
         write_json(&self.out_dir.join("report.json"), &report)?;

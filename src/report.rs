@@ -24,6 +24,9 @@ pub struct AgentReport {
     pub deadline_misses: u64,
     /// Times the supervisor restarted this robot's agent.
     pub restarts: u32,
+    /// How its process ended ("exit status: 0" after a clean stop); absent in-process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exit: Option<String>,
 }
 
 /// The bound as the report states it.
@@ -69,6 +72,9 @@ pub struct Report {
     pub bound: BoundReport,
     /// Commands saturated or replaced (non-finite) by the world.
     pub saturated_commands: u64,
+    /// How the world process ended; absent in-process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub world_exit: Option<String>,
     /// Per robot.
     pub agents: Vec<AgentReport>,
 }

@@ -76,6 +76,8 @@ pub struct StateHeader {
     pub time: f64,
     /// Commands that missed their deadline so far, all robots together.
     pub deadline_misses: u64,
+    /// Commands saturated or replaced (non-finite) so far, all robots together.
+    pub saturated: u64,
 }
 
 /// One robot's entry in the world state.

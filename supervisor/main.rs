@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use swarm::iox::{quiet_iceoryx2_log, Namespace};
+use swarm::iox::Namespace;
 use swarm::report::Report;
 use swarm::scenario::Scenario;
 
@@ -63,13 +63,7 @@ enum Cmd {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
-        )
-        .with_writer(std::io::stderr)
-        .init();
-    quiet_iceoryx2_log();
+    swarm::logging::init("warn");
     let cli = Cli::parse();
     let config = match &cli.command {
         Cmd::Run { config, .. } | Cmd::Simulate { config, .. } | Cmd::Check { config } => {

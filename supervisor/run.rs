@@ -8,7 +8,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use swarm::control::{Controller, Law};
 use swarm::iox::{self, Namespace};
-use swarm::recorder::Recorder;
+use swarm::recorder::{Recorder, RunFacts};
 use swarm::report::Report;
 use swarm::scenario::Scenario;
 use swarm::verdict::Outcome;
@@ -36,28 +36,32 @@ pub fn run(scn: &Scenario, opts: &RunOptions) -> Result<Report> {
     let mut children = Vec::with_capacity(scn.robots.len() + 1);
     let started = Instant::now();
     let result = drive(scn, opts, &logs, &mut children, started);
+    let wall = started.elapsed();
     stop_all(&mut children, Duration::from_secs(3));
     let cleanup = iox::remove_namespace(&opts.namespace);
-    let (outcome, recorder) = result?;
+    let (outcome, recorder, saturated) = result?;
     cleanup.context("remove the run's iceoryx2 files")?;
-    let report = recorder.finish(
-        outcome,
-        "run",
-        started.elapsed(),
-        0,
-        &vec![0; scn.robots.len()],
-    )?;
-    Ok(report)
+    let exit = |c: &mut RunChild| c.exited().map(|s| s.to_string());
+    let facts = RunFacts {
+        mode: "run",
+        wall,
+        saturated,
+        restarts: vec![0; scn.robots.len()],
+        world_exit: children.first_mut().and_then(exit),
+        agent_exits: children.iter_mut().skip(1).map(exit).collect(),
+    };
+    Ok(recorder.finish(outcome, facts)?)
 }
 
-/// Spawns, follows and judges the run; returns the outcome and the recording.
+/// Spawns, follows and judges the run; returns the outcome, the recording and the world's
+/// count of saturated commands.
 fn drive(
     scn: &Scenario,
     opts: &RunOptions,
     logs: &Path,
     children: &mut Vec<RunChild>,
     started: Instant,
-) -> Result<(Outcome, Recorder)> {
+) -> Result<(Outcome, Recorder, u64)> {
     let node = iox::node(&opts.namespace, "supervisor")?;
     let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
     let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
@@ -95,6 +99,7 @@ fn drive(
         .map_err(|e| anyhow!("attach: {e:?}"))?;
     let mut progress = Progress::new(scn);
     let mut expected_tick = 0u64;
+    let mut saturated = 0u64;
     let mut last_health_check = Instant::now();
     loop {
         let result = waitset
@@ -112,6 +117,7 @@ fn drive(
                     reason: "interrupted by a signal".into(),
                 },
                 recorder,
+                saturated,
             ));
         }
         while let Some(sample) = states
@@ -122,20 +128,21 @@ fn drive(
             if tick != expected_tick {
                 let reason =
                     format!("state of tick {expected_tick} never arrived (got tick {tick})");
-                return Ok((Outcome::Failed { reason }, recorder));
+                return Ok((Outcome::Failed { reason }, recorder, saturated));
             }
             expected_tick += 1;
+            saturated = sample.user_header().saturated;
             progress.tick(tick, sample.payload());
             if let Some(outcome) = recorder.tick(tick, sample.payload())? {
                 progress.done();
-                return Ok((outcome, recorder));
+                return Ok((outcome, recorder, saturated));
             }
         }
         if last_health_check.elapsed() >= Duration::from_millis(50) {
             last_health_check = Instant::now();
             if let Some(reason) = dead_child(children) {
                 progress.done();
-                return Ok((Outcome::Failed { reason }, recorder));
+                return Ok((Outcome::Failed { reason }, recorder, saturated));
             }
         }
     }

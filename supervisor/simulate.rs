@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Result;
-use swarm::recorder::Recorder;
+use swarm::recorder::{Recorder, RunFacts};
 use swarm::report::Report;
 use swarm::scenario::Scenario;
 use swarm::sim::InProcess;
@@ -20,13 +20,13 @@ pub fn simulate(scn: &Scenario, config: &Path, out: &Path) -> Result<(Report, Pa
             break outcome;
         }
     };
-    let restarts = vec![0; scn.robots.len()];
-    let report = recorder.finish(
-        outcome,
-        "simulate",
-        started.elapsed(),
-        swarm.saturated(),
-        &restarts,
-    )?;
+    let facts = RunFacts {
+        mode: "simulate",
+        wall: started.elapsed(),
+        saturated: swarm.saturated(),
+        restarts: vec![0; scn.robots.len()],
+        ..RunFacts::default()
+    };
+    let report = recorder.finish(outcome, facts)?;
     Ok((report, out.to_path_buf()))
 }

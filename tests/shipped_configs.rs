@@ -28,6 +28,15 @@ fn run_expecting(name: &str, verdict: &str, code: i32) -> (Sandbox, Vec<Row>) {
         done.stdout
     );
     sb.assert_clean();
+    // Every process stopped cleanly on the supervisor's SIGTERM (no SIGKILL was needed).
+    assert_eq!(report["world_exit"], "exit status: 0", "{name}: world");
+    for agent in report["agents"].as_array().unwrap() {
+        assert_eq!(
+            agent["exit"], "exit status: 0",
+            "{name}: agent {}",
+            agent["id"]
+        );
+    }
     let rows = trajectory(&sb.out);
     assert_eq!(
         rows.last().unwrap().tick + 1,

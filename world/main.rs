@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::Parser;
-use swarm::iox::{quiet_iceoryx2_log, Namespace};
+use swarm::iox::Namespace;
 use swarm::scenario::Scenario;
 
 /// Command line of the world process.
@@ -33,14 +33,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
-        )
-        .with_writer(std::io::stderr)
-        .with_ansi(false)
-        .init();
-    quiet_iceoryx2_log();
+    swarm::logging::init("info");
     let args = Args::parse();
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,

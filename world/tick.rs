@@ -101,6 +101,7 @@ pub fn lockstep(scn: &Scenario, ports: &WorldPorts) -> Result<()> {
             tick,
             time: tick as f64 * scn.dt,
             deadline_misses: stepper.deadline_misses(),
+            saturated: stepper.saturated(),
         };
         let sample = sample.write_from_fn(|k| record[k]);
         sample.send().map_err(|e| anyhow!("send state: {e:?}"))?;
