@@ -111,50 +111,43 @@ fn run(args: &Args) -> Result<()> {
         .attach_notification(&wake)
         .map_err(|e| anyhow!("attach wake: {e:?}"))?;
     tracing::debug!(id = args.id, "connected");
-    let mut failure = None;
     loop {
-        let result = waitset
-            .wait_and_process(|_| {
-                let _ = wake.try_wait(|_| {});
-                let mut step = || -> Result<()> {
-                    while let Some(sample) = observations
-                        .receive()
-                        .map_err(|e| anyhow!("receive: {e:?}"))?
-                    {
-                        let header = sample.user_header();
-                        let velocity = controller.velocity(header, sample.payload());
-                        commands
-                            .send_copy(Command {
-                                tick: header.tick,
-                                velocity: [velocity.x, velocity.y],
-                            })
-                            .map_err(|e| anyhow!("send command: {e:?}"))?;
-                        world_wake
-                            .notify()
-                            .map_err(|e| anyhow!("wake world: {e:?}"))?;
-                        if let Some(log) = recorder.as_mut() {
-                            log.write(args.id, header, sample.payload())?;
-                        }
-                    }
-                    Ok(())
-                };
-                match step() {
-                    Ok(()) => CallbackProgression::Continue,
-                    Err(e) => {
-                        failure = Some(e);
-                        CallbackProgression::Stop
-                    }
+        // Serve until a drain finds no notification and no observation is waiting: only then
+        // is a later notification sure to wake the WaitSet (see iox::drain_notifications).
+        loop {
+            let notified = iox::drain_notifications(&wake, |_| {})?;
+            let mut served = 0;
+            while let Some(sample) = observations
+                .receive()
+                .map_err(|e| anyhow!("receive: {e:?}"))?
+            {
+                let header = sample.user_header();
+                let velocity = controller.velocity(header, sample.payload());
+                commands
+                    .send_copy(Command {
+                        tick: header.tick,
+                        velocity: [velocity.x, velocity.y],
+                    })
+                    .map_err(|e| anyhow!("send command: {e:?}"))?;
+                world_wake
+                    .notify()
+                    .map_err(|e| anyhow!("wake world: {e:?}"))?;
+                if let Some(log) = recorder.as_mut() {
+                    log.write(args.id, header, sample.payload())?;
                 }
-            })
+                served += 1;
+            }
+            if notified == 0 && served == 0 {
+                break;
+            }
+        }
+        let result = waitset
+            .wait_and_process_once(|_| CallbackProgression::Continue)
             .map_err(|e| anyhow!("wait: {e:?}"))?;
-        // A signal first interrupts the wait; the next wait reports the termination request.
-        if result != WaitSetRunResult::Interrupt || failure.is_some() {
-            tracing::debug!(id = args.id, ?result, "stopping");
+        if result == WaitSetRunResult::TerminationRequest {
+            tracing::debug!(id = args.id, "stopping");
             break;
         }
-    }
-    if let Some(e) = failure {
-        return Err(e);
     }
     if let Some(log) = recorder {
         log.finish()?;

@@ -104,10 +104,7 @@ fn drive(
     loop {
         let result = waitset
             .wait_and_process_once_with_timeout(
-                |_| {
-                    let _ = wake.try_wait(|_| {});
-                    CallbackProgression::Continue
-                },
+                |_| CallbackProgression::Continue,
                 Duration::from_millis(50),
             )
             .map_err(|e| anyhow!("wait for states: {e:?}"))?;
@@ -120,6 +117,8 @@ fn drive(
                 saturated,
             ));
         }
+        // Drain on every pass, woken or not (see iox::drain_notifications).
+        iox::drain_notifications(&wake, |_| {})?;
         while let Some(sample) = states
             .receive()
             .map_err(|e| anyhow!("receive state: {e:?}"))?

@@ -6,6 +6,7 @@ use anyhow::{anyhow, Result};
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use nalgebra::Vector2;
+use swarm::iox;
 use swarm::scenario::Scenario;
 use swarm::stepper::Stepper;
 use swarm::wire::{vector, StateHeader};
@@ -76,20 +77,21 @@ pub fn lockstep(scn: &Scenario, ports: &WorldPorts) -> Result<()> {
                 break;
             }
             woken.clear();
+            // Notifications can be pending without the WaitSet firing (see drain_notifications).
+            if iox::drain_notifications(&ports.world_wake, |id| woken.push(id))? > 0 {
+                woken.retain(|&i| i < n);
+                continue;
+            }
             let result = waitset
                 .wait_and_process_once_with_timeout(
-                    |_| {
-                        let _ = ports
-                            .world_wake
-                            .try_wait(|activation| woken.push(activation.id.as_value()));
-                        CallbackProgression::Continue
-                    },
+                    |_| CallbackProgression::Continue,
                     deadline - now,
                 )
                 .map_err(|e| anyhow!("wait for commands: {e:?}"))?;
             if result == WaitSetRunResult::TerminationRequest {
                 return Ok(());
             }
+            iox::drain_notifications(&ports.world_wake, |id| woken.push(id))?;
             woken.retain(|&i| i < n);
         }
         stepper.advance(&commands, &mut record);
