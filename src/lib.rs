@@ -4,6 +4,7 @@
 //! control laws), the config and its validation, the sensing rule, the world's stepper, the
 //! verdict, the wire types and the iceoryx2 setup. The binaries only wire these together.
 
+pub mod analysis;
 pub mod bounds;
 pub mod config;
 pub mod control;

@@ -210,6 +210,24 @@ impl Scenario {
         Some(shape.iter().map(|s| Point2::from(centroid + s)).collect())
     }
 
+    /// The same run from other start positions (robot order).
+    pub fn with_starts(&self, starts: &[Point2<f64>]) -> Self {
+        let mut out = self.clone();
+        for (robot, start) in out.robots.iter_mut().zip(starts) {
+            robot.start = *start;
+        }
+        out
+    }
+
+    /// The same run with every robot's attractive gain set to `gain`.
+    pub fn with_gain(&self, gain: f64) -> Self {
+        let mut out = self.clone();
+        for robot in &mut out.robots {
+            robot.gain = gain;
+        }
+        out
+    }
+
     /// Body radius of a robot (0 for the navigation point robot).
     pub fn robot_radius(&self) -> f64 {
         match &self.task {

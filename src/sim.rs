@@ -61,6 +61,8 @@ pub struct SimResult {
     pub ticks: u64,
     /// The judge's measurements.
     pub measures: Measures,
+    /// The last judged tick's record.
+    pub last: Vec<RobotState>,
 }
 
 /// Runs `scn` to its verdict in-process.
@@ -74,6 +76,7 @@ pub fn simulate(scn: &Scenario) -> SimResult {
                 outcome,
                 ticks: tick + 1,
                 measures: judge.measures().clone(),
+                last: record.to_vec(),
             };
         }
     }

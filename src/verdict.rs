@@ -15,7 +15,7 @@ use crate::wire::{point, vector, RobotState};
 pub enum Outcome {
     /// Goal reached, or formation formed, and every robot still, for the hold time.
     Converged,
-    /// Every robot still for the hold time, goal or formation not reached.
+    /// Every robot at rest (below [`rest_speed`]) for the hold time, target not reached.
     Trapped,
     /// Two bodies, or a robot and an obstacle, overlapped.
     Collision {
@@ -53,6 +53,23 @@ impl Outcome {
     }
 }
 
+/// The speed below which a robot that has not reached its target counts as at rest (trapped):
+/// `min(speed_tolerance, 0.1·k_min·tolerance)`.
+///
+/// A robot `tolerance` from its goal still moves at about `2·k_a·tolerance` (a formation's
+/// slowest mode at a fraction of `k·tolerance`), so a fixed speed tolerance could call a slow
+/// but sure approach "trapped"; a tenth of `k·tolerance` cannot be mistaken for it.
+pub fn rest_speed(scn: &Scenario) -> f64 {
+    let k_min = scn
+        .robots
+        .iter()
+        .map(|r| r.gain)
+        .fold(f64::INFINITY, f64::min);
+    scn.tolerances
+        .speed
+        .min(0.1 * k_min * scn.tolerances.tolerance)
+}
+
 /// Running measurements of a run, kept for the report.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Measures {
@@ -71,6 +88,7 @@ pub struct Judge {
     task: Task,
     tolerance: f64,
     speed_tolerance: f64,
+    rest_speed: f64,
     hold_ticks: u64,
     max_ticks: u64,
     ids: Vec<u32>,
@@ -87,6 +105,7 @@ impl Judge {
             task: scn.task.clone(),
             tolerance: scn.tolerances.tolerance,
             speed_tolerance: scn.tolerances.speed,
+            rest_speed: rest_speed(scn),
             hold_ticks: scn.hold_ticks(),
             max_ticks: scn.max_ticks,
             ids: scn.robots.iter().map(|r| r.id).collect(),
@@ -120,18 +139,11 @@ impl Judge {
         let error = self.error();
         self.measures.final_error = error;
         self.measures.final_max_speed = max_speed;
-        let still = max_speed < self.speed_tolerance;
         let reached = error < self.tolerance;
-        self.reached_for = if reached && still {
-            self.reached_for + 1
-        } else {
-            0
-        };
-        self.still_for = if still && !reached {
-            self.still_for + 1
-        } else {
-            0
-        };
+        let settled = reached && max_speed < self.speed_tolerance;
+        let at_rest = !reached && max_speed < self.rest_speed;
+        self.reached_for = if settled { self.reached_for + 1 } else { 0 };
+        self.still_for = if at_rest { self.still_for + 1 } else { 0 };
         if self.reached_for >= self.hold_ticks {
             Some(Outcome::Converged)
         } else if self.still_for >= self.hold_ticks {

@@ -1,7 +1,13 @@
-//! `supervisor check`: what a config describes and the paper's gain bound, before a run.
+//! `supervisor check`: what a config describes, the paper's gain bound, and the certificate
+//! (Laplacian over W, critical points, basins), before a run.
 
+use swarm::analysis::certificate::{certify, Certificate};
+use swarm::analysis::sweep::default_threads;
 use swarm::bounds::GainBound;
 use swarm::scenario::{Scenario, Task};
+
+/// Starts simulated by `check` to estimate the basins of spurious minima.
+pub const BASIN_STARTS: usize = 400;
 
 /// Prints the scenario and bound (6) or (11) with m₁/m₂, configured vs required gain.
 pub fn print(scn: &Scenario) {
@@ -20,12 +26,7 @@ pub fn print(scn: &Scenario) {
         println!("  {}", scn.description);
     }
     let r = &scn.repulsive;
-    println!(
-        "  r(β): k_r = {}, c = {}, d = {} (quintic join; the paper's quartic does not exist)",
-        r.k_r(),
-        r.c(),
-        r.d()
-    );
+    println!("  r(β): k_r = {}, c = {:.6e}, d = {} (C² quintic join; the paper's quartic does not exist)", r.k_r(), r.c(), r.d());
     println!(
         "  dt = {}, at most {} ticks ({} s simulated)",
         scn.dt,
@@ -45,4 +46,54 @@ pub fn print(scn: &Scenario) {
         b.margin()
     );
     println!("  this is the paper's sufficient condition for a positive Laplacian: it excludes local maxima, not traps");
+}
+
+/// Computes and prints the certificate; returns it for callers that save it.
+pub fn print_certificate(scn: &Scenario) -> Result<Certificate, String> {
+    eprintln!(
+        "computing the certificate (Laplacian over W, critical points, {BASIN_STARTS} basin runs)…"
+    );
+    let cert = certify(scn, BASIN_STARTS, default_threads())?;
+    let lap = &cert.laplacian;
+    let name = if cert.critical_points.is_empty() && cert.basin_starts == 0 {
+        "trace (10)"
+    } else {
+        "Δφ"
+    };
+    println!(
+        "  smallest {name} over W: {:.6e} at ({:.6}, {:.6}) — {}; the bound guarantees ≥ {:.6e}",
+        lap.value,
+        lap.at[0],
+        lap.at[1],
+        if lap.positive {
+            "positive"
+        } else {
+            "NOT positive"
+        },
+        lap.guaranteed
+    );
+    println!("    searched {} points: {}", lap.samples, lap.resolution);
+    if !cert.critical_points.is_empty() {
+        println!("  critical points in W:");
+        println!(
+            "    {:<17} {:>12} {:>12} {:>12} {:>12} {:>12}  basin",
+            "type", "x", "y", "φ", "λ₁", "λ₂"
+        );
+        for p in &cert.critical_points {
+            let basin = p
+                .basin_fraction
+                .map_or(String::new(), |f| format!("{:.1} % of starts", 100.0 * f));
+            println!(
+                "    {:<17} {:>12.6} {:>12.6} {:>12.5e} {:>12.5e} {:>12.5e}  {basin}",
+                p.kind.name(),
+                p.at[0],
+                p.at[1],
+                p.phi,
+                p.eigenvalues[0],
+                p.eigenvalues[1]
+            );
+        }
+    }
+    println!("  {}", cert.statement);
+    Ok(cert)
 }

@@ -55,7 +55,8 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Validate a config and print the paper's gain bound without running.
+    /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
+    /// critical points with types and basins) without running.
     Check {
         /// The config file.
         config: PathBuf,
@@ -80,7 +81,13 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Cmd::Check { .. } => {
             check::print(&scn);
-            return ExitCode::SUCCESS;
+            return match check::print_certificate(&scn) {
+                Ok(_) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(3)
+                }
+            };
         }
         Cmd::Simulate { out, .. } => {
             let out = out.unwrap_or_else(|| outdir::default_for(&scn.name, "sim"));

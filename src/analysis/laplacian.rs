@@ -1,0 +1,247 @@
+//! The smallest Laplacian Δφ over the reachable set W of a single robot, found by adaptive
+//! sampling: a uniform grid, a polar grid in β-coordinates around every obstacle (so thin
+//! bands are resolved however thin they are), and a local refinement of the best points.
+
+use nalgebra::{Point2, Vector2};
+use serde::Serialize;
+
+use super::field::{Field2, NavigationField};
+use super::region::Region;
+
+/// Where Δφ is smallest over W, and how finely W was searched.
+#[derive(Debug, Clone, Serialize)]
+pub struct LaplacianMinimum {
+    /// The smallest Δφ found.
+    pub value: f64,
+    /// Where.
+    pub at: [f64; 2],
+    /// Whether it is positive (then no critical point in W is a local maximum).
+    pub positive: bool,
+    /// What the bound guarantees: Δφ ≥ 4(k_a − M·m₁) (negative when (6) fails).
+    pub guaranteed: f64,
+    /// Points evaluated.
+    pub samples: usize,
+    /// The search's resolution, in words.
+    pub resolution: String,
+}
+
+/// Points at which Δφ is evaluated: W's grid plus β-polar grids around each obstacle.
+fn candidates(
+    field: &NavigationField,
+    region: &Region<NavigationField>,
+    grid_steps: usize,
+) -> (Vec<Point2<f64>>, String) {
+    let h = 2.0 * region.radius / grid_steps as f64;
+    let mut points = region.grid(h);
+    let (c, d) = (field.repulsive.c(), field.repulsive.d());
+    const BETAS: usize = 400;
+    const ANGLES: usize = 720;
+    for &(center, radius) in &field.obstacles {
+        for kb in 0..=BETAS {
+            // Geometric towards contact on (0, c), linear across the band [c, d].
+            let beta = if kb < BETAS / 4 {
+                c * 10f64.powf(-6.0 * (1.0 - kb as f64 / (BETAS / 4) as f64))
+            } else {
+                c + (d - c) * (kb - BETAS / 4) as f64 / (BETAS - BETAS / 4) as f64
+            };
+            let rho = (beta + radius * radius).sqrt();
+            for ka in 0..ANGLES {
+                let theta = std::f64::consts::TAU * ka as f64 / ANGLES as f64;
+                let q = center + Vector2::new(theta.cos(), theta.sin()) * rho;
+                if region.contains(q) {
+                    points.push(q);
+                }
+            }
+        }
+    }
+    let words = format!(
+        "grid h = {h:.3e} over W; around each obstacle {BETAS} β-levels (geometric on (1e-6·c, c), linear on [c, d]) × {ANGLES} angles; best 8 points refined by compass search to {:.1e}",
+        region.radius * 1e-9
+    );
+    (points, words)
+}
+
+/// The smallest Δφ over W, with the bound's guarantee beside it.
+pub fn minimum_over_w(
+    field: &NavigationField,
+    region: &Region<NavigationField>,
+    m1: f64,
+) -> LaplacianMinimum {
+    let (points, resolution) = candidates(field, region, 400);
+    let mut scored: Vec<(f64, Point2<f64>)> =
+        points.iter().map(|&q| (field.laplacian(q), q)).collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best = scored
+        .first()
+        .copied()
+        .unwrap_or((f64::INFINITY, field.goal));
+    for &(value, q) in scored.iter().take(8) {
+        let refined = compass_search(
+            |p| field.laplacian(p),
+            |p| region.contains(p),
+            q,
+            value,
+            region.radius / 400.0,
+        );
+        if refined.0 < best.0 {
+            best = refined;
+        }
+    }
+    LaplacianMinimum {
+        value: best.0,
+        at: [best.1.x, best.1.y],
+        positive: best.0 > 0.0,
+        guaranteed: 4.0 * (field.k_a - field.obstacles.len() as f64 * m1),
+        samples: points.len(),
+        resolution,
+    }
+}
+
+/// Minimises `f` from `start` by compass search, staying where `allowed` holds.
+pub fn compass_search(
+    f: impl Fn(Point2<f64>) -> f64,
+    allowed: impl Fn(Point2<f64>) -> bool,
+    start: Point2<f64>,
+    value: f64,
+    step: f64,
+) -> (f64, Point2<f64>) {
+    let (mut best, mut q, mut h) = (value, start, step);
+    let floor = step * 1e-7;
+    let dirs = [
+        Vector2::new(1.0, 0.0),
+        Vector2::new(-1.0, 0.0),
+        Vector2::new(0.0, 1.0),
+        Vector2::new(0.0, -1.0),
+    ];
+    while h > floor {
+        let improved = dirs
+            .iter()
+            .map(|d| q + d * h)
+            .filter(|&p| allowed(p))
+            .map(|p| (f(p), p))
+            .filter(|(v, _)| *v < best)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        match improved {
+            Some((v, p)) => {
+                best = v;
+                q = p;
+            }
+            None => h *= 0.5,
+        }
+    }
+    (best, q)
+}
+
+/// Trace (10) of a formation at positions `q`: −∇·f for law (8) (MATH.md §6), i.e.
+/// 2Σ_i k_i|N_i| + Σ_i Σ_{j∈M_i} [4r'(β_ij) + (4β_ij + 16r0²) r''(β_ij)].
+pub fn formation_trace(scn: &crate::scenario::Scenario, q: &[Point2<f64>]) -> f64 {
+    let crate::scenario::Task::Formation {
+        robot_radius,
+        edges,
+        ..
+    } = &scn.task
+    else {
+        return f64::NAN;
+    };
+    let r = &scn.repulsive;
+    let mut degree = vec![0usize; q.len()];
+    for e in edges {
+        degree[e.i] += 1;
+        degree[e.j] += 1;
+    }
+    let attraction: f64 = scn
+        .robots
+        .iter()
+        .zip(&degree)
+        .map(|(robot, &n)| 2.0 * robot.gain * n as f64)
+        .sum();
+    let mut repulsion = 0.0;
+    for j in 0..q.len() {
+        for i in 0..j {
+            let beta = crate::potential::beta_pair(q[i], q[j], *robot_radius);
+            if beta < r.d() {
+                // Both ordered pairs (i, j) and (j, i) contribute the same amount.
+                repulsion += 2.0
+                    * (4.0 * r.d1(beta)
+                        + (4.0 * beta + 16.0 * robot_radius * robot_radius) * r.d2(beta));
+            }
+        }
+    }
+    attraction + repulsion
+}
+
+/// The smallest trace (10) over sampled formation configurations in W, refined coordinate-wise.
+pub fn formation_minimum(
+    scn: &crate::scenario::Scenario,
+    samples: &[Vec<Point2<f64>>],
+    m2: f64,
+) -> LaplacianMinimum {
+    let n = scn.robots.len() as f64;
+    let crate::scenario::Task::Formation {
+        edges,
+        robot_radius,
+        ..
+    } = &scn.task
+    else {
+        panic!("formation_minimum needs a formation");
+    };
+    let min_gain = scn
+        .robots
+        .iter()
+        .map(|r| r.gain)
+        .fold(f64::INFINITY, f64::min);
+    let guaranteed = 4.0 * min_gain * edges.len() as f64 - 4.0 * m2 * n * (n - 1.0);
+    let mut best = (f64::INFINITY, Vec::new());
+    for q in samples {
+        let v = formation_trace(scn, q);
+        if v < best.0 {
+            best = (v, q.clone());
+        }
+    }
+    // Pairs deep in the band lower the trace: pull robot pairs together, one coordinate at a time.
+    let phi0 = super::sweep::formation_potential(scn, &scn.starts());
+    let allowed = |q: &[Point2<f64>]| {
+        (0..q.len()).all(|j| (0..j).all(|i| (q[i] - q[j]).norm() > 2.0 * robot_radius))
+            && super::sweep::formation_potential(scn, q) < phi0
+    };
+    let mut h = scn.repulsive.d().sqrt();
+    let floor = h * 1e-6;
+    let mut q = best.1.clone();
+    while h > floor && !q.is_empty() {
+        let mut improved = false;
+        for k in 0..q.len() {
+            for dir in [
+                Vector2::new(h, 0.0),
+                Vector2::new(-h, 0.0),
+                Vector2::new(0.0, h),
+                Vector2::new(0.0, -h),
+            ] {
+                let mut trial = q.clone();
+                trial[k] += dir;
+                if allowed(&trial) {
+                    let v = formation_trace(scn, &trial);
+                    if v < best.0 {
+                        best.0 = v;
+                        q = trial;
+                        improved = true;
+                    }
+                }
+            }
+        }
+        if !improved {
+            h *= 0.5;
+        }
+    }
+    let at = q.first().map_or([f64::NAN; 2], |p| [p.x, p.y]);
+    LaplacianMinimum {
+        value: best.0,
+        at,
+        positive: best.0 > 0.0,
+        guaranteed,
+        samples: samples.len(),
+        resolution: format!(
+            "{} configurations drawn over W (uniform in a box around starts and targets, no overlap, φ̃ < φ̃₀), best refined by coordinate search to {floor:.1e}",
+            samples.len()
+        ),
+    }
+}

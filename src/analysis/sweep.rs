@@ -1,0 +1,280 @@
+//! Sweeps: many in-process runs of one scene over starts and gains, in parallel.
+//!
+//! Every run is `sim::simulate` of the scenario with its start and gain replaced, so it uses
+//! the world's stepper and the agents' control law; a test replays some of them through the
+//! real processes and checks they agree.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use nalgebra::Point2;
+use serde::Serialize;
+
+use super::field::{Field2, NavigationField};
+use super::region::Region;
+use super::stats::{wilson95, SplitMix64};
+use crate::potential::beta_pair;
+use crate::scenario::{Scenario, Task};
+use crate::sim::simulate;
+use crate::verdict::Outcome;
+
+/// How one sweep run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Class {
+    /// Reached the goal or formed the formation.
+    Converged,
+    /// Came to rest elsewhere.
+    Trapped,
+    /// Bodies overlapped.
+    Collision,
+    /// Ran out of ticks.
+    Timeout,
+}
+
+impl Class {
+    /// The class of an in-process outcome.
+    pub fn of(outcome: &Outcome) -> Self {
+        match outcome {
+            Outcome::Converged => Self::Converged,
+            Outcome::Trapped => Self::Trapped,
+            Outcome::Collision { .. } => Self::Collision,
+            Outcome::Timeout | Outcome::Failed { .. } => Self::Timeout,
+        }
+    }
+
+    /// Lower-case name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Converged => "converged",
+            Self::Trapped => "trapped",
+            Self::Collision => "collision",
+            Self::Timeout => "timeout",
+        }
+    }
+}
+
+/// One run of a sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepRun {
+    /// Index into the sweep's starts.
+    pub start: usize,
+    /// The gain of this run.
+    pub gain: f64,
+    /// How it ended.
+    pub class: Class,
+    /// Ticks it took.
+    pub ticks: u64,
+    /// Final position of each robot.
+    pub final_positions: Vec<[f64; 2]>,
+}
+
+/// The measured convergence at one gain.
+#[derive(Debug, Clone, Serialize)]
+pub struct GainSummary {
+    /// The gain.
+    pub gain: f64,
+    /// Runs at this gain.
+    pub runs: usize,
+    /// Runs per class.
+    pub converged: usize,
+    /// Runs that ended trapped.
+    pub trapped: usize,
+    /// Runs that ended in a collision.
+    pub collision: usize,
+    /// Runs that timed out.
+    pub timeout: usize,
+    /// converged / runs.
+    pub fraction: f64,
+    /// 95 % Wilson interval of the fraction.
+    pub interval: [f64; 2],
+}
+
+/// Draws `n` start configurations uniformly over W of the configured start (a single robot:
+/// exactly; a formation: uniform in a box around the configured starts and targets, kept when
+/// no bodies overlap and φ̃ < φ̃(configured start)).
+pub fn draw_starts(scn: &Scenario, n: usize, seed: u64) -> Result<Vec<Vec<Point2<f64>>>, String> {
+    let mut rng = SplitMix64::new(seed);
+    match &scn.task {
+        Task::Navigation { .. } => {
+            let field = NavigationField::of(scn).expect("navigation");
+            let region = navigation_region(scn, &field);
+            let points = region.sample(n, &mut rng);
+            if points.len() < n {
+                return Err(format!(
+                    "W is too small to sample: {} of {n} starts found",
+                    points.len()
+                ));
+            }
+            Ok(points.into_iter().map(|p| vec![p]).collect())
+        }
+        Task::Formation { robot_radius, .. } => formation_starts(scn, *robot_radius, n, &mut rng),
+    }
+}
+
+/// W of a navigation scenario's configured start.
+pub fn navigation_region<'a>(
+    scn: &Scenario,
+    field: &'a NavigationField,
+) -> Region<'a, NavigationField> {
+    let phi0 = field.value(scn.robots[0].start);
+    Region::new(field, phi0, (phi0 / field.k_a).sqrt())
+}
+
+/// φ̃ of a formation (MATH.md §6): Σ_edges (k̄/2)‖q_i − q_j − c_ij‖² + Σ_{i<j} r(β_ij), k̄ the mean gain.
+pub fn formation_potential(scn: &Scenario, q: &[Point2<f64>]) -> f64 {
+    let Task::Formation {
+        robot_radius,
+        edges,
+        ..
+    } = &scn.task
+    else {
+        return 0.0;
+    };
+    let k = scn.robots.iter().map(|r| r.gain).sum::<f64>() / scn.robots.len() as f64;
+    let attraction: f64 = edges
+        .iter()
+        .map(|e| 0.5 * k * (q[e.i] - q[e.j] - e.offset).norm_squared())
+        .sum();
+    let mut repulsion = 0.0;
+    for j in 0..q.len() {
+        for i in 0..j {
+            repulsion += scn.repulsive.value(beta_pair(q[i], q[j], *robot_radius));
+        }
+    }
+    attraction + repulsion
+}
+
+fn formation_starts(
+    scn: &Scenario,
+    r0: f64,
+    n: usize,
+    rng: &mut SplitMix64,
+) -> Result<Vec<Vec<Point2<f64>>>, String> {
+    let mut points: Vec<Point2<f64>> = scn.starts();
+    points.extend(scn.formation_targets().unwrap_or_default());
+    let (mut lo, mut hi) = (points[0], points[0]);
+    for p in &points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let pad = (hi - lo) * 0.25;
+    let (lo, hi) = (lo - pad, hi + pad);
+    let phi0 = formation_potential(scn, &scn.starts());
+    let mut out = Vec::with_capacity(n);
+    let mut attempts = 0usize;
+    while out.len() < n && attempts < 10_000 * n.max(1) {
+        attempts += 1;
+        let q: Vec<Point2<f64>> = scn
+            .robots
+            .iter()
+            .map(|_| Point2::new(rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y)))
+            .collect();
+        let apart = (0..q.len()).all(|j| (0..j).all(|i| (q[i] - q[j]).norm() > 2.0 * r0));
+        if apart && formation_potential(scn, &q) < phi0 {
+            out.push(q);
+        }
+    }
+    if out.len() < n {
+        return Err(format!(
+            "only {} of {n} formation starts found in {attempts} draws",
+            out.len()
+        ));
+    }
+    Ok(out)
+}
+
+/// Runs every (gain, start) pair on `threads` threads; results come gain-major, start-minor,
+/// whatever the threads did. `progress(done, total)` is called as runs finish.
+pub fn run(
+    scn: &Scenario,
+    starts: &[Vec<Point2<f64>>],
+    gains: &[f64],
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<SweepRun> {
+    let total = starts.len() * gains.len();
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<SweepRun>>> = Mutex::new(vec![None; total]);
+    let scenes: Vec<Scenario> = gains.iter().map(|&g| scn.with_gain(g)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..threads.max(1) {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                if k >= total {
+                    break;
+                }
+                let (g, s) = (k / starts.len(), k % starts.len());
+                let run_scn = scenes[g].with_starts(&starts[s]);
+                let result = simulate(&run_scn);
+                let run = SweepRun {
+                    start: s,
+                    gain: gains[g],
+                    class: Class::of(&result.outcome),
+                    ticks: result.ticks,
+                    final_positions: result.last.iter().map(|r| r.position).collect(),
+                };
+                results.lock().expect("no thread panicked")[k] = Some(run);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            });
+        }
+    });
+    results
+        .into_inner()
+        .expect("no thread panicked")
+        .into_iter()
+        .map(|r| r.expect("every run done"))
+        .collect()
+}
+
+/// Per-gain summaries of a sweep's runs.
+pub fn summarise(runs: &[SweepRun], gains: &[f64]) -> Vec<GainSummary> {
+    gains
+        .iter()
+        .map(|&gain| {
+            let at: Vec<&SweepRun> = runs.iter().filter(|r| r.gain == gain).collect();
+            let count = |c: Class| at.iter().filter(|r| r.class == c).count();
+            let converged = count(Class::Converged);
+            let (lo, hi) = wilson95(converged, at.len());
+            GainSummary {
+                gain,
+                runs: at.len(),
+                converged,
+                trapped: count(Class::Trapped),
+                collision: count(Class::Collision),
+                timeout: count(Class::Timeout),
+                fraction: if at.is_empty() {
+                    0.0
+                } else {
+                    converged as f64 / at.len() as f64
+                },
+                interval: [lo, hi],
+            }
+        })
+        .collect()
+}
+
+/// Where trapped single-robot runs came to rest, clustered within `tolerance`: (point, runs).
+pub fn trap_points(runs: &[SweepRun], tolerance: f64) -> Vec<([f64; 2], usize)> {
+    let mut clusters: Vec<([f64; 2], usize)> = Vec::new();
+    for r in runs.iter().filter(|r| r.class == Class::Trapped) {
+        let p = r.final_positions[0];
+        match clusters
+            .iter_mut()
+            .find(|(c, _)| ((c[0] - p[0]).powi(2) + (c[1] - p[1]).powi(2)).sqrt() < tolerance)
+        {
+            Some(cluster) => cluster.1 += 1,
+            None => clusters.push((p, 1)),
+        }
+    }
+    clusters.sort_by_key(|c| std::cmp::Reverse(c.1));
+    clusters
+}
+
+/// The number of worker threads to use: the machine's parallelism.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
