@@ -121,12 +121,15 @@ fn run(args: &Args) -> Result<()> {
                 .receive()
                 .map_err(|e| anyhow!("receive: {e:?}"))?
             {
+                let received = swarm::clock::now_ns();
                 let header = sample.user_header();
                 let velocity = controller.velocity(header, sample.payload());
                 commands
                     .send_copy(Command {
                         tick: header.tick,
                         velocity: [velocity.x, velocity.y],
+                        observation_received_ns: received,
+                        sent_ns: swarm::clock::now_ns(),
                     })
                     .map_err(|e| anyhow!("send command: {e:?}"))?;
                 world_wake

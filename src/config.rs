@@ -4,13 +4,13 @@
 //! silent fallback to a default. Meaning (ranges, graph, geometry) is checked apart, in
 //! [`crate::scenario`].
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// The only config format version this build reads.
 pub const CONFIG_VERSION: u32 = 1;
 
 /// A whole config file.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConfigFile {
     /// Format version; must be [`CONFIG_VERSION`].
@@ -25,16 +25,18 @@ pub struct ConfigFile {
     /// When the run counts as converged or trapped.
     pub convergence: ConvergenceSection,
     /// A single robot navigating to a goal (exclusive with `formation`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub navigation: Option<NavigationSection>,
     /// Circular obstacles (navigation only).
     #[serde(default)]
     pub obstacles: Vec<ObstacleSection>,
     /// N robots stabilising a formation (exclusive with `navigation`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub formation: Option<FormationSection>,
 }
 
 /// `[run]`: how the world integrates and how long a run may last.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSection {
     /// Euler step in seconds of simulated time.
@@ -45,6 +47,7 @@ pub struct RunSection {
     #[serde(default = "default_deadline_ms")]
     pub deadline_ms: u64,
     /// Speeds above this are saturated by the world (default: no limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub speed_limit: Option<f64>,
 }
 
@@ -53,7 +56,7 @@ fn default_deadline_ms() -> u64 {
 }
 
 /// `[repulsive]`: r(β) = k_r/β on (0,c), a quintic on [c,d), 0 beyond.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RepulsiveSection {
     /// Repulsive gain k_r.
@@ -61,11 +64,12 @@ pub struct RepulsiveSection {
     /// Sensing threshold on β (squared-distance units): r = 0 for β ≥ d.
     pub d: f64,
     /// Join point, d/6 < c < d (default: d/3).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub c: Option<f64>,
 }
 
 /// `[convergence]`: tolerances of the verdict.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConvergenceSection {
     /// Distance to goal, or largest formation error ‖q_i − q_j − c_ij‖, that counts as reached.
@@ -77,7 +81,7 @@ pub struct ConvergenceSection {
 }
 
 /// `[navigation]`: one robot driven by u = −∇(k_a‖q−q*‖² + Σ r(β_o)).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NavigationSection {
     /// Attractive gain k_a.
@@ -89,7 +93,7 @@ pub struct NavigationSection {
 }
 
 /// `[[obstacles]]`: a static disc.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSection {
     /// Centre q_o.
@@ -99,7 +103,7 @@ pub struct ObstacleSection {
 }
 
 /// `[formation]`: N robots under law (8).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FormationSection {
     /// Body radius r0 of every robot.
@@ -113,7 +117,7 @@ pub struct FormationSection {
 }
 
 /// `[[formation.robots]]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSection {
     /// Unique id, ≥ 1.
@@ -121,15 +125,36 @@ pub struct RobotSection {
     /// Start position.
     pub start: [f64; 2],
     /// This robot's gain k_i (default: `formation.gain`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub gain: Option<f64>,
 }
 
 /// `[[formation.edges]]`: robots i and j communicate and want `q_i − q_j = offset`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct EdgeSection {
     /// The ids `[i, j]`.
     pub robots: [u32; 2],
     /// Desired `q_i − q_j` (c_ij; c_ji = −c_ij is implied).
     pub offset: [f64; 2],
+}
+
+impl ConfigFile {
+    /// The same config from other start positions (robot order, as in the file) with every
+    /// robot's attractive gain set to `gain`: what a sweep replays through the processes.
+    pub fn with_starts_and_gain(&self, starts: &[[f64; 2]], gain: f64) -> Self {
+        let mut out = self.clone();
+        if let Some(nav) = out.navigation.as_mut() {
+            nav.start = starts[0];
+            nav.k_a = gain;
+        }
+        if let Some(formation) = out.formation.as_mut() {
+            formation.gain = gain;
+            for (robot, start) in formation.robots.iter_mut().zip(starts) {
+                robot.start = *start;
+                robot.gain = None;
+            }
+        }
+        out
+    }
 }

@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod bounds;
+pub mod clock;
 pub mod config;
 pub mod control;
 pub mod dynamics;
@@ -13,6 +14,7 @@ pub mod iox;
 pub mod logging;
 
 pub mod plot;
+pub mod plot_sweep;
 pub mod potential;
 pub mod recorder;
 

@@ -62,6 +62,23 @@ impl fmt::Display for ConfigError {
 
 impl std::error::Error for ConfigError {}
 
+/// Parses config text strictly (shape, types, version), without checking meaning.
+pub fn parse(path: &Path, text: &str) -> Result<ConfigFile, ConfigError> {
+    let file: ConfigFile = toml::from_str(text).map_err(|e| ConfigError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    if file.version != CONFIG_VERSION {
+        return Err(ConfigError::Invalid {
+            file: path.to_path_buf(),
+            field: "version".into(),
+            value: file.version.to_string(),
+            reason: format!("this build reads version {CONFIG_VERSION}"),
+        });
+    }
+    Ok(file)
+}
+
 /// A circular obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Obstacle {
@@ -162,18 +179,7 @@ impl Scenario {
 
     /// Parses and validates config text; `path` names the source in errors and gives the name.
     pub fn from_toml(path: &Path, text: &str) -> Result<Self, ConfigError> {
-        let file: ConfigFile = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-        if file.version != CONFIG_VERSION {
-            return Err(ConfigError::Invalid {
-                file: path.to_path_buf(),
-                field: "version".into(),
-                value: file.version.to_string(),
-                reason: format!("this build reads version {CONFIG_VERSION}"),
-            });
-        }
+        let file = parse(path, text)?;
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())

@@ -123,6 +123,7 @@ impl Sensing {
             goal: [goal.x, goal.y],
             has_goal: u32::from(self.goal.is_some()),
             entries: out.len() as u32,
+            sent_ns: 0,
         }
     }
 }

@@ -3,6 +3,7 @@
 //! Every type is `#[repr(C)]` with plain `f64` arrays and a stable `type_name`, so the three
 //! binaries agree on the layout without sharing a build. nalgebra appears only at the edges.
 
+use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 use nalgebra::{Point2, Vector2};
 
@@ -14,7 +15,7 @@ pub const FLAG_SENSED: u32 = 2;
 pub const FLAG_OBSTACLE: u32 = 4;
 
 /// Header of agent i's observation for one tick: what the robot knows of itself.
-#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("swarm::ObservationHeader")]
 #[repr(C)]
 pub struct ObservationHeader {
@@ -28,10 +29,12 @@ pub struct ObservationHeader {
     pub has_goal: u32,
     /// Number of entries in the payload, repeated for readers of the header alone.
     pub entries: u32,
+    /// When the world sent it ([`crate::clock::now_ns`]); for latency measurement only.
+    pub sent_ns: u64,
 }
 
 /// One thing robot i may know about: a robot of N_i ∪ M_i or a sensed obstacle.
-#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("swarm::Neighbour")]
 #[repr(C)]
 pub struct Neighbour {
@@ -55,7 +58,7 @@ impl Neighbour {
 }
 
 /// An agent's velocity command for one tick.
-#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("swarm::Command")]
 #[repr(C)]
 pub struct Command {
@@ -63,10 +66,14 @@ pub struct Command {
     pub tick: u64,
     /// The commanded velocity.
     pub velocity: [f64; 2],
+    /// When the agent received the observation ([`crate::clock::now_ns`]).
+    pub observation_received_ns: u64,
+    /// When the agent sent this command.
+    pub sent_ns: u64,
 }
 
 /// Header of the world's state sample: one per tick, for the supervisor and tools.
-#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("swarm::StateHeader")]
 #[repr(C)]
 pub struct StateHeader {
@@ -81,7 +88,7 @@ pub struct StateHeader {
 }
 
 /// One robot's entry in the world state.
-#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("swarm::RobotState")]
 #[repr(C)]
 pub struct RobotState {

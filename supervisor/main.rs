@@ -11,6 +11,8 @@ mod outdir;
 mod progress;
 mod run;
 mod simulate;
+mod sweep;
+mod sweep_plots;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -55,6 +57,41 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Many in-process runs over starts drawn from W and a range of gains: the measured
+    /// fraction that converges, the traps, and pictures.
+    Sweep {
+        /// The config file.
+        config: PathBuf,
+        /// Starts per gain.
+        #[arg(long, default_value_t = 1000)]
+        starts: usize,
+        /// Gains as a:b:n (n values from a to b; default: nine spanning the bound and the
+        /// configured gain, ×4 beyond each, geometric).
+        #[arg(long)]
+        gains: Option<String>,
+        /// Space the --gains values geometrically.
+        #[arg(long)]
+        log_gains: bool,
+        /// Seed of the start sampler.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: the machine's cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Replay this many starts (at the gain nearest the configured one) through the
+        /// real processes and check they agree with the in-process runs.
+        #[arg(long, default_value_t = 0)]
+        processes: usize,
+        /// iceoryx2 prefix base for the replays (each adds `r<k>_`; default: unique ones).
+        #[arg(long, requires = "iox_root")]
+        iox_prefix: Option<String>,
+        /// iceoryx2 root base for the replays (each adds `-r<k>`).
+        #[arg(long, requires = "iox_prefix")]
+        iox_root: Option<PathBuf>,
+        /// Output directory (default: runs/<config>-sweep-<UTC time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
     /// critical points with types and basins) without running.
     Check {
@@ -67,9 +104,10 @@ fn main() -> ExitCode {
     swarm::logging::init("warn");
     let cli = Cli::parse();
     let config = match &cli.command {
-        Cmd::Run { config, .. } | Cmd::Simulate { config, .. } | Cmd::Check { config } => {
-            config.clone()
-        }
+        Cmd::Run { config, .. }
+        | Cmd::Simulate { config, .. }
+        | Cmd::Sweep { config, .. }
+        | Cmd::Check { config } => config.clone(),
     };
     let scn = match Scenario::load(&config) {
         Ok(scn) => scn,
@@ -85,6 +123,53 @@ fn main() -> ExitCode {
                 Ok(_) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("error: {e}");
+                    ExitCode::from(3)
+                }
+            };
+        }
+        Cmd::Sweep {
+            starts,
+            gains,
+            log_gains,
+            seed,
+            threads,
+            processes,
+            iox_prefix,
+            iox_root,
+            out,
+            ..
+        } => {
+            let gains = match gains {
+                Some(text) => match sweep::parse_gains(&text, log_gains) {
+                    Ok(g) => g,
+                    Err(e) => {
+                        eprintln!("error: {e:#}");
+                        return ExitCode::from(2);
+                    }
+                },
+                None => sweep::default_gains(&scn),
+            };
+            check::print(&scn);
+            let opts = sweep::SweepOptions {
+                config: config.clone(),
+                starts,
+                gains,
+                seed,
+                threads: threads.unwrap_or_else(swarm::analysis::sweep::default_threads),
+                processes,
+                namespace: iox_prefix
+                    .zip(iox_root)
+                    .map(|(prefix, root)| Namespace { prefix, root }),
+                out: out.unwrap_or_else(|| outdir::default_for(&scn.name, "sweep")),
+            };
+            return match sweep::sweep(&scn, &opts) {
+                Ok(true) => ExitCode::SUCCESS,
+                Ok(false) => {
+                    eprintln!("error: the multi-process replay disagreed with the in-process runs");
+                    ExitCode::from(3)
+                }
+                Err(e) => {
+                    eprintln!("error: {e:#}");
                     ExitCode::from(3)
                 }
             };

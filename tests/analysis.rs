@@ -151,3 +151,71 @@ fn the_laplacian_minimum_respects_the_bound_guarantee_when_6_fails() {
         "with k_a = 0.02 the band makes Δφ negative somewhere: {lap:?}"
     );
 }
+
+#[test]
+fn counterexample_basin_is_about_half_of_w() {
+    use swarm::analysis::stats::SplitMix64;
+    let field = Counterexample;
+    let region = Region::new(&field, 2.0, 2.6);
+    let starts = region.sample(2000, &mut SplitMix64::new(3));
+    assert_eq!(starts.len(), 2000);
+    let spurious = Point2::new(-0.947214, 0.0);
+    let trapped = starts
+        .iter()
+        .filter(|&&s| (critical::settle(&field, s, 1e-3, 1e-9, 200_000) - spurious).norm() < 1e-3)
+        .count();
+    let fraction = trapped as f64 / starts.len() as f64;
+    // MATH.md §8.1 counted 1298 of 2861 (45 %): the left half-plane is its basin.
+    assert!(
+        (0.38..0.55).contains(&fraction),
+        "basin fraction {fraction}"
+    );
+}
+
+#[test]
+fn trace_10_is_minus_the_divergence_of_law_8() {
+    use swarm::analysis::laplacian::formation_trace;
+    use swarm::control::Controller;
+    use swarm::stepper::Stepper;
+    let mut scn = Scenario::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper-fig2-d-large.toml"),
+    )
+    .unwrap();
+    // Unequal gains, and robots close enough that every pair is in the band.
+    for (k, robot) in scn.robots.iter_mut().enumerate() {
+        robot.gain = [1.0, 2.0, 1.5, 1.0][k];
+    }
+    let q = [
+        Point2::new(0.0, 0.0),
+        Point2::new(0.0105, 0.001),
+        Point2::new(0.0102, 0.0115),
+        Point2::new(-0.0005, 0.0098),
+    ];
+    let velocity = |positions: &[Point2<f64>], i: usize| {
+        let stepper = Stepper::new(&scn.with_starts(positions));
+        let mut entries = Vec::new();
+        let header = stepper.observe(i, &mut entries);
+        Controller::for_robot(&scn, i).velocity(&header, &entries)
+    };
+    let h = 1e-9;
+    let mut divergence = 0.0;
+    for i in 0..4 {
+        for axis in 0..2 {
+            let mut plus = q;
+            let mut minus = q;
+            plus[i][axis] += h;
+            minus[i][axis] -= h;
+            divergence += (velocity(&plus, i)[axis] - velocity(&minus, i)[axis]) / (2.0 * h);
+        }
+    }
+    let trace = formation_trace(&scn, &q);
+    assert!(
+        ((trace + divergence) / trace).abs() < 1e-5,
+        "trace {trace} vs −div f {}",
+        -divergence
+    );
+    assert!(
+        (trace - 2.0 * (1.0 + 2.0 + 1.5 + 1.0) * 2.0).abs() > 1.0,
+        "the repulsion must contribute"
+    );
+}

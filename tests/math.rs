@@ -132,6 +132,7 @@ fn header(q: Point2<f64>, goal: Point2<f64>, n: usize) -> ObservationHeader {
         goal: [goal.x, goal.y],
         has_goal: 1,
         entries: n as u32,
+        sent_ns: 0,
     }
 }
 
@@ -164,7 +165,7 @@ proptest! {
         prop_assume!((qi - qj).norm() > 2.0 * r0 + 1e-4);
         let ctl = Controller { law: Law::Formation, gain: 1.0, repulsive: r, robot_radius: r0 };
         let entry = |p: Point2<f64>| Neighbour { id: 0, flags: FLAG_SENSED, position: [p.x, p.y], radius: r0, offset: [0.0; 2] };
-        let hdr = |p: Point2<f64>| ObservationHeader { tick: 0, position: [p.x, p.y], goal: [0.0; 2], has_goal: 0, entries: 1 };
+        let hdr = |p: Point2<f64>| ObservationHeader { tick: 0, position: [p.x, p.y], goal: [0.0; 2], has_goal: 0, entries: 1, sent_ns: 0 };
         let ui = ctl.velocity(&hdr(qi), &[entry(qj)]);
         let uj = ctl.velocity(&hdr(qj), &[entry(qi)]);
         prop_assert!((ui + uj).norm() <= 1e-12 * ui.norm().max(1e-300));
@@ -224,6 +225,7 @@ fn equal_gain_formation_commands_sum_to_zero() {
             goal: [0.0; 2],
             has_goal: 0,
             entries: 3,
+            sent_ns: 0,
         };
         total += ctl.velocity(&hdr, &entries);
     }

@@ -9,7 +9,7 @@ use nalgebra::Vector2;
 use swarm::iox;
 use swarm::scenario::Scenario;
 use swarm::stepper::Stepper;
-use swarm::wire::{vector, StateHeader};
+use swarm::wire::{vector, ObservationHeader, StateHeader};
 
 use crate::ports::WorldPorts;
 
@@ -35,7 +35,10 @@ pub fn lockstep(scn: &Scenario, ports: &WorldPorts) -> Result<()> {
                 .observations
                 .loan_slice_uninit(entries.len())
                 .map_err(|e| anyhow!("loan observation: {e:?}"))?;
-            *sample.user_header_mut() = header;
+            *sample.user_header_mut() = ObservationHeader {
+                sent_ns: swarm::clock::now_ns(),
+                ..header
+            };
             let sample = sample.write_from_fn(|k| entries[k]);
             sample
                 .send()

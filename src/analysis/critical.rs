@@ -152,3 +152,23 @@ pub fn ring_seeds(obstacles: &[(Point2<f64>, f64)], d: f64) -> Vec<Point2<f64>> 
     }
     seeds
 }
+
+/// Follows the gradient flow q̇ = −∇φ with the world's Euler step from `start` until the
+/// speed falls below `rest` (or `max_steps`); returns where it came to rest.
+pub fn settle<F: Field2>(
+    field: &F,
+    start: Point2<f64>,
+    dt: f64,
+    rest: f64,
+    max_steps: usize,
+) -> Point2<f64> {
+    let mut q = start;
+    for _ in 0..max_steps {
+        let u = -field.gradient(q);
+        if u.norm() < rest {
+            break;
+        }
+        q = crate::dynamics::integrate(q, u, dt);
+    }
+    q
+}

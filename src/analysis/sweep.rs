@@ -197,7 +197,20 @@ pub fn run(
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<SweepRun>>> = Mutex::new(vec![None; total]);
-    let scenes: Vec<Scenario> = gains.iter().map(|&g| scn.with_gain(g)).collect();
+    let configured = scn
+        .robots
+        .iter()
+        .map(|r| r.gain)
+        .fold(f64::INFINITY, f64::min);
+    let scenes: Vec<Scenario> = gains
+        .iter()
+        .map(|&g| {
+            // Time constants grow as 1/gain: give slower runs proportionally more ticks.
+            let mut s = scn.with_gain(g);
+            s.max_ticks = (scn.max_ticks as f64 * (configured / g).max(1.0)).ceil() as u64;
+            s
+        })
+        .collect();
     std::thread::scope(|scope| {
         for _ in 0..threads.max(1) {
             scope.spawn(|| loop {

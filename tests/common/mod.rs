@@ -43,7 +43,7 @@ impl Sandbox {
     /// A fresh namespace and run directory for a test named `tag`.
     pub fn new(tag: &str) -> Self {
         let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-        let id = format!("{:x}{n:x}", std::process::id());
+        let id = format!("{:x}_{n}", std::process::id());
         let out = std::env::temp_dir().join(format!("swarm-test-{tag}-{id}"));
         let _ = std::fs::remove_dir_all(&out);
         Self {
@@ -58,7 +58,7 @@ impl Sandbox {
     pub fn command(&self, args: &[&str]) -> Command {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_supervisor"));
         cmd.args(args);
-        if matches!(args.first(), Some(&"run")) {
+        if matches!(args.first(), Some(&"run") | Some(&"sweep")) {
             cmd.arg("--iox-prefix")
                 .arg(&self.prefix)
                 .arg("--iox-root")
@@ -107,8 +107,21 @@ impl Sandbox {
         serde_json::from_str(&text).expect("report.json is JSON")
     }
 
-    /// Files of this namespace still in /dev/shm, and whether its root still exists.
+    /// Files of this namespace (and of namespaces derived from it) still in /dev/shm, and
+    /// whether its root (or a derived one) still exists.
     pub fn leftovers(&self) -> (Vec<String>, bool) {
+        let root_name = self
+            .root
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let derived_root = std::fs::read_dir(self.root.parent().unwrap())
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .any(|e| is_derived(&e.file_name().to_string_lossy(), &root_name))
+            })
+            .unwrap_or(false);
         let shm = std::fs::read_dir("/dev/shm")
             .map(|d| {
                 d.filter_map(|e| e.ok())
@@ -117,7 +130,7 @@ impl Sandbox {
                     .collect()
             })
             .unwrap_or_default();
-        (shm, self.root.exists())
+        (shm, derived_root)
     }
 
     /// Asserts that nothing of the run is left in /dev/shm or under its root.
@@ -155,8 +168,26 @@ impl Drop for Sandbox {
         for name in self.leftovers().0 {
             let _ = std::fs::remove_file(Path::new("/dev/shm").join(name));
         }
-        let _ = std::fs::remove_dir_all(&self.root);
+        let root_name = self
+            .root
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        if let Ok(dir) = std::fs::read_dir(self.root.parent().unwrap()) {
+            for e in dir
+                .filter_map(|e| e.ok())
+                .filter(|e| is_derived(&e.file_name().to_string_lossy(), &root_name))
+            {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
     }
+}
+
+/// Whether `name` is the root `root` itself or a root a sweep derived from it (`<root>-r<k>`).
+fn is_derived(name: &str, root: &str) -> bool {
+    name == root || name.starts_with(&format!("{root}-"))
 }
 
 /// One row of `trajectory.csv`.

@@ -1,0 +1,500 @@
+//! `supervisor sweep`: many in-process runs over starts drawn from W and a range of gains;
+//! the measured fraction that converges, the traps, and pictures. `--processes K` replays K
+//! of the starts through the real multi-process runtime and checks they agree.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use nalgebra::Point2;
+use serde::Serialize;
+use swarm::analysis::critical::{self, CriticalPoint, Kind};
+use swarm::analysis::field::NavigationField;
+use swarm::analysis::sweep::{self, navigation_region, Class, GainSummary, SweepRun};
+use swarm::bounds::GainBound;
+use swarm::iox::Namespace;
+use swarm::report::write_json;
+use swarm::scenario::{parse, Scenario};
+
+use crate::sweep_plots;
+
+/// What the user asked for.
+pub struct SweepOptions {
+    /// The config file.
+    pub config: PathBuf,
+    /// Starts per gain.
+    pub starts: usize,
+    /// Gains to run.
+    pub gains: Vec<f64>,
+    /// Seed of the start sampler.
+    pub seed: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Starts to replay through the processes.
+    pub processes: usize,
+    /// Base namespace of the replays (each replay derives its own from it).
+    pub namespace: Option<Namespace>,
+    /// Output directory.
+    pub out: PathBuf,
+}
+
+/// `sweep.json`.
+#[derive(Serialize)]
+struct SweepReport<'a> {
+    config: String,
+    starts_per_gain: usize,
+    seed: u64,
+    threads: usize,
+    wall_time_s: f64,
+    runs_per_second: f64,
+    how_starts_were_drawn: &'static str,
+    bound: GainBound,
+    /// The gain at which critical points, basins, the basin map and the replay are given.
+    focus_gain: f64,
+    /// Ticks allowed per run: the config's max_ticks, scaled by configured/gain below the
+    /// configured gain (time constants grow as 1/gain).
+    max_ticks_rule: &'static str,
+    gains: &'a [GainSummary],
+    trap_points: Vec<TrapPoint>,
+    critical_points: Vec<CriticalPoint>,
+    replay: Option<Replay>,
+    statement: String,
+}
+
+/// A place where trapped runs came to rest.
+#[derive(Serialize)]
+struct TrapPoint {
+    gain: f64,
+    at: [f64; 2],
+    runs: usize,
+    /// The critical point it matches, if one was found there.
+    kind: Option<Kind>,
+}
+
+/// The multi-process replay of some starts.
+#[derive(Serialize)]
+struct Replay {
+    gain: f64,
+    starts: Vec<usize>,
+    agree: usize,
+    disagree: Vec<String>,
+}
+
+/// Parses `a:b:n` (n values from a to b); geometric when `log` is set.
+pub fn parse_gains(text: &str, log: bool) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = text.split(':').collect();
+    let [a, b, n] = parts.as_slice() else {
+        bail!("--gains {text:?}: expected a:b:n, e.g. 0.01:1:9");
+    };
+    let (a, b): (f64, f64) = (
+        a.parse().context("--gains start")?,
+        b.parse().context("--gains end")?,
+    );
+    let n: usize = n.parse().context("--gains count")?;
+    if !(a.is_finite() && b.is_finite() && a > 0.0 && b >= a && n >= 1) {
+        bail!("--gains {text:?}: need 0 < a ≤ b and n ≥ 1");
+    }
+    Ok((0..n)
+        .map(|k| {
+            let t = if n == 1 {
+                0.0
+            } else {
+                k as f64 / (n - 1) as f64
+            };
+            if log {
+                a * (b / a).powf(t)
+            } else {
+                a + (b - a) * t
+            }
+        })
+        .collect())
+}
+
+/// Nine geometric gains spanning the bound and the configured gain, a factor 4 beyond each,
+/// plus the configured gain itself.
+pub fn default_gains(scn: &Scenario) -> Vec<f64> {
+    let b = GainBound::of(scn);
+    let lo = b.required.min(b.configured) / 4.0;
+    let hi = b.required.max(b.configured) * 4.0;
+    let mut gains: Vec<f64> = (0..9)
+        .map(|k| lo * (hi / lo).powf(k as f64 / 8.0))
+        .collect();
+    gains.push(b.configured);
+    gains.sort_by(f64::total_cmp);
+    gains.dedup_by(|a, b| (*a / *b - 1.0).abs() < 1e-9);
+    gains
+}
+
+/// Runs the sweep, writes its files, prints the table; returns false if the replay disagreed.
+pub fn sweep(scn: &Scenario, opts: &SweepOptions) -> Result<bool> {
+    std::fs::create_dir_all(&opts.out).with_context(|| format!("create {}", opts.out.display()))?;
+    let starts = sweep::draw_starts(scn, opts.starts, opts.seed).map_err(anyhow::Error::msg)?;
+    let total = starts.len() * opts.gains.len();
+    eprintln!(
+        "sweep: {} starts × {} gains = {total} runs on {} threads",
+        starts.len(),
+        opts.gains.len(),
+        opts.threads
+    );
+    let started = Instant::now();
+    let last_print = Mutex::new(Instant::now());
+    let terminal = std::io::stderr().is_terminal();
+    let progress = |done: usize, total: usize| {
+        let mut last = last_print.lock().expect("progress lock");
+        if last.elapsed() >= Duration::from_secs(1) || done == total {
+            *last = Instant::now();
+            let rate = done as f64 / started.elapsed().as_secs_f64();
+            let line = format!(
+                "  {done}/{total} runs ({:.0} %), {rate:.0} runs/s",
+                100.0 * done as f64 / total as f64
+            );
+            if terminal {
+                eprint!("\r{line}\x1b[K");
+            } else {
+                eprintln!("{line}");
+            }
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let runs = sweep::run(scn, &starts, &opts.gains, opts.threads, &progress);
+    eprintln!();
+    let wall = started.elapsed();
+    let summaries = sweep::summarise(&runs, &opts.gains);
+    let bound = GainBound::of(scn);
+    let focus = closest(&opts.gains, bound.configured);
+    let (critical_points, trap_points) = traps(scn, &runs, &opts.gains, opts.gains[focus]);
+    let replay = if opts.processes > 0 {
+        Some(replay(opts, &starts, &runs, focus)?)
+    } else {
+        None
+    };
+    let statement = statement(&bound, &summaries, &critical_points);
+    write_csv(&opts.out.join("sweep.csv"), &starts, &runs)?;
+    sweep_plots::write(
+        scn,
+        &opts.out,
+        &bound,
+        &summaries,
+        &starts,
+        &runs,
+        focus,
+        &critical_points,
+    )?;
+    let report = SweepReport {
+        config: scn.name.clone(),
+        starts_per_gain: starts.len(),
+        seed: opts.seed,
+        threads: opts.threads,
+        wall_time_s: wall.as_secs_f64(),
+        runs_per_second: total as f64 / wall.as_secs_f64(),
+        how_starts_were_drawn: how_drawn(scn),
+        bound,
+        focus_gain: opts.gains[focus],
+        max_ticks_rule: "run.max_ticks × max(1, configured gain / gain)",
+        gains: &summaries,
+        trap_points,
+        critical_points,
+        replay,
+        statement,
+    };
+    write_json(&opts.out.join("sweep.json"), &report)?;
+    print_table(&report);
+    println!(
+        "  results: {}/sweep.json, sweep.csv, fraction.svg{}",
+        opts.out.display(),
+        if scn.obstacles().is_empty() {
+            ""
+        } else {
+            ", basins.svg"
+        }
+    );
+    Ok(report.replay.as_ref().is_none_or(|r| r.disagree.is_empty()))
+}
+
+fn how_drawn(scn: &Scenario) -> &'static str {
+    if scn.obstacles().is_empty() && scn.robots.len() > 1 {
+        "formation: every robot uniform in a box around the configured starts and targets (padded 25 %), kept when no bodies overlap and φ̃ < φ̃(configured start); the same starts for every gain"
+    } else {
+        "single robot: uniform over W = {free space, φ < φ(configured start)} at the configured gain; the same starts for every gain"
+    }
+}
+
+/// Index of the gain closest to `target` (on a log scale).
+fn closest(gains: &[f64], target: f64) -> usize {
+    (0..gains.len())
+        .min_by(|&a, &b| {
+            (gains[a] / target)
+                .ln()
+                .abs()
+                .total_cmp(&(gains[b] / target).ln().abs())
+        })
+        .unwrap_or(0)
+}
+
+/// Critical points at the focus gain (single robot) with their basins there, and trap
+/// clusters at every gain.
+fn traps(
+    scn: &Scenario,
+    runs: &[SweepRun],
+    gains: &[f64],
+    focus: f64,
+) -> (Vec<CriticalPoint>, Vec<TrapPoint>) {
+    let Some(field) = NavigationField::of(scn) else {
+        return (Vec::new(), Vec::new());
+    };
+    let field = field.with_gain(focus);
+    let region = navigation_region(&scn.with_gain(focus), &field);
+    let mut points = critical::find(
+        &field,
+        &region,
+        &critical::ring_seeds(&field.obstacles, scn.repulsive.d()),
+    );
+    let same = 1e-3 * region.radius;
+    let configured = focus;
+    let mut traps = Vec::new();
+    for &gain in gains {
+        let at: Vec<SweepRun> = runs.iter().filter(|r| r.gain == gain).cloned().collect();
+        for (p, count) in sweep::trap_points(&at, same) {
+            let kind = (gain == configured)
+                .then(|| {
+                    points
+                        .iter()
+                        .find(|c| {
+                            ((c.at[0] - p[0]).powi(2) + (c.at[1] - p[1]).powi(2)).sqrt() < same
+                        })
+                        .map(|c| c.kind)
+                })
+                .flatten();
+            traps.push(TrapPoint {
+                gain,
+                at: p,
+                runs: count,
+                kind,
+            });
+        }
+    }
+    let at_configured: Vec<&SweepRun> = runs.iter().filter(|r| r.gain == configured).collect();
+    if !at_configured.is_empty() {
+        for p in points
+            .iter_mut()
+            .filter(|p| p.kind == Kind::SpuriousMinimum)
+        {
+            let here = at_configured
+                .iter()
+                .filter(|r| r.class == Class::Trapped)
+                .filter(|r| {
+                    ((r.final_positions[0][0] - p.at[0]).powi(2)
+                        + (r.final_positions[0][1] - p.at[1]).powi(2))
+                    .sqrt()
+                        < same
+                })
+                .count();
+            p.basin_fraction = Some(here as f64 / at_configured.len() as f64);
+        }
+    }
+    (points, traps)
+}
+
+/// Replays the first `processes` starts at the focus gain through the processes.
+fn replay(
+    opts: &SweepOptions,
+    starts: &[Vec<Point2<f64>>],
+    runs: &[SweepRun],
+    focus: usize,
+) -> Result<Replay> {
+    let text = std::fs::read_to_string(&opts.config)
+        .with_context(|| format!("read {}", opts.config.display()))?;
+    let raw = parse(&opts.config, &text)?;
+    let gain = opts.gains[focus];
+    let k = opts.processes.min(starts.len());
+    let dir = opts.out.join("replay");
+    std::fs::create_dir_all(&dir)?;
+    let mut agree = 0;
+    let mut disagree = Vec::new();
+    for (s, start) in starts.iter().enumerate().take(k) {
+        eprintln!(
+            "  replaying start {s} through the processes ({}/{k})",
+            s + 1
+        );
+        let wire: Vec<[f64; 2]> = start.iter().map(|p| [p.x, p.y]).collect();
+        let config = dir.join(format!("start-{s}.toml"));
+        std::fs::write(
+            &config,
+            toml::to_string(&raw.with_starts_and_gain(&wire, gain))?,
+        )?;
+        let replay_scn = Scenario::load(&config)?;
+        let run_opts = crate::run::RunOptions {
+            config: config.clone(),
+            out: dir.join(format!("start-{s}")),
+            namespace: match &opts.namespace {
+                Some(base) => Namespace {
+                    prefix: format!("{}r{s}_", base.prefix),
+                    root: PathBuf::from(format!("{}-r{s}", base.root.display())),
+                },
+                None => Namespace::unique(),
+            },
+            record_observations: false,
+        };
+        let report = crate::run::run(&replay_scn, &run_opts)?;
+        let expected = runs
+            .iter()
+            .find(|r| r.start == s && r.gain == gain)
+            .expect("run of this start");
+        let got_class = Class::of(&report.outcome);
+        let got_final: Vec<[f64; 2]> = report.agents.iter().map(|a| a.final_position).collect();
+        if got_class == expected.class
+            && got_final == expected.final_positions
+            && report.ticks == expected.ticks
+        {
+            agree += 1;
+        } else {
+            disagree.push(format!(
+                "start {s}: processes {} after {} ticks at {got_final:?}, in-process {} after {} ticks at {:?}",
+                got_class.name(),
+                report.ticks,
+                expected.class.name(),
+                expected.ticks,
+                expected.final_positions
+            ));
+        }
+    }
+    Ok(Replay {
+        gain,
+        starts: (0..k).collect(),
+        agree,
+        disagree,
+    })
+}
+
+fn statement(bound: &GainBound, summaries: &[GainSummary], points: &[CriticalPoint]) -> String {
+    let above: Vec<&GainSummary> = summaries
+        .iter()
+        .filter(|s| s.gain > bound.required)
+        .collect();
+    let worst_above = above
+        .iter()
+        .min_by(|a, b| a.fraction.total_cmp(&b.fraction));
+    let spurious = points
+        .iter()
+        .filter(|p| p.kind == Kind::SpuriousMinimum)
+        .count();
+    let mut words = format!(
+        "bound {} (the paper's sufficient condition for a positive Laplacian) requires gain > {:.6}.",
+        bound.equation, bound.required
+    );
+    match worst_above {
+        Some(s) if s.fraction < 1.0 => words.push_str(&format!(
+            " Above it, the measured fraction converged is as low as {:.2} % (gain {:.4}, 95 % CI {:.2}–{:.2} %): the bound does not guarantee convergence.",
+            100.0 * s.fraction,
+            s.gain,
+            100.0 * s.interval[0],
+            100.0 * s.interval[1]
+        )),
+        Some(s) => words.push_str(&format!(
+            " Every run above it converged (lowest gain above: {:.4}); this is a measurement over the sampled starts, not a proof.",
+            s.gain
+        )),
+        None => words.push_str(" No swept gain is above it."),
+    }
+    if spurious > 0 {
+        words.push_str(&format!(
+            " At the focus gain {spurious} spurious minimum(s) exist in W."
+        ));
+    }
+    let collided: usize = summaries.iter().map(|s| s.collision).sum();
+    if collided > 0 {
+        words.push_str(&format!(
+            " {collided} runs collided; at high gains the dynamics are stiffer, and the config's dt may be too large for explicit Euler there."
+        ));
+    }
+    words
+}
+
+fn write_csv(path: &Path, starts: &[Vec<Point2<f64>>], runs: &[SweepRun]) -> Result<()> {
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(
+        out,
+        "gain,start,robot,start_x,start_y,outcome,ticks,final_x,final_y"
+    )?;
+    for r in runs {
+        for (i, (s, f)) in starts[r.start].iter().zip(&r.final_positions).enumerate() {
+            writeln!(
+                out,
+                "{:?},{},{i},{:?},{:?},{},{},{:?},{:?}",
+                r.gain,
+                r.start,
+                s.x,
+                s.y,
+                r.class.name(),
+                r.ticks,
+                f[0],
+                f[1]
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn print_table(report: &SweepReport) {
+    println!();
+    println!(
+        "{}: {} starts per gain, seed {}, {:.2} s ({:.0} runs/s)",
+        report.config,
+        report.starts_per_gain,
+        report.seed,
+        report.wall_time_s,
+        report.runs_per_second
+    );
+    println!(
+        "  {:>12} {:>10} {:>17} {:>9} {:>9} {:>9}",
+        "gain", "converged", "95 % CI", "trapped", "collided", "timeout"
+    );
+    for g in report.gains {
+        let marker = if g.gain > report.bound.required {
+            " "
+        } else {
+            "*"
+        };
+        println!(
+            "  {:>11.5}{marker} {:>9.1}% {:>7.1}–{:>5.1} % {:>9} {:>9} {:>9}",
+            g.gain,
+            100.0 * g.fraction,
+            100.0 * g.interval[0],
+            100.0 * g.interval[1],
+            g.trapped,
+            g.collision,
+            g.timeout
+        );
+    }
+    println!("  * at or below the bound {:.6}", report.bound.required);
+    for p in report
+        .critical_points
+        .iter()
+        .filter(|p| p.kind == Kind::SpuriousMinimum)
+    {
+        println!(
+            "  spurious minimum at ({:.6}, {:.6}), eigenvalues {:.4e}, {:.4e}; basin {:.1} % of starts at gain {}",
+            p.at[0],
+            p.at[1],
+            p.eigenvalues[0],
+            p.eigenvalues[1],
+            100.0 * p.basin_fraction.unwrap_or(0.0),
+            report.focus_gain
+        );
+    }
+    if let Some(r) = &report.replay {
+        println!(
+            "  multi-process replay at gain {}: {}/{} starts agree to the last bit",
+            r.gain,
+            r.agree,
+            r.starts.len()
+        );
+        for d in &r.disagree {
+            println!("    DISAGREE {d}");
+        }
+    }
+    println!("  {}", report.statement);
+}
