@@ -87,15 +87,31 @@ fn trapped_despite_bound_sweep_finds_traps_where_the_bound_holds() {
 #[test]
 fn check_names_the_spurious_minima_where_the_bound_holds() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_supervisor"))
-        .args(["check", config("trapped-despite-bound.toml").to_str().unwrap()])
+        .args([
+            "check",
+            config("trapped-despite-bound.toml").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{text}");
-    assert!(text.contains("bound (6): m1 = 0.016839 at β = 1.650"), "{text}");
+    assert!(
+        text.contains("bound (6): m1 = 0.016839 at β = 1.650"),
+        "{text}"
+    );
     assert!(text.contains("(holds; margin 9.90×)"), "{text}");
-    assert!(text.contains("smallest Δφ over W") && text.contains("— positive"), "{text}");
-    assert_eq!(text.matches("spurious minimum ").count(), 2, "{text}");
-    assert!(text.contains("1.013286") && text.contains("-0.227240"), "{text}");
+    assert!(
+        text.contains("smallest Δφ over W") && text.contains("— positive"),
+        "{text}"
+    );
+    let rows = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with("spurious minimum"))
+        .count();
+    assert_eq!(rows, 2, "{text}");
+    assert!(
+        text.contains("1.013286") && text.contains("-0.227240"),
+        "{text}"
+    );
     assert!(text.contains("so convergence is not guaranteed"), "{text}");
 }
