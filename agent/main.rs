@@ -3,18 +3,19 @@
 //! velocity. Started by the supervisor.
 
 mod recording;
+mod shm_link;
+mod uds_link;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use clap::Parser;
-use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
 use swarm::control::{Controller, Law};
-use swarm::iox::{self, Namespace};
+use swarm::iox::Namespace;
+use swarm::link::{AgentLink, Transport, WaitMode};
 use swarm::potential::Repulsive;
-use swarm::wire::{service, Command};
+use swarm::wire::Command;
 
 /// Command line of an agent process.
 #[derive(Debug, Parser)]
@@ -50,6 +51,12 @@ struct Args {
     /// Robot body radius r0 (formation).
     #[arg(long, default_value_t = 0.0)]
     robot_radius: f64,
+    /// Transport of the control loop (must match the world's).
+    #[arg(long, value_enum, default_value_t = Transport::Iceoryx2)]
+    transport: Transport,
+    /// How to wait for observations.
+    #[arg(long, value_enum, default_value_t = WaitMode::Event)]
+    wait: WaitMode,
     /// Write every observation received to this CSV file (for audits and tests).
     #[arg(long)]
     record: Option<PathBuf>,
@@ -79,79 +86,33 @@ fn run(args: &Args) -> Result<()> {
         .as_deref()
         .map(recording::ObservationLog::create)
         .transpose()?;
-    let node = iox::node(&args.namespace, &format!("agent-{}", args.id))?;
-    let wake_service = iox::open_event(&node, &service::agent_wake(args.id))?;
-    let wake = wake_service
-        .listener_builder()
-        .create()
-        .map_err(|e| anyhow!("wake listener: {e:?}"))?;
-    let observation_service = iox::open_observation(&node, args.id)?;
-    let observations = observation_service
-        .subscriber_builder()
-        .create()
-        .map_err(|e| anyhow!("observation subscriber: {e:?}"))?;
-    let world_wake_service = iox::open_event(&node, service::WORLD_WAKE)?;
-    let world_wake = world_wake_service
-        .notifier_builder()
-        .default_event_id(EventId::new(args.index))
-        .create()
-        .map_err(|e| anyhow!("world wake notifier: {e:?}"))?;
-    // Created last: the world takes this publisher as the sign that the agent is ready.
-    let command_service = iox::open_command(&node, args.id)?;
-    let commands = command_service.publisher_builder().create().map_err(|e| {
-        anyhow!(
-            "command publisher (is another process publishing as robot {}?): {e:?}",
-            args.id
-        )
-    })?;
-    let waitset = WaitSetBuilder::new()
-        .create::<ipc::Service>()
-        .map_err(|e| anyhow!("waitset: {e:?}"))?;
-    let _guard = waitset
-        .attach_notification(&wake)
-        .map_err(|e| anyhow!("attach wake: {e:?}"))?;
+    let mut link: Box<dyn AgentLink> = match args.transport {
+        Transport::Iceoryx2 => Box::new(shm_link::ShmAgent::open(
+            &args.namespace,
+            args.id,
+            args.index,
+            args.wait,
+        )?),
+        Transport::Uds => Box::new(uds_link::UdsAgent::open(
+            &args.namespace.root,
+            args.index,
+            args.wait,
+        )?),
+    };
     tracing::debug!(id = args.id, "connected");
-    loop {
-        // Serve until a drain finds no notification and no observation is waiting: only then
-        // is a later notification sure to wake the WaitSet (see iox::drain_notifications).
-        loop {
-            let notified = iox::drain_notifications(&wake, |_| {})?;
-            let mut served = 0;
-            while let Some(sample) = observations
-                .receive()
-                .map_err(|e| anyhow!("receive: {e:?}"))?
-            {
-                let received = swarm::clock::now_ns();
-                let header = sample.user_header();
-                let velocity = controller.velocity(header, sample.payload());
-                commands
-                    .send_copy(Command {
-                        tick: header.tick,
-                        velocity: [velocity.x, velocity.y],
-                        observation_received_ns: received,
-                        sent_ns: swarm::clock::now_ns(),
-                    })
-                    .map_err(|e| anyhow!("send command: {e:?}"))?;
-                world_wake
-                    .notify()
-                    .map_err(|e| anyhow!("wake world: {e:?}"))?;
-                if let Some(log) = recorder.as_mut() {
-                    log.write(args.id, header, sample.payload())?;
-                }
-                served += 1;
-            }
-            if notified == 0 && served == 0 {
-                break;
-            }
+    link.serve(&mut |header, entries| {
+        let received = swarm::clock::now_ns();
+        let velocity = controller.velocity(header, entries);
+        if let Some(log) = recorder.as_mut() {
+            log.write(args.id, header, entries)?;
         }
-        let result = waitset
-            .wait_and_process_once(|_| CallbackProgression::Continue)
-            .map_err(|e| anyhow!("wait: {e:?}"))?;
-        if result == WaitSetRunResult::TerminationRequest {
-            tracing::debug!(id = args.id, "stopping");
-            break;
-        }
-    }
+        Ok(Command {
+            tick: header.tick,
+            velocity: [velocity.x, velocity.y],
+            observation_received_ns: received,
+            sent_ns: swarm::clock::now_ns(),
+        })
+    })?;
     if let Some(log) = recorder {
         log.finish()?;
     }

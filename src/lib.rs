@@ -11,6 +11,8 @@ pub mod config;
 pub mod control;
 pub mod dynamics;
 pub mod iox;
+pub mod limits;
+pub mod link;
 pub mod logging;
 
 pub mod plot;
@@ -21,6 +23,7 @@ pub mod recorder;
 pub mod report;
 pub mod scenario;
 pub mod sensing;
+pub mod signals;
 pub mod sim;
 pub mod stepper;
 pub mod validate;

@@ -1,10 +1,13 @@
 //! `world`: owns the true state of a run. Each tick it sends every agent what its robot may
 //! know, waits for the commands, integrates, and publishes the whole state.
 //!
-//! Started by the supervisor; see DESIGN.md for the tick protocol.
+//! Started by the supervisor; see docs/DESIGN.md for the tick protocol.
 
-mod ports;
+mod measure;
+mod shm_link;
+mod state;
 mod tick;
+mod uds_link;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -12,6 +15,7 @@ use std::time::Duration;
 
 use clap::Parser;
 use swarm::iox::Namespace;
+use swarm::link::{Transport, WaitMode, WorldLink};
 use swarm::scenario::Scenario;
 
 /// Command line of the world process.
@@ -27,6 +31,15 @@ struct Args {
     /// The run's iceoryx2 namespace.
     #[command(flatten)]
     namespace: Namespace,
+    /// Transport of the control loop (observations and commands).
+    #[arg(long, value_enum, default_value_t = Transport::Iceoryx2)]
+    transport: Transport,
+    /// How to wait for commands.
+    #[arg(long, value_enum, default_value_t = WaitMode::Event)]
+    wait: WaitMode,
+    /// Write latency measurements (JSON) here when the world stops.
+    #[arg(long)]
+    measure: Option<PathBuf>,
     /// Seconds to wait for every agent and the supervisor to connect.
     #[arg(long, default_value_t = 30.0)]
     connect_timeout: f64,
@@ -45,12 +58,44 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> anyhow::Result<()> {
+    let started = swarm::clock::now_ns();
     let scn = Scenario::load(&args.config)?;
-    let ports = ports::WorldPorts::create(&args.namespace, &scn)?;
-    tracing::info!(robots = scn.robots.len(), prefix = %args.namespace.prefix, "services created");
-    if !ports.wait_for_peers(Duration::from_secs_f64(args.connect_timeout))? {
+    swarm::limits::raise_open_files(4 * scn.robots.len() as u64 + 64)?;
+    let node = swarm::iox::node(&args.namespace, "world")?;
+    let stop = || node.wait(Duration::ZERO).is_err();
+    let timeout = Duration::from_secs_f64(args.connect_timeout);
+    let mut measure = measure::Measurements::default();
+    // Every control-loop service or socket first, the state service last: its existence
+    // tells the supervisor that the world is ready for agents.
+    let shm_ports;
+    let waitset;
+    let mut shm;
+    let mut uds;
+    let link: &mut dyn WorldLink = match args.transport {
+        Transport::Iceoryx2 => {
+            shm_ports = shm_link::ShmPorts::create(&node, &scn)?;
+            waitset = shm_link::waitset()?;
+            shm = shm_link::ShmLink::new(&shm_ports, &waitset, args.wait)?;
+            &mut shm
+        }
+        Transport::Uds => {
+            uds = uds_link::UdsLink::bind(&args.namespace.root, scn.robots.len(), args.wait)?;
+            &mut uds
+        }
+    };
+    let state = state::StatePorts::create(&node, scn.robots.len())?;
+    tracing::info!(robots = scn.robots.len(), transport = ?args.transport, "services created");
+    if !link.wait_for_agents(timeout, &stop)? || !state.wait_for_reader(&node, timeout)? {
         return Ok(()); // asked to stop while waiting
     }
-    tracing::info!("all agents connected; lockstep starts");
-    tick::lockstep(&scn, &ports)
+    measure.connect_ns = swarm::clock::now_ns() - started;
+    tracing::info!(
+        connect_ms = measure.connect_ns / 1_000_000,
+        "all agents connected; lockstep starts"
+    );
+    let result = tick::lockstep(&scn, link, &state, &stop, &mut measure);
+    if let Some(path) = &args.measure {
+        measure.write(path)?;
+    }
+    result
 }

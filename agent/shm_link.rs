@@ -1,0 +1,137 @@
+//! The agent's end of the control loop over iceoryx2: it opens the services the world
+//! created, and answers each observation from its WaitSet (or by polling, in spin mode).
+
+use std::time::Duration;
+
+use anyhow::{anyhow, Result};
+use iceoryx2::port::{
+    listener::Listener, notifier::Notifier, publisher::Publisher, subscriber::Subscriber,
+};
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use swarm::iox::{self, CommandService, EventService, Namespace, ObservationService};
+use swarm::link::{AgentLink, WaitMode};
+use swarm::wire::{service, Command, Neighbour, ObservationHeader};
+
+/// The agent's node and ports.
+pub struct ShmAgent {
+    node: Node<ipc::Service>,
+    wake: Listener<ipc::Service>,
+    observations: Subscriber<ipc::Service, [Neighbour], ObservationHeader>,
+    world_wake: Notifier<ipc::Service>,
+    commands: Publisher<ipc::Service, Command, ()>,
+    mode: WaitMode,
+    _services: (
+        EventService,
+        ObservationService,
+        EventService,
+        CommandService,
+    ),
+}
+
+fn err(what: &str, e: impl std::fmt::Debug) -> anyhow::Error {
+    anyhow!("{what}: {e:?}")
+}
+
+impl ShmAgent {
+    /// Opens robot `id`'s services; the command publisher comes last, as the world takes it
+    /// for the sign that this agent is ready.
+    pub fn open(ns: &Namespace, id: u32, index: usize, mode: WaitMode) -> Result<Self> {
+        let node = iox::node(ns, &format!("agent-{id}"))?;
+        let wake_service = iox::open_event(&node, &service::agent_wake(id))?;
+        let wake = wake_service
+            .listener_builder()
+            .create()
+            .map_err(|e| err("wake listener", e))?;
+        let observation_service = iox::open_observation(&node, id)?;
+        let observations = observation_service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| err("observation subscriber", e))?;
+        let world_wake_service = iox::open_event(&node, service::WORLD_WAKE)?;
+        let world_wake = world_wake_service
+            .notifier_builder()
+            .default_event_id(EventId::new(index))
+            .create()
+            .map_err(|e| err("world wake notifier", e))?;
+        let command_service = iox::open_command(&node, id)?;
+        let commands = command_service.publisher_builder().create().map_err(|e| {
+            anyhow!("command publisher (is another process publishing as robot {id}?): {e:?}")
+        })?;
+        Ok(Self {
+            node,
+            wake,
+            observations,
+            world_wake,
+            commands,
+            mode,
+            _services: (
+                wake_service,
+                observation_service,
+                world_wake_service,
+                command_service,
+            ),
+        })
+    }
+
+    /// Answers every observation waiting; returns how many.
+    fn answer_all(
+        &self,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<usize> {
+        let mut served = 0;
+        while let Some(sample) = self.observations.receive().map_err(|e| err("receive", e))? {
+            let command = respond(sample.user_header(), sample.payload())?;
+            self.commands
+                .send_copy(command)
+                .map_err(|e| err("send command", e))?;
+            if self.mode == WaitMode::Event {
+                self.world_wake.notify().map_err(|e| err("wake world", e))?;
+            }
+            served += 1;
+        }
+        Ok(served)
+    }
+}
+
+impl AgentLink for ShmAgent {
+    fn serve(
+        &mut self,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<()> {
+        if self.mode == WaitMode::Spin {
+            let mut spins = 0u32;
+            loop {
+                if self.answer_all(respond)? == 0 {
+                    spins = spins.wrapping_add(1);
+                    if spins % 4096 == 0 && self.node.wait(Duration::ZERO).is_err() {
+                        return Ok(());
+                    }
+                    std::hint::spin_loop();
+                }
+            }
+        }
+        let waitset = WaitSetBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(|e| err("waitset", e))?;
+        let _guard = waitset
+            .attach_notification(&self.wake)
+            .map_err(|e| err("attach wake", e))?;
+        loop {
+            // Serve until a drain finds no notification and no observation is waiting: only
+            // then is a later notification sure to wake the WaitSet (iox::drain_notifications).
+            loop {
+                let notified = iox::drain_notifications(&self.wake, |_| {})?;
+                if self.answer_all(respond)? == 0 && notified == 0 {
+                    break;
+                }
+            }
+            let result = waitset
+                .wait_and_process_once(|_| CallbackProgression::Continue)
+                .map_err(|e| err("wait", e))?;
+            if result == WaitSetRunResult::TerminationRequest {
+                return Ok(());
+            }
+        }
+    }
+}

@@ -1,0 +1,80 @@
+//! The agent's end of the control loop over Unix datagram sockets (the benchmark's baseline).
+
+use std::os::unix::net::UnixDatagram;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use swarm::link::{self, AgentLink, WaitMode};
+use swarm::wire::{Command, Neighbour, ObservationHeader};
+
+/// The agent's socket and the world's address.
+pub struct UdsAgent {
+    socket: UnixDatagram,
+    world: PathBuf,
+    index: u32,
+    mode: WaitMode,
+}
+
+impl UdsAgent {
+    /// Binds robot `index`'s socket and says hello to the world.
+    pub fn open(root: &Path, index: usize, mode: WaitMode) -> Result<Self> {
+        swarm::signals::install();
+        let path = link::uds_agent(root, index);
+        let _ = std::fs::remove_file(&path);
+        let socket =
+            UnixDatagram::bind(&path).with_context(|| format!("bind {}", path.display()))?;
+        match mode {
+            WaitMode::Spin => socket.set_nonblocking(true)?,
+            // Bounded waits, so that SIGTERM is seen promptly.
+            WaitMode::Event => socket.set_read_timeout(Some(Duration::from_millis(50)))?,
+        }
+        let world = link::uds_world(root);
+        socket
+            .send_to(&link::encode_hello(index as u32), &world)
+            .with_context(|| format!("hello to {}", world.display()))?;
+        Ok(Self {
+            socket,
+            world,
+            index: index as u32,
+            mode,
+        })
+    }
+}
+
+impl AgentLink for UdsAgent {
+    fn serve(
+        &mut self,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<()> {
+        let mut buf = vec![0u8; 1 << 16];
+        let mut out = Vec::with_capacity(64);
+        let mut entries = Vec::new();
+        while !swarm::signals::stop_requested() {
+            match self.socket.recv(&mut buf) {
+                Ok(n) => {
+                    let header = link::decode_observation(&buf[..n], &mut entries)?;
+                    let command = respond(&header, &entries)?;
+                    link::encode_command(&mut out, self.index, &command);
+                    self.socket
+                        .send_to(&out, &self.world)
+                        .context("send command")?;
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock
+                            | std::io::ErrorKind::TimedOut
+                            | std::io::ErrorKind::Interrupted
+                    ) =>
+                {
+                    if self.mode == WaitMode::Spin {
+                        std::hint::spin_loop();
+                    }
+                }
+                Err(e) => return Err(e).context("receive observation"),
+            }
+        }
+        Ok(())
+    }
+}

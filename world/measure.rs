@@ -1,0 +1,136 @@
+//! What the world measures of its control loop, for `supervisor bench`: latency histograms
+//! from the shared monotonic clock, written as JSON when the world stops.
+
+use std::path::Path;
+
+use anyhow::Result;
+use hdrhistogram::Histogram;
+use serde::Serialize;
+
+/// Quantiles of one latency, in microseconds.
+#[derive(Debug, Serialize)]
+pub struct Quantiles {
+    samples: u64,
+    min: f64,
+    p50: f64,
+    p90: f64,
+    p99: f64,
+    p999: f64,
+    max: f64,
+}
+
+/// Histograms of the tick, the two hops and the agents' compute time, plus counters.
+pub struct Measurements {
+    tick: Histogram<u64>,
+    to_agent: Histogram<u64>,
+    compute: Histogram<u64>,
+    to_world: Histogram<u64>,
+    /// Ticks run.
+    pub ticks: u64,
+    /// Commands that missed their deadline or were stale.
+    pub misses: u64,
+    /// Commands received.
+    pub commands: u64,
+    /// Nanoseconds from process start to every agent connected.
+    pub connect_ns: u64,
+    /// Nanoseconds from the first tick to the last.
+    pub run_ns: u64,
+}
+
+fn histogram() -> Histogram<u64> {
+    Histogram::new_with_bounds(1, 60_000_000_000, 3).expect("valid histogram bounds")
+}
+
+impl Default for Measurements {
+    fn default() -> Self {
+        Self {
+            tick: histogram(),
+            to_agent: histogram(),
+            compute: histogram(),
+            to_world: histogram(),
+            ticks: 0,
+            misses: 0,
+            commands: 0,
+            connect_ns: 0,
+            run_ns: 0,
+        }
+    }
+}
+
+fn quantiles(h: &Histogram<u64>) -> Quantiles {
+    let us = |v: u64| v as f64 / 1000.0;
+    Quantiles {
+        samples: h.len(),
+        min: us(h.min()),
+        p50: us(h.value_at_quantile(0.5)),
+        p90: us(h.value_at_quantile(0.9)),
+        p99: us(h.value_at_quantile(0.99)),
+        p999: us(h.value_at_quantile(0.999)),
+        max: us(h.max()),
+    }
+}
+
+impl Measurements {
+    /// Records one tick's duration.
+    pub fn tick(&mut self, ns: u64) {
+        self.ticks += 1;
+        let _ = self.tick.record(ns.max(1));
+    }
+
+    /// Records one command's path: observation sent, received by the agent, command sent,
+    /// command received by the world.
+    pub fn command(
+        &mut self,
+        observation_sent: u64,
+        observation_received: u64,
+        command_sent: u64,
+        command_received: u64,
+    ) {
+        self.commands += 1;
+        let _ = self
+            .to_agent
+            .record(observation_received.saturating_sub(observation_sent).max(1));
+        let _ = self
+            .compute
+            .record(command_sent.saturating_sub(observation_received).max(1));
+        let _ = self
+            .to_world
+            .record(command_received.saturating_sub(command_sent).max(1));
+    }
+
+    /// Writes the JSON summary.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        #[derive(Serialize)]
+        struct Out {
+            ticks: u64,
+            commands: u64,
+            misses: u64,
+            connect_ms: f64,
+            run_s: f64,
+            ticks_per_second: f64,
+            tick_us: Quantiles,
+            to_agent_us: Quantiles,
+            compute_us: Quantiles,
+            to_world_us: Quantiles,
+        }
+        let run_s = self.run_ns as f64 / 1e9;
+        let out = Out {
+            ticks: self.ticks,
+            commands: self.commands,
+            misses: self.misses,
+            connect_ms: self.connect_ns as f64 / 1e6,
+            run_s,
+            ticks_per_second: if run_s > 0.0 {
+                self.ticks as f64 / run_s
+            } else {
+                0.0
+            },
+            tick_us: quantiles(&self.tick),
+            to_agent_us: quantiles(&self.to_agent),
+            compute_us: quantiles(&self.compute),
+            to_world_us: quantiles(&self.to_world),
+        };
+        swarm::report::write_json(path, &out)?;
+        Ok(())
+    }
+}

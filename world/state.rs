@@ -1,0 +1,70 @@
+//! The world's state stream to the supervisor (always iceoryx2, whatever the control loop's
+//! transport): created last, so that it existing tells the supervisor the world is ready.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, bail, Result};
+use iceoryx2::port::{notifier::Notifier, publisher::Publisher};
+use iceoryx2::prelude::*;
+use swarm::iox::{self, EventService, StateService};
+use swarm::wire::{RobotState, StateHeader};
+
+/// The state publisher and its wake event.
+pub struct StatePorts {
+    publisher: Publisher<ipc::Service, [RobotState], StateHeader>,
+    wake: Notifier<ipc::Service>,
+    service: StateService,
+    _wake_service: EventService,
+}
+
+impl StatePorts {
+    /// Creates the state service (the world's last) for `robots` robots.
+    pub fn create(node: &Node<ipc::Service>, robots: usize) -> Result<Self> {
+        let (service, wake_service) = iox::create_state(node)?;
+        let publisher = service
+            .publisher_builder()
+            .initial_max_slice_len(robots.max(1))
+            .backpressure_strategy(iox::state_backpressure())
+            .create()
+            .map_err(|e| anyhow!("state publisher: {e:?}"))?;
+        let wake = wake_service
+            .notifier_builder()
+            .create()
+            .map_err(|e| anyhow!("state wake notifier: {e:?}"))?;
+        Ok(Self {
+            publisher,
+            wake,
+            service,
+            _wake_service: wake_service,
+        })
+    }
+
+    /// Waits until a reader (the supervisor) holds the state; false if asked to stop first.
+    pub fn wait_for_reader(&self, node: &Node<ipc::Service>, timeout: Duration) -> Result<bool> {
+        let start = Instant::now();
+        while self.service.dynamic_config().number_of_subscribers() == 0 {
+            if start.elapsed() > timeout {
+                bail!("no reader of the state within {timeout:?}");
+            }
+            if node.wait(Duration::from_millis(1)).is_err() {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Publishes one tick's state and wakes the readers.
+    pub fn publish(&self, header: StateHeader, record: &[RobotState]) -> Result<()> {
+        let mut sample = self
+            .publisher
+            .loan_slice_uninit(record.len())
+            .map_err(|e| anyhow!("loan state: {e:?}"))?;
+        *sample.user_header_mut() = header;
+        let sample = sample.write_from_fn(|k| record[k]);
+        sample.send().map_err(|e| anyhow!("send state: {e:?}"))?;
+        self.wake
+            .notify()
+            .map_err(|e| anyhow!("wake state readers: {e:?}"))?;
+        Ok(())
+    }
+}

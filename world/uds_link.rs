@@ -1,0 +1,143 @@
+//! The world's end of the control loop over Unix datagram sockets: the baseline the benchmark
+//! compares iceoryx2 with. Each message is one datagram (one copy into the kernel, one out).
+
+use std::os::unix::net::UnixDatagram;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use swarm::link::{self, Flow, FromAgent, WaitMode, WorldLink};
+use swarm::wire::{Command, Neighbour, ObservationHeader};
+
+/// The world's socket and its agents' addresses.
+pub struct UdsLink {
+    socket: UnixDatagram,
+    agents: Vec<PathBuf>,
+    mode: WaitMode,
+    send_buf: Vec<u8>,
+    recv_buf: Vec<u8>,
+}
+
+/// Longest wait in one receive call, so that a termination request is seen promptly.
+const SLICE: Duration = Duration::from_millis(20);
+
+impl UdsLink {
+    /// Binds the world's socket under the run's root, for `robots` agents.
+    pub fn bind(root: &Path, robots: usize, mode: WaitMode) -> Result<Self> {
+        std::fs::create_dir_all(link::uds_dir(root))
+            .with_context(|| format!("create {}", link::uds_dir(root).display()))?;
+        let path = link::uds_world(root);
+        let _ = std::fs::remove_file(&path);
+        let socket =
+            UnixDatagram::bind(&path).with_context(|| format!("bind {}", path.display()))?;
+        if mode == WaitMode::Spin {
+            socket.set_nonblocking(true)?;
+        }
+        Ok(Self {
+            socket,
+            agents: (0..robots).map(|i| link::uds_agent(root, i)).collect(),
+            mode,
+            send_buf: Vec::new(),
+            recv_buf: vec![0u8; 1 << 16],
+        })
+    }
+
+    /// Receives one datagram before `until`; `None` when the time is up.
+    fn receive(&mut self, until: Instant) -> Result<Option<FromAgent>> {
+        loop {
+            let now = Instant::now();
+            if now >= until {
+                return Ok(None);
+            }
+            if self.mode == WaitMode::Event {
+                self.socket
+                    .set_read_timeout(Some((until - now).min(SLICE)))?;
+            }
+            match self.socket.recv(&mut self.recv_buf) {
+                Ok(n) => return link::decode_from_agent(&self.recv_buf[..n]).map(Some),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock
+                            | std::io::ErrorKind::TimedOut
+                            | std::io::ErrorKind::Interrupted
+                    ) =>
+                {
+                    if self.mode == WaitMode::Event {
+                        return Ok(None);
+                    }
+                    std::hint::spin_loop();
+                }
+                Err(e) => return Err(e).context("receive from agents"),
+            }
+        }
+    }
+}
+
+impl WorldLink for UdsLink {
+    fn wait_for_agents(&mut self, timeout: Duration, stop: &dyn Fn() -> bool) -> Result<bool> {
+        let start = Instant::now();
+        let mut seen = vec![false; self.agents.len()];
+        let mut missing = seen.len();
+        while missing > 0 {
+            if start.elapsed() > timeout {
+                bail!("{missing} agents did not say hello within {timeout:?}");
+            }
+            if stop() {
+                return Ok(false);
+            }
+            if let Some(FromAgent::Hello(i)) = self.receive(Instant::now() + SLICE)? {
+                if i < seen.len() && !seen[i] {
+                    seen[i] = true;
+                    missing -= 1;
+                }
+            }
+        }
+        Ok(true)
+    }
+
+    fn send_observation(
+        &mut self,
+        i: usize,
+        header: &ObservationHeader,
+        entries: &[Neighbour],
+    ) -> Result<()> {
+        let header = ObservationHeader {
+            sent_ns: swarm::clock::now_ns(),
+            ..*header
+        };
+        link::encode_observation(&mut self.send_buf, &header, entries);
+        self.socket
+            .send_to(&self.send_buf, &self.agents[i])
+            .with_context(|| format!("send observation to {}", self.agents[i].display()))?;
+        Ok(())
+    }
+
+    fn receive_commands(
+        &mut self,
+        until: Instant,
+        stop: &dyn Fn() -> bool,
+        on_command: &mut dyn FnMut(usize, &Command) -> bool,
+    ) -> Result<Flow> {
+        loop {
+            let slice = (Instant::now() + SLICE).min(until);
+            match self.receive(slice)? {
+                Some(FromAgent::Command(i, command)) => {
+                    if i < self.agents.len() && on_command(i, &command) {
+                        return Ok(Flow::Done);
+                    }
+                }
+                Some(FromAgent::Hello(_)) => {}
+                None => {
+                    // Only between datagrams: the check costs a syscall.
+                    if stop() {
+                        return Ok(Flow::Terminate);
+                    }
+                    if Instant::now() >= until {
+                        return Ok(Flow::TimedOut);
+                    }
+                }
+            }
+        }
+    }
+}
