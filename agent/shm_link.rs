@@ -104,7 +104,7 @@ impl AgentLink for ShmAgent {
             loop {
                 if self.answer_all(respond)? == 0 {
                     spins = spins.wrapping_add(1);
-                    if spins % 4096 == 0 && self.node.wait(Duration::ZERO).is_err() {
+                    if spins.is_multiple_of(4096) && self.node.wait(Duration::ZERO).is_err() {
                         return Ok(());
                     }
                     std::hint::spin_loop();

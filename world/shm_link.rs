@@ -223,7 +223,7 @@ impl WorldLink for ShmLink<'_> {
                         // Poll every subscriber; the notifications are drained all the same.
                         self.woken.extend(0..n);
                         spins = spins.wrapping_add(1);
-                        if spins % 4096 == 0 && stop() {
+                        if spins.is_multiple_of(4096) && stop() {
                             return Ok(Flow::Terminate);
                         }
                         std::hint::spin_loop();
