@@ -31,9 +31,9 @@ pub fn lockstep(
     while stepper.tick() < scn.max_ticks {
         let tick = stepper.tick();
         let start = now_ns();
-        for i in 0..n {
+        for (i, sent) in sent_at.iter_mut().enumerate() {
             let header = stepper.observe(i, &mut entries);
-            sent_at[i] = now_ns();
+            *sent = now_ns();
             link.send_observation(i, &header, &entries)?;
         }
         commands.fill(None);
