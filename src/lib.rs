@@ -16,6 +16,7 @@ pub mod link;
 pub mod logging;
 
 pub mod plot;
+pub mod plot_bench;
 pub mod plot_sweep;
 pub mod potential;
 pub mod recorder;

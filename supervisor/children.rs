@@ -17,6 +17,16 @@ pub struct RunChild {
     pub log: PathBuf,
     child: Child,
     status: Option<ExitStatus>,
+    usage: Option<Usage>,
+}
+
+/// What a finished child cost: CPU time and peak memory, from `wait4(2)`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Usage {
+    /// User plus system CPU seconds.
+    pub cpu_s: f64,
+    /// Peak resident set size in kilobytes.
+    pub max_rss_kb: u64,
 }
 
 /// The directory of the running supervisor binary, where `world` and `agent` are built too.
@@ -69,6 +79,7 @@ impl RunChild {
             log,
             child,
             status: None,
+            usage: None,
         })
     }
 
@@ -80,9 +91,38 @@ impl RunChild {
     /// The exit status once the process has ended (reaping it).
     pub fn exited(&mut self) -> Option<ExitStatus> {
         if self.status.is_none() {
-            self.status = self.child.try_wait().ok().flatten();
+            self.reap(libc::WNOHANG);
         }
         self.status
+    }
+
+    /// CPU time and peak memory, once the process has been reaped.
+    pub fn usage(&self) -> Option<Usage> {
+        self.usage
+    }
+
+    /// Reaps the child with `wait4` (which, unlike `waitpid`, reports its resource usage).
+    fn reap(&mut self, flags: libc::c_int) {
+        use std::os::unix::process::ExitStatusExt;
+        let mut status: libc::c_int = 0;
+        // SAFETY: zeroed rusage is a valid value; wait4 fills it for our own child.
+        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        let pid = unsafe {
+            libc::wait4(
+                self.child.id() as libc::pid_t,
+                &mut status,
+                flags,
+                &mut usage,
+            )
+        };
+        if pid == self.child.id() as libc::pid_t {
+            self.status = Some(ExitStatus::from_raw(status));
+            let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+            self.usage = Some(Usage {
+                cpu_s: seconds(usage.ru_utime) + seconds(usage.ru_stime),
+                max_rss_kb: usage.ru_maxrss as u64,
+            });
+        }
     }
 
     fn signal(&self, signal: libc::c_int) {
@@ -115,7 +155,7 @@ pub fn stop_all(children: &mut [RunChild], grace: Duration) {
         if c.exited().is_none() {
             tracing::warn!(child = %c.name, pid = c.pid(), "did not stop on SIGTERM; killing");
             c.signal(libc::SIGKILL);
-            c.status = c.child.wait().ok();
+            c.reap(0);
         }
     }
 }

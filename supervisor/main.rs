@@ -5,6 +5,7 @@
 //! Exit codes: 0 converged, 1 not converged (trapped, collision, timeout), 2 bad config or
 //! usage, 3 runtime failure (a process died, the run was interrupted).
 
+mod bench;
 mod check;
 mod children;
 mod outdir;
@@ -19,6 +20,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use swarm::iox::Namespace;
+use swarm::link::{Transport, WaitMode};
 use swarm::report::Report;
 use swarm::scenario::Scenario;
 
@@ -48,6 +50,12 @@ enum Cmd {
         /// Make every agent log each observation it receives (out/observations/agent-<id>.csv).
         #[arg(long)]
         record_observations: bool,
+        /// Transport of the control loop.
+        #[arg(long, value_enum, default_value_t = Transport::Iceoryx2)]
+        transport: Transport,
+        /// How the world and agents wait for messages (spin burns a core per process).
+        #[arg(long, value_enum, default_value_t = WaitMode::Event)]
+        wait: WaitMode,
     },
     /// Run a config in-process (no processes, same maths) and write the same files.
     Simulate {
@@ -92,6 +100,25 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Benchmark the control loop through real processes: iceoryx2 against Unix datagram
+    /// sockets, from 1 to 256 agents (about a minute with the defaults).
+    Bench {
+        /// Agent counts, comma-separated.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 4, 16, 64, 256])]
+        agents: Vec<usize>,
+        /// Lockstep ticks per case.
+        #[arg(long, default_value_t = 2000)]
+        ticks: u64,
+        /// Transports, comma-separated.
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![Transport::Iceoryx2, Transport::Uds])]
+        transport: Vec<Transport>,
+        /// Wait modes, comma-separated (spin runs only where every process has a core).
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![WaitMode::Event, WaitMode::Spin])]
+        wait: Vec<WaitMode>,
+        /// Output directory (default: runs/bench-<UTC time>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
     /// critical points with types and basins) without running.
     Check {
@@ -103,11 +130,43 @@ enum Cmd {
 fn main() -> ExitCode {
     swarm::logging::init("warn");
     let cli = Cli::parse();
+    if let Cmd::Bench {
+        agents,
+        ticks,
+        transport,
+        wait,
+        out,
+    } = cli.command
+    {
+        let opts = bench::BenchOptions {
+            agents,
+            ticks,
+            transports: transport,
+            waits: wait,
+            out: out.unwrap_or_else(|| outdir::default_for("bench", "run")),
+        };
+        if let Err(e) = swarm::limits::raise_open_files(
+            8 * opts.agents.iter().max().copied().unwrap_or(1) as u64 + 256,
+        ) {
+            eprintln!("warning: {e:#}");
+        }
+        return match bench::bench(&opts) {
+            Ok(_) => {
+                println!("results: {}/bench.json, bench.csv, tick-latency-vs-agents.svg, tick-latency-cdf.svg", opts.out.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(3)
+            }
+        };
+    }
     let config = match &cli.command {
         Cmd::Run { config, .. }
         | Cmd::Simulate { config, .. }
         | Cmd::Sweep { config, .. }
         | Cmd::Check { config } => config.clone(),
+        Cmd::Bench { .. } => unreachable!("bench returned above"),
     };
     let scn = match Scenario::load(&config) {
         Ok(scn) => scn,
@@ -117,6 +176,7 @@ fn main() -> ExitCode {
         }
     };
     let outcome = match cli.command {
+        Cmd::Bench { .. } => unreachable!("bench returned above"),
         Cmd::Check { .. } => {
             check::print(&scn);
             return match check::print_certificate(&scn) {
@@ -184,6 +244,8 @@ fn main() -> ExitCode {
             iox_prefix,
             iox_root,
             record_observations,
+            transport,
+            wait,
             ..
         } => {
             let out = out.unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
@@ -197,6 +259,9 @@ fn main() -> ExitCode {
                 out,
                 namespace,
                 record_observations,
+                transport,
+                wait,
+                measure: None,
             };
             run::run(&scn, &opts).map(|r| (r, opts.out))
         }

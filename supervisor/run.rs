@@ -8,13 +8,14 @@ use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 use swarm::control::{Controller, Law};
 use swarm::iox::{self, Namespace};
+use swarm::link::{Transport, WaitMode};
 use swarm::recorder::{Recorder, RunFacts};
 use swarm::report::Report;
 use swarm::scenario::Scenario;
 use swarm::verdict::Outcome;
 use swarm::wire::service;
 
-use crate::children::{sibling_binary, stop_all, RunChild};
+use crate::children::{sibling_binary, stop_all, RunChild, Usage};
 use crate::progress::Progress;
 
 /// What `run` needs besides the scenario.
@@ -27,14 +28,36 @@ pub struct RunOptions {
     pub namespace: Namespace,
     /// Make every agent record what it received into `out/observations/`.
     pub record_observations: bool,
+    /// Transport of the control loop and how processes wait.
+    pub transport: Transport,
+    /// How the world and agents wait for messages.
+    pub wait: WaitMode,
+    /// Where the world writes its latency measurements, if anywhere.
+    pub measure: Option<PathBuf>,
+}
+
+/// What `run` returns besides the report: the processes' cost and the spawn time.
+pub struct RunCost {
+    /// The world's CPU time and peak memory.
+    pub world: Option<Usage>,
+    /// Each agent's, in robot order.
+    pub agents: Vec<Option<Usage>>,
+    /// `clock::now_ns` when the world was spawned.
+    pub spawned_at_ns: u64,
 }
 
 /// Runs `scn` as processes and writes its results; the run's files are removed in any case.
 pub fn run(scn: &Scenario, opts: &RunOptions) -> Result<Report> {
+    run_costed(scn, opts).map(|(report, _)| report)
+}
+
+/// [`run`], also returning what the processes cost.
+pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)> {
     let logs = opts.out.join("logs");
     std::fs::create_dir_all(&logs).with_context(|| format!("create {}", logs.display()))?;
     let mut children = Vec::with_capacity(scn.robots.len() + 1);
     let started = Instant::now();
+    let spawned_at_ns = swarm::clock::now_ns();
     let result = drive(scn, opts, &logs, &mut children, started);
     let wall = started.elapsed();
     stop_all(&mut children, Duration::from_secs(3));
@@ -50,7 +73,12 @@ pub fn run(scn: &Scenario, opts: &RunOptions) -> Result<Report> {
         world_exit: children.first_mut().and_then(exit),
         agent_exits: children.iter_mut().skip(1).map(exit).collect(),
     };
-    Ok(recorder.finish(outcome, facts)?)
+    let cost = RunCost {
+        world: children.first().and_then(RunChild::usage),
+        agents: children.iter().skip(1).map(RunChild::usage).collect(),
+        spawned_at_ns,
+    };
+    Ok((recorder.finish(outcome, facts)?, cost))
 }
 
 /// Spawns, follows and judges the run; returns the outcome, the recording and the world's
@@ -67,6 +95,11 @@ fn drive(
     let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
     let mut world_args = vec!["--config".to_string(), config.display().to_string()];
     world_args.extend(opts.namespace.to_args());
+    world_args.extend(link_args(opts));
+    if let Some(path) = &opts.measure {
+        world_args.push("--measure".into());
+        world_args.push(path.display().to_string());
+    }
     children.push(RunChild::spawn(
         "world".into(),
         &sibling_binary("world")?,
@@ -187,6 +220,7 @@ fn spawn_agents(
             Law::Formation => "formation",
         };
         let mut args = opts.namespace.to_args();
+        args.extend(link_args(opts));
         for (flag, value) in [
             ("--id", robot.id.to_string()),
             ("--index", index.to_string()),
@@ -218,6 +252,24 @@ fn spawn_agents(
         )?);
     }
     Ok(())
+}
+
+/// `--transport` and `--wait` as the world and agents take them.
+fn link_args(opts: &RunOptions) -> Vec<String> {
+    let transport = match opts.transport {
+        Transport::Iceoryx2 => "iceoryx2",
+        Transport::Uds => "uds",
+    };
+    let wait = match opts.wait {
+        WaitMode::Event => "event",
+        WaitMode::Spin => "spin",
+    };
+    vec![
+        "--transport".into(),
+        transport.into(),
+        "--wait".into(),
+        wait.into(),
+    ]
 }
 
 /// The first child found dead, described.

@@ -336,6 +336,9 @@ fn replay(
                 None => Namespace::unique(),
             },
             record_observations: false,
+            transport: swarm::link::Transport::Iceoryx2,
+            wait: swarm::link::WaitMode::Event,
+            measure: None,
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs

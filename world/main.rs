@@ -88,7 +88,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
     if !link.wait_for_agents(timeout, &stop)? || !state.wait_for_reader(&node, timeout)? {
         return Ok(()); // asked to stop while waiting
     }
-    measure.connect_ns = swarm::clock::now_ns() - started;
+    measure.connected_at_ns = swarm::clock::now_ns();
+    measure.connect_ns = measure.connected_at_ns - started;
     tracing::info!(
         connect_ms = measure.connect_ns / 1_000_000,
         "all agents connected; lockstep starts"

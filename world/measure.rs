@@ -33,6 +33,8 @@ pub struct Measurements {
     pub commands: u64,
     /// Nanoseconds from process start to every agent connected.
     pub connect_ns: u64,
+    /// `clock::now_ns` when every agent was connected.
+    pub connected_at_ns: u64,
     /// Nanoseconds from the first tick to the last.
     pub run_ns: u64,
 }
@@ -52,6 +54,7 @@ impl Default for Measurements {
             misses: 0,
             commands: 0,
             connect_ns: 0,
+            connected_at_ns: 0,
             run_ns: 0,
         }
     }
@@ -68,6 +71,19 @@ fn quantiles(h: &Histogram<u64>) -> Quantiles {
         p999: us(h.value_at_quantile(0.999)),
         max: us(h.max()),
     }
+}
+
+/// The distribution at 200 quantiles, denser in the tail.
+fn cdf(h: &Histogram<u64>) -> Vec<(f64, f64)> {
+    if h.is_empty() {
+        return Vec::new();
+    }
+    (0..200)
+        .map(|k| {
+            let q = 1.0 - 10f64.powf(-4.0 * k as f64 / 199.0);
+            (h.value_at_quantile(q) as f64 / 1000.0, q)
+        })
+        .collect()
 }
 
 impl Measurements {
@@ -106,12 +122,15 @@ impl Measurements {
             commands: u64,
             misses: u64,
             connect_ms: f64,
+            connected_at_ns: u64,
             run_s: f64,
             ticks_per_second: f64,
             tick_us: Quantiles,
             to_agent_us: Quantiles,
             compute_us: Quantiles,
             to_world_us: Quantiles,
+            /// (latency µs, fraction of ticks at or below it), for a CDF plot.
+            tick_cdf: Vec<(f64, f64)>,
         }
         let run_s = self.run_ns as f64 / 1e9;
         let out = Out {
@@ -119,6 +138,7 @@ impl Measurements {
             commands: self.commands,
             misses: self.misses,
             connect_ms: self.connect_ns as f64 / 1e6,
+            connected_at_ns: self.connected_at_ns,
             run_s,
             ticks_per_second: if run_s > 0.0 {
                 self.ticks as f64 / run_s
@@ -129,6 +149,7 @@ impl Measurements {
             to_agent_us: quantiles(&self.to_agent),
             compute_us: quantiles(&self.compute),
             to_world_us: quantiles(&self.to_world),
+            tick_cdf: cdf(&self.tick),
         };
         swarm::report::write_json(path, &out)?;
         Ok(())

@@ -1,0 +1,363 @@
+//! `supervisor bench`: the real world → agent → world control loop through real processes,
+//! over iceoryx2 and over Unix datagram sockets in the same run, from 1 to 256 agents.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use swarm::iox::Namespace;
+use swarm::link::{Transport, WaitMode};
+use swarm::plot_bench::{write_cdf_svg, write_scaling_svg, Series};
+use swarm::report::write_json;
+use swarm::scenario::Scenario;
+
+use crate::run::{run_costed, RunOptions};
+
+/// What the user asked for.
+pub struct BenchOptions {
+    /// Agent counts.
+    pub agents: Vec<usize>,
+    /// Lockstep ticks per case.
+    pub ticks: u64,
+    /// Transports to compare.
+    pub transports: Vec<Transport>,
+    /// Wait modes; spin only runs where a core is free for each spinning process.
+    pub waits: Vec<WaitMode>,
+    /// Output directory.
+    pub out: PathBuf,
+}
+
+/// The machine, recorded in every row.
+#[derive(Debug, Clone, Serialize)]
+pub struct Machine {
+    cpu: String,
+    cores: usize,
+    kernel: String,
+    profile: &'static str,
+}
+
+impl Machine {
+    fn read() -> Self {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+            })
+            .unwrap_or_else(|| "unknown".into());
+        let kernel = std::fs::read_to_string("/proc/sys/kernel/osrelease")
+            .map(|s| s.trim().to_string())
+            .unwrap_or_default();
+        Self {
+            cpu,
+            cores: std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1),
+            kernel,
+            profile: if cfg!(debug_assertions) {
+                "debug"
+            } else {
+                "release"
+            },
+        }
+    }
+}
+
+/// One measured case.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    transport: Transport,
+    wait: WaitMode,
+    agents: usize,
+    ticks: u64,
+    ticks_per_second: f64,
+    tick_us: serde_json::Value,
+    to_agent_us: serde_json::Value,
+    compute_us: serde_json::Value,
+    to_world_us: serde_json::Value,
+    deadline_misses: u64,
+    spawn_to_connected_ms: f64,
+    world_cpu_s: f64,
+    world_max_rss_kb: u64,
+    agent_cpu_s_mean: f64,
+    agent_max_rss_kb: u64,
+    #[serde(skip)]
+    tick_cdf: Vec<(f64, f64)>,
+    machine: Machine,
+}
+
+/// A config with `n` robots that never converges within `ticks`: a ring formation (or, for
+/// one robot, a navigation to a goal far away), so every tick carries real work.
+fn workload(n: usize, ticks: u64) -> String {
+    let head = format!(
+        "version = 1\ndescription = \"bench workload, {n} robots\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\n[repulsive]\nk_r = 1e-6\nd = 0.01\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n"
+    );
+    if n == 1 {
+        return head + "[navigation]\nk_a = 0.001\nstart = [0.0, 0.0]\ngoal = [1000.0, 0.0]\n";
+    }
+    let mut s = head + "[formation]\nrobot_radius = 0.01\ngain = 1.0\n";
+    let radius = n as f64 * 0.2;
+    let at = |k: usize, r: f64, phase: f64| {
+        let a = std::f64::consts::TAU * k as f64 / n as f64 + phase;
+        [r * a.cos(), r * a.sin()]
+    };
+    for k in 0..n {
+        let p = at(k, radius, 0.0);
+        s += &format!(
+            "[[formation.robots]]\nid = {}\nstart = [{:?}, {:?}]\n",
+            k + 1,
+            p[0],
+            p[1]
+        );
+    }
+    for k in 0..n {
+        let j = (k + 1) % n;
+        if n == 2 && k == 1 {
+            break;
+        }
+        let (a, b) = (at(k, radius * 0.5, 0.3), at(j, radius * 0.5, 0.3));
+        s += &format!(
+            "[[formation.edges]]\nrobots = [{}, {}]\noffset = [{:?}, {:?}]\n",
+            k + 1,
+            j + 1,
+            a[0] - b[0],
+            a[1] - b[1]
+        );
+    }
+    s
+}
+
+fn name(t: Transport, w: WaitMode) -> String {
+    let t = match t {
+        Transport::Iceoryx2 => "iceoryx2",
+        Transport::Uds => "uds",
+    };
+    let w = match w {
+        WaitMode::Event => "event",
+        WaitMode::Spin => "spin",
+    };
+    format!("{t}-{w}")
+}
+
+/// Runs every case, writes bench.json, bench.csv and the plots, prints the table.
+pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
+    let machine = Machine::read();
+    std::fs::create_dir_all(opts.out.join("configs"))?;
+    let mut rows = Vec::new();
+    for &n in &opts.agents {
+        let config = opts.out.join("configs").join(format!("ring-{n}.toml"));
+        std::fs::write(&config, workload(n, opts.ticks))?;
+        let scn = Scenario::load(&config)?;
+        for &transport in &opts.transports {
+            for &wait in &opts.waits {
+                if wait == WaitMode::Spin && n + 1 > machine.cores {
+                    eprintln!(
+                        "  skip {} with {n} agents: spinning needs a core per process ({} cores)",
+                        name(transport, wait),
+                        machine.cores
+                    );
+                    continue;
+                }
+                eprintln!(
+                    "  {} with {n} agents, {} ticks…",
+                    name(transport, wait),
+                    opts.ticks
+                );
+                rows.push(case(&scn, &config, n, transport, wait, opts, &machine)?);
+            }
+        }
+    }
+    write_json(&opts.out.join("bench.json"), &rows)?;
+    write_csv(&opts.out.join("bench.csv"), &rows)?;
+    plots(&opts.out, &rows)?;
+    print_table(&rows, &machine);
+    Ok(rows)
+}
+
+fn case(
+    scn: &Scenario,
+    config: &Path,
+    n: usize,
+    transport: Transport,
+    wait: WaitMode,
+    opts: &BenchOptions,
+    machine: &Machine,
+) -> Result<BenchRow> {
+    let dir = opts
+        .out
+        .join("cases")
+        .join(format!("{}-{n}", name(transport, wait)));
+    let measure = dir.join("measure.json");
+    let run_opts = RunOptions {
+        config: config.to_path_buf(),
+        out: dir.clone(),
+        namespace: Namespace::unique(),
+        record_observations: false,
+        transport,
+        wait,
+        measure: Some(measure.clone()),
+    };
+    let (report, cost) = run_costed(scn, &run_opts)?;
+    let text = std::fs::read_to_string(&measure)
+        .with_context(|| format!("the world wrote no measurements ({})", report.summary))?;
+    let m: serde_json::Value = serde_json::from_str(&text)?;
+    let agents: Vec<_> = cost.agents.iter().flatten().collect();
+    let connected_at = m["connected_at_ns"].as_u64().unwrap_or(0);
+    let cdf = m["tick_cdf"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|p| Some((p[0].as_f64()?, p[1].as_f64()?)))
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(BenchRow {
+        transport,
+        wait,
+        agents: n,
+        ticks: m["ticks"].as_u64().unwrap_or(0),
+        ticks_per_second: m["ticks_per_second"].as_f64().unwrap_or(0.0),
+        tick_us: m["tick_us"].clone(),
+        to_agent_us: m["to_agent_us"].clone(),
+        compute_us: m["compute_us"].clone(),
+        to_world_us: m["to_world_us"].clone(),
+        deadline_misses: m["misses"].as_u64().unwrap_or(0),
+        spawn_to_connected_ms: connected_at.saturating_sub(cost.spawned_at_ns) as f64 / 1e6,
+        world_cpu_s: cost.world.map_or(0.0, |u| u.cpu_s),
+        world_max_rss_kb: cost.world.map_or(0, |u| u.max_rss_kb),
+        agent_cpu_s_mean: agents.iter().map(|u| u.cpu_s).sum::<f64>() / agents.len().max(1) as f64,
+        agent_max_rss_kb: agents.iter().map(|u| u.max_rss_kb).max().unwrap_or(0),
+        tick_cdf: cdf,
+        machine: machine.clone(),
+    })
+}
+
+fn q(v: &serde_json::Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or(f64::NAN)
+}
+
+fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let stats = ["min", "p50", "p90", "p99", "p999", "max"];
+    let mut header = String::from("transport,wait,agents,ticks,ticks_per_second");
+    for what in ["tick_us", "to_agent_us", "compute_us", "to_world_us"] {
+        for s in stats {
+            header += &format!(",{what}_{s}");
+        }
+    }
+    header += ",deadline_misses,spawn_to_connected_ms,world_cpu_s,world_max_rss_kb,agent_cpu_s_mean,agent_max_rss_kb,cpu,cores,kernel,profile";
+    writeln!(out, "{header}")?;
+    for r in rows {
+        let mut line = format!(
+            "{},{},{},{},{:.1}",
+            name(r.transport, r.wait).split('-').next().unwrap_or(""),
+            name(r.transport, r.wait).split('-').nth(1).unwrap_or(""),
+            r.agents,
+            r.ticks,
+            r.ticks_per_second
+        );
+        for v in [&r.tick_us, &r.to_agent_us, &r.compute_us, &r.to_world_us] {
+            for s in stats {
+                line += &format!(",{:.3}", q(v, s));
+            }
+        }
+        line += &format!(
+            ",{},{:.1},{:.3},{},{:.4},{},\"{}\",{},{},{}",
+            r.deadline_misses,
+            r.spawn_to_connected_ms,
+            r.world_cpu_s,
+            r.world_max_rss_kb,
+            r.agent_cpu_s_mean,
+            r.agent_max_rss_kb,
+            r.machine.cpu,
+            r.machine.cores,
+            r.machine.kernel,
+            r.machine.profile
+        );
+        writeln!(out, "{line}")?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn plots(out: &Path, rows: &[BenchRow]) -> Result<()> {
+    let mut names: Vec<String> = rows.iter().map(|r| name(r.transport, r.wait)).collect();
+    names.dedup();
+    names.sort();
+    names.dedup();
+    let mut scaling = Vec::new();
+    for n in &names {
+        let of: Vec<&BenchRow> = rows
+            .iter()
+            .filter(|r| &name(r.transport, r.wait) == n)
+            .collect();
+        for (stat, label) in [("p50", "p50"), ("p99", "p99")] {
+            scaling.push(Series {
+                label: format!("{n} {label}"),
+                points: of
+                    .iter()
+                    .map(|r| (r.agents as f64, q(&r.tick_us, stat)))
+                    .collect(),
+            });
+        }
+    }
+    write_scaling_svg(
+        &out.join("tick-latency-vs-agents.svg"),
+        "Lockstep tick latency vs agents",
+        &scaling,
+    )?;
+    let cdf: Vec<Series> = rows
+        .iter()
+        .map(|r| Series {
+            label: format!("{} N={}", name(r.transport, r.wait), r.agents),
+            points: r.tick_cdf.clone(),
+        })
+        .collect();
+    write_cdf_svg(&out.join("tick-latency-cdf.svg"), "Tick latency CDF", &cdf)?;
+    Ok(())
+}
+
+fn print_table(rows: &[BenchRow], m: &Machine) {
+    println!();
+    println!(
+        "machine: {} ({} cores), kernel {}, {} build",
+        m.cpu, m.cores, m.kernel, m.profile
+    );
+    println!(
+        "{:<15} {:>6} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9}",
+        "transport",
+        "agents",
+        "ticks/s",
+        "tick p50",
+        "tick p99",
+        "p99.9",
+        "hop→agt",
+        "compute",
+        "hop→wld",
+        "misses",
+        "connect ms",
+        "world MB",
+        "agent MB"
+    );
+    for r in rows {
+        println!(
+            "{:<15} {:>6} {:>10.0} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>10.1} {:>9.1} {:>9.1}",
+            name(r.transport, r.wait),
+            r.agents,
+            r.ticks_per_second,
+            q(&r.tick_us, "p50"),
+            q(&r.tick_us, "p99"),
+            q(&r.tick_us, "p999"),
+            q(&r.to_agent_us, "p50"),
+            q(&r.compute_us, "p50"),
+            q(&r.to_world_us, "p50"),
+            r.deadline_misses,
+            r.spawn_to_connected_ms,
+            r.world_max_rss_kb as f64 / 1024.0,
+            r.agent_max_rss_kb as f64 / 1024.0
+        );
+    }
+    println!("(latencies in µs, medians for the hops; hop→agt: world publish to agent receive; hop→wld: agent publish to world receive)");
+}
