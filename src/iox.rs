@@ -94,6 +94,12 @@ impl Namespace {
         let path =
             Path::new(root.as_bytes()).map_err(|e| anyhow!("iceoryx2 root {root:?}: {e:?}"))?;
         cfg.global.set_root_path(&path);
+        // Every node creation, destruction and service open would otherwise scan all nodes
+        // of the namespace for dead ones: O(N) each, O(N²) for a swarm starting up (12.6 s to
+        // connect 256 agents, measured). The supervisor cleans up dead nodes itself.
+        cfg.global.node.cleanup_dead_nodes_on_creation = false;
+        cfg.global.node.cleanup_dead_nodes_on_destruction = false;
+        cfg.global.service.cleanup_dead_nodes_on_open = false;
         Ok(cfg)
     }
 

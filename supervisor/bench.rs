@@ -26,6 +26,8 @@ pub struct BenchOptions {
     pub waits: Vec<WaitMode>,
     /// Output directory.
     pub out: PathBuf,
+    /// Base namespace; each case derives its own (`<prefix>b<k>_`, `<root>-b<k>`).
+    pub namespace: Option<Namespace>,
 }
 
 /// The machine, recorded in every row.
@@ -165,7 +167,22 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
                     name(transport, wait),
                     opts.ticks
                 );
-                rows.push(case(&scn, &config, n, transport, wait, opts, &machine)?);
+                let namespace = match &opts.namespace {
+                    Some(base) => Namespace {
+                        prefix: format!("{}b{}_", base.prefix, rows.len()),
+                        root: PathBuf::from(format!("{}-b{}", base.root.display(), rows.len())),
+                    },
+                    None => Namespace::unique(),
+                };
+                rows.push(case(
+                    &scn,
+                    &config,
+                    n,
+                    (transport, wait),
+                    namespace,
+                    opts,
+                    &machine,
+                )?);
             }
         }
     }
@@ -180,8 +197,8 @@ fn case(
     scn: &Scenario,
     config: &Path,
     n: usize,
-    transport: Transport,
-    wait: WaitMode,
+    (transport, wait): (Transport, WaitMode),
+    namespace: Namespace,
     opts: &BenchOptions,
     machine: &Machine,
 ) -> Result<BenchRow> {
@@ -193,7 +210,7 @@ fn case(
     let run_opts = RunOptions {
         config: config.to_path_buf(),
         out: dir.clone(),
-        namespace: Namespace::unique(),
+        namespace,
         record_observations: false,
         transport,
         wait,

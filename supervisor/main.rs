@@ -118,6 +118,12 @@ enum Cmd {
         /// Output directory (default: runs/bench-<UTC time>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// iceoryx2 prefix base for the cases (each adds `b<k>_`; default: unique ones).
+        #[arg(long, requires = "iox_root")]
+        iox_prefix: Option<String>,
+        /// iceoryx2 root base for the cases (each adds `-b<k>`).
+        #[arg(long, requires = "iox_prefix")]
+        iox_root: Option<PathBuf>,
     },
     /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
     /// critical points with types and basins) without running.
@@ -136,6 +142,8 @@ fn main() -> ExitCode {
         transport,
         wait,
         out,
+        iox_prefix,
+        iox_root,
     } = cli.command
     {
         let opts = bench::BenchOptions {
@@ -144,6 +152,9 @@ fn main() -> ExitCode {
             transports: transport,
             waits: wait,
             out: out.unwrap_or_else(|| outdir::default_for("bench", "run")),
+            namespace: iox_prefix
+                .zip(iox_root)
+                .map(|(prefix, root)| Namespace { prefix, root }),
         };
         if let Err(e) = swarm::limits::raise_open_files(
             8 * opts.agents.iter().max().copied().unwrap_or(1) as u64 + 256,

@@ -58,7 +58,7 @@ impl Sandbox {
     pub fn command(&self, args: &[&str]) -> Command {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_supervisor"));
         cmd.args(args);
-        if matches!(args.first(), Some(&"run") | Some(&"sweep")) {
+        if matches!(args.first(), Some(&"run") | Some(&"sweep") | Some(&"bench")) {
             cmd.arg("--iox-prefix")
                 .arg(&self.prefix)
                 .arg("--iox-root")
