@@ -75,6 +75,7 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> Result<()> {
+    let setup = std::time::Instant::now();
     let controller = Controller {
         law: args.law,
         gain: args.gain,
@@ -99,7 +100,11 @@ fn run(args: &Args) -> Result<()> {
             args.wait,
         )?),
     };
-    tracing::debug!(id = args.id, "connected");
+    tracing::debug!(
+        id = args.id,
+        setup_ms = setup.elapsed().as_secs_f64() * 1e3,
+        "connected"
+    );
     link.serve(&mut |header, entries| {
         let received = swarm::clock::now_ns();
         let velocity = controller.velocity(header, entries);

@@ -85,12 +85,29 @@ impl ShmAgent {
             self.commands
                 .send_copy(command)
                 .map_err(|e| err("send command", e))?;
-            if self.mode == WaitMode::Event {
+            if self.mode != WaitMode::Spin {
                 self.world_wake.notify().map_err(|e| err("wake world", e))?;
             }
             served += 1;
         }
         Ok(served)
+    }
+}
+
+impl ShmAgent {
+    /// Polls for up to the spin budget; true if it answered an observation.
+    fn spin_for_observation(
+        &self,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<bool> {
+        let until = std::time::Instant::now() + swarm::link::SPIN_BUDGET;
+        while std::time::Instant::now() < until {
+            if self.answer_all(respond)? > 0 {
+                return Ok(true);
+            }
+            std::hint::spin_loop();
+        }
+        Ok(false)
     }
 }
 
@@ -125,6 +142,9 @@ impl AgentLink for ShmAgent {
                 if self.answer_all(respond)? == 0 && notified == 0 {
                     break;
                 }
+            }
+            if self.mode == WaitMode::Adaptive && self.spin_for_observation(respond)? {
+                continue;
             }
             let result = waitset
                 .wait_and_process_once(|_| CallbackProgression::Continue)

@@ -27,7 +27,9 @@ impl UdsAgent {
         match mode {
             WaitMode::Spin => socket.set_nonblocking(true)?,
             // Bounded waits, so that SIGTERM is seen promptly.
-            WaitMode::Event => socket.set_read_timeout(Some(Duration::from_millis(50)))?,
+            WaitMode::Event | WaitMode::Adaptive => {
+                socket.set_read_timeout(Some(Duration::from_millis(50)))?
+            }
         }
         let world = link::uds_world(root);
         socket
@@ -51,7 +53,11 @@ impl AgentLink for UdsAgent {
         let mut out = Vec::with_capacity(64);
         let mut entries = Vec::new();
         while !swarm::signals::stop_requested() {
-            match self.socket.recv(&mut buf) {
+            let received = match self.mode {
+                WaitMode::Adaptive => spin_recv(&self.socket, &mut buf),
+                _ => self.socket.recv(&mut buf),
+            };
+            match received {
                 Ok(n) => {
                     let header = link::decode_observation(&buf[..n], &mut entries)?;
                     let command = respond(&header, &entries)?;
@@ -77,4 +83,16 @@ impl AgentLink for UdsAgent {
         }
         Ok(())
     }
+}
+
+/// Polls for up to the spin budget, then blocks (with the socket's read timeout).
+fn spin_recv(socket: &UnixDatagram, buf: &mut [u8]) -> std::io::Result<usize> {
+    let until = std::time::Instant::now() + link::SPIN_BUDGET;
+    while std::time::Instant::now() < until {
+        if let Some(n) = link::try_recv(socket, buf)? {
+            return Ok(n);
+        }
+        std::hint::spin_loop();
+    }
+    socket.recv(buf)
 }

@@ -59,7 +59,7 @@ impl Namespace {
         let id = format!("{:x}{:x}", std::process::id(), nanos & 0x00ff_ffff_ffff);
         Self {
             prefix: format!("sw_{id}_"),
-            root: std::env::temp_dir().join(format!("sw_{id}")),
+            root: runtime_dir().join(format!("sw_{id}")),
         }
     }
 
@@ -116,6 +116,20 @@ impl Namespace {
     /// Files of this namespace in `/dev/shm`.
     pub fn shm_files(&self) -> Vec<PathBuf> {
         files_with_prefix(StdPath::new("/dev/shm"), &self.prefix)
+    }
+}
+
+/// Where run roots go: `/dev/shm` (tmpfs) when it exists, else the temp dir.
+///
+/// iceoryx2 fsyncs every static service file it writes under the root; on a disk-backed
+/// `/tmp` that made creating a 256-agent run's ~770 services take seconds (303 fsyncs for
+/// 16 agents, measured with strace). On tmpfs an fsync is free.
+pub fn runtime_dir() -> PathBuf {
+    let shm = PathBuf::from("/dev/shm");
+    if shm.is_dir() {
+        shm
+    } else {
+        std::env::temp_dir()
     }
 }
 

@@ -31,6 +31,41 @@ pub enum WaitMode {
     Event,
     /// Busy-poll: lowest latency, one core burnt per waiting process (few agents only).
     Spin,
+    /// Busy-poll for up to [`SPIN_BUDGET`], then block: the latency of spinning when the
+    /// answer comes fast, without burning a core while idle (where a core is free per process).
+    Adaptive,
+}
+
+/// How long [`WaitMode::Adaptive`] polls before it blocks.
+pub const SPIN_BUDGET: std::time::Duration = std::time::Duration::from_micros(50);
+
+/// Receives one datagram without blocking (MSG_DONTWAIT), whatever the socket's mode.
+pub fn try_recv(
+    socket: &std::os::unix::net::UnixDatagram,
+    buf: &mut [u8],
+) -> std::io::Result<Option<usize>> {
+    use std::os::fd::AsRawFd;
+    // SAFETY: recv writes at most buf.len() bytes into buf, which we own.
+    let n = unsafe {
+        libc::recv(
+            socket.as_raw_fd(),
+            buf.as_mut_ptr().cast(),
+            buf.len(),
+            libc::MSG_DONTWAIT,
+        )
+    };
+    if n >= 0 {
+        return Ok(Some(n as usize));
+    }
+    let err = std::io::Error::last_os_error();
+    if matches!(
+        err.kind(),
+        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted
+    ) {
+        Ok(None)
+    } else {
+        Err(err)
+    }
 }
 
 /// What a wait for commands ended with.

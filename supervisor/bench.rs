@@ -139,6 +139,7 @@ fn name(t: Transport, w: WaitMode) -> String {
     let w = match w {
         WaitMode::Event => "event",
         WaitMode::Spin => "spin",
+        WaitMode::Adaptive => "adaptive",
     };
     format!("{t}-{w}")
 }
@@ -154,7 +155,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
         let scn = Scenario::load(&config)?;
         for &transport in &opts.transports {
             for &wait in &opts.waits {
-                if wait == WaitMode::Spin && n + 1 > machine.cores {
+                if wait != WaitMode::Event && n + 1 > machine.cores {
                     eprintln!(
                         "  skip {} with {n} agents: spinning needs a core per process ({} cores)",
                         name(transport, wait),

@@ -113,7 +113,7 @@ enum Cmd {
         #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![Transport::Iceoryx2, Transport::Uds])]
         transport: Vec<Transport>,
         /// Wait modes, comma-separated (spin runs only where every process has a core).
-        #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![WaitMode::Event, WaitMode::Spin])]
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![WaitMode::Event, WaitMode::Adaptive, WaitMode::Spin])]
         wait: Vec<WaitMode>,
         /// Output directory (default: runs/bench-<UTC time>).
         #[arg(long)]

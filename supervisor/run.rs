@@ -263,6 +263,7 @@ fn link_args(opts: &RunOptions) -> Vec<String> {
     let wait = match opts.wait {
         WaitMode::Event => "event",
         WaitMode::Spin => "spin",
+        WaitMode::Adaptive => "adaptive",
     };
     vec![
         "--transport".into(),

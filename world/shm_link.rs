@@ -196,6 +196,7 @@ impl WorldLink for ShmLink<'_> {
             }
         }
         let mut spins = 0u32;
+        let spin_until = Instant::now() + swarm::link::SPIN_BUDGET;
         loop {
             let now = Instant::now();
             if now >= until {
@@ -206,8 +207,13 @@ impl WorldLink for ShmLink<'_> {
             // Notifications can be pending without the WaitSet firing (see drain_notifications).
             let drained = iox::drain_notifications(&self.ports.world_wake, |id| woken.push(id))?;
             if drained == 0 {
-                match self.mode {
-                    WaitMode::Event => {
+                let mode = match self.mode {
+                    WaitMode::Adaptive if now < spin_until => WaitMode::Spin,
+                    WaitMode::Adaptive => WaitMode::Event,
+                    other => other,
+                };
+                match mode {
+                    WaitMode::Event | WaitMode::Adaptive => {
                         let result = self
                             .waitset
                             .wait_and_process_once_with_timeout(

@@ -44,6 +44,15 @@ impl UdsLink {
 
     /// Receives one datagram before `until`; `None` when the time is up.
     fn receive(&mut self, until: Instant) -> Result<Option<FromAgent>> {
+        if self.mode == WaitMode::Adaptive {
+            let spin_until = (Instant::now() + link::SPIN_BUDGET).min(until);
+            while Instant::now() < spin_until {
+                if let Some(n) = link::try_recv(&self.socket, &mut self.recv_buf)? {
+                    return link::decode_from_agent(&self.recv_buf[..n]).map(Some);
+                }
+                std::hint::spin_loop();
+            }
+        }
         loop {
             let now = Instant::now();
             if now >= until {
@@ -63,7 +72,7 @@ impl UdsLink {
                             | std::io::ErrorKind::Interrupted
                     ) =>
                 {
-                    if self.mode == WaitMode::Event {
+                    if self.mode != WaitMode::Spin {
                         return Ok(None);
                     }
                     std::hint::spin_loop();

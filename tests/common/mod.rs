@@ -48,7 +48,7 @@ impl Sandbox {
         let _ = std::fs::remove_dir_all(&out);
         Self {
             prefix: format!("swt_{id}_"),
-            root: std::env::temp_dir().join(format!("swt_{id}")),
+            root: swarm::iox::runtime_dir().join(format!("swt_{id}")),
             out,
             child: None,
         }
