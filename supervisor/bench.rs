@@ -216,6 +216,9 @@ fn case(
         transport,
         wait,
         measure: Some(measure.clone()),
+        // Spinning processes each get a core of their own (bench skips the cases where the
+        // machine has too few).
+        pin: wait != WaitMode::Event,
     };
     let (report, cost) = run_costed(scn, &run_opts)?;
     let text = std::fs::read_to_string(&measure)

@@ -43,8 +43,15 @@ pub fn sibling_binary(name: &str) -> Result<PathBuf> {
 }
 
 impl RunChild {
-    /// Spawns `program args` with output to `log`, dying with the supervisor.
-    pub fn spawn(name: String, program: &Path, args: &[String], log: PathBuf) -> Result<Self> {
+    /// Spawns `program args` with output to `log`, dying with the supervisor, pinned to
+    /// `cpu` if given.
+    pub fn spawn(
+        name: String,
+        program: &Path,
+        args: &[String],
+        log: PathBuf,
+        cpu: Option<usize>,
+    ) -> Result<Self> {
         let out = File::create(&log).with_context(|| format!("create log {}", log.display()))?;
         let err = out.try_clone()?;
         let parent = std::process::id() as libc::pid_t;
@@ -64,6 +71,12 @@ impl RunChild {
                 // The supervisor may have died before prctl took effect.
                 if libc::getppid() != parent {
                     libc::_exit(1);
+                }
+                // Pinned processes (spinning benchmarks) keep their own core.
+                if let Some(cpu) = cpu {
+                    let mut set: libc::cpu_set_t = std::mem::zeroed();
+                    libc::CPU_SET(cpu, &mut set);
+                    libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set);
                 }
                 Ok(())
             });

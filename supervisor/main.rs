@@ -273,6 +273,7 @@ fn main() -> ExitCode {
                 transport,
                 wait,
                 measure: None,
+                pin: false,
             };
             run::run(&scn, &opts).map(|r| (r, opts.out))
         }

@@ -34,6 +34,8 @@ pub struct RunOptions {
     pub wait: WaitMode,
     /// Where the world writes its latency measurements, if anywhere.
     pub measure: Option<PathBuf>,
+    /// Pin the world to CPU 0 and agent k to CPU k+1 (spinning benchmarks on free cores).
+    pub pin: bool,
 }
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
@@ -105,6 +107,7 @@ fn drive(
         &sibling_binary("world")?,
         &world_args,
         logs.join("world.log"),
+        opts.pin.then_some(0),
     )?);
     let state_service = wait_for_world(&node, &mut children[0])?;
     let states = state_service
@@ -249,6 +252,7 @@ fn spawn_agents(
             &agent,
             &args,
             log,
+            opts.pin.then_some(index + 1),
         )?);
     }
     Ok(())

@@ -339,6 +339,7 @@ fn replay(
             transport: swarm::link::Transport::Iceoryx2,
             wait: swarm::link::WaitMode::Event,
             measure: None,
+            pin: false,
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs
