@@ -57,6 +57,10 @@ struct Args {
     /// How to wait for observations.
     #[arg(long, value_enum, default_value_t = WaitMode::Event)]
     wait: WaitMode,
+    /// Wait this many microseconds before answering each observation: a deliberately slow
+    /// agent, for tests and demonstrations of the real-time mode.
+    #[arg(long, default_value_t = 0)]
+    delay_us: u64,
     /// Write every observation received to this CSV file (for audits and tests).
     #[arg(long)]
     record: Option<PathBuf>,
@@ -107,6 +111,9 @@ fn run(args: &Args) -> Result<()> {
     );
     link.serve(&mut |header, entries| {
         let received = swarm::clock::now_ns();
+        if args.delay_us > 0 {
+            std::thread::sleep(std::time::Duration::from_micros(args.delay_us));
+        }
         let velocity = controller.velocity(header, entries);
         if let Some(log) = recorder.as_mut() {
             log.write(args.id, header, entries)?;

@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod bounds;
+pub mod cleanup;
 pub mod clock;
 pub mod config;
 pub mod control;

@@ -28,6 +28,8 @@ pub struct BenchOptions {
     pub out: PathBuf,
     /// Base namespace; each case derives its own (`<prefix>b<k>_`, `<root>-b<k>`).
     pub namespace: Option<Namespace>,
+    /// Real-time rates (Hz) to run besides lockstep, with event waits.
+    pub rates: Vec<f64>,
 }
 
 /// The machine, recorded in every row.
@@ -72,8 +74,14 @@ impl Machine {
 pub struct BenchRow {
     transport: Transport,
     wait: WaitMode,
+    /// 0 in lockstep; the world's tick rate in real-time mode.
+    rate_hz: f64,
     agents: usize,
     ticks: u64,
+    /// Commands missed or stale, over commands expected.
+    miss_fraction: f64,
+    /// Real-time mode: how late ticks started.
+    jitter_us: serde_json::Value,
     ticks_per_second: f64,
     tick_us: serde_json::Value,
     to_agent_us: serde_json::Value,
@@ -144,6 +152,17 @@ fn name(t: Transport, w: WaitMode) -> String {
     format!("{t}-{w}")
 }
 
+/// The namespace of case `k`: derived from the base if one was given, else unique.
+fn derived(opts: &BenchOptions, k: usize) -> Namespace {
+    match &opts.namespace {
+        Some(base) => Namespace {
+            prefix: format!("{}b{k}_", base.prefix),
+            root: PathBuf::from(format!("{}-b{k}", base.root.display())),
+        },
+        None => Namespace::unique(),
+    }
+}
+
 /// Runs every case, writes bench.json, bench.csv and the plots, prints the table.
 pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     let machine = Machine::read();
@@ -168,18 +187,29 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
                     name(transport, wait),
                     opts.ticks
                 );
-                let namespace = match &opts.namespace {
-                    Some(base) => Namespace {
-                        prefix: format!("{}b{}_", base.prefix, rows.len()),
-                        root: PathBuf::from(format!("{}-b{}", base.root.display(), rows.len())),
-                    },
-                    None => Namespace::unique(),
-                };
+                let namespace = derived(opts, rows.len());
                 rows.push(case(
                     &scn,
                     &config,
                     n,
-                    (transport, wait),
+                    (transport, wait, None),
+                    namespace,
+                    opts,
+                    &machine,
+                )?);
+            }
+            for &rate in &opts.rates {
+                eprintln!(
+                    "  {} real-time at {rate} Hz with {n} agents, {} ticks…",
+                    name(transport, WaitMode::Event),
+                    opts.ticks
+                );
+                let namespace = derived(opts, rows.len());
+                rows.push(case(
+                    &scn,
+                    &config,
+                    n,
+                    (transport, WaitMode::Event, Some(rate)),
                     namespace,
                     opts,
                     &machine,
@@ -198,15 +228,16 @@ fn case(
     scn: &Scenario,
     config: &Path,
     n: usize,
-    (transport, wait): (Transport, WaitMode),
+    (transport, wait, rate): (Transport, WaitMode, Option<f64>),
     namespace: Namespace,
     opts: &BenchOptions,
     machine: &Machine,
 ) -> Result<BenchRow> {
-    let dir = opts
-        .out
-        .join("cases")
-        .join(format!("{}-{n}", name(transport, wait)));
+    let label = match rate {
+        Some(r) => format!("{}-{r}hz-{n}", name(transport, wait)),
+        None => format!("{}-{n}", name(transport, wait)),
+    };
+    let dir = opts.out.join("cases").join(label);
     let measure = dir.join("measure.json");
     let run_opts = RunOptions {
         config: config.to_path_buf(),
@@ -219,6 +250,8 @@ fn case(
         // Spinning processes each get a core of their own (bench skips the cases where the
         // machine has too few).
         pin: wait != WaitMode::Event,
+        realtime: rate.map(|r| (r, None)),
+        agent_delays: Vec::new(),
     };
     let (report, cost) = run_costed(scn, &run_opts)?;
     let text = std::fs::read_to_string(&measure)
@@ -237,8 +270,11 @@ fn case(
     Ok(BenchRow {
         transport,
         wait,
+        rate_hz: rate.unwrap_or(0.0),
         agents: n,
         ticks: m["ticks"].as_u64().unwrap_or(0),
+        miss_fraction: m["miss_fraction"].as_f64().unwrap_or(0.0),
+        jitter_us: m["jitter_us"].clone(),
         ticks_per_second: m["ticks_per_second"].as_f64().unwrap_or(0.0),
         tick_us: m["tick_us"].clone(),
         to_agent_us: m["to_agent_us"].clone(),

@@ -8,6 +8,7 @@
 mod bench;
 mod check;
 mod children;
+mod clean;
 mod outdir;
 mod progress;
 mod run;
@@ -56,6 +57,18 @@ enum Cmd {
         /// How the world and agents wait for messages (spin burns a core per process).
         #[arg(long, value_enum, default_value_t = WaitMode::Event)]
         wait: WaitMode,
+        /// Real-time mode: the world ticks on the wall clock at this rate (Hz) and the agents
+        /// run free; not deterministic. Without it: lockstep.
+        #[arg(long)]
+        rate: Option<f64>,
+        /// Real-time mode: a command answering an observation older than this many µs is
+        /// stale and its robot holds still (default: one period).
+        #[arg(long, requires = "rate")]
+        max_age_us: Option<f64>,
+        /// Make robot ID's agent wait US microseconds before each answer: `ID:US`
+        /// (repeatable; for tests and demonstrations).
+        #[arg(long, value_parser = parse_delay)]
+        agent_delay: Vec<(u32, u64)>,
     },
     /// Run a config in-process (no processes, same maths) and write the same files.
     Simulate {
@@ -118,12 +131,23 @@ enum Cmd {
         /// Output directory (default: runs/bench-<UTC time>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Real-time rates (Hz), comma-separated, run besides lockstep (event waits): stale
+        /// fraction and tick jitter per rate and N (e.g. 100,1000,10000).
+        #[arg(long, value_delimiter = ',')]
+        rate: Vec<f64>,
         /// iceoryx2 prefix base for the cases (each adds `b<k>_`; default: unique ones).
         #[arg(long, requires = "iox_root")]
         iox_prefix: Option<String>,
         /// iceoryx2 root base for the cases (each adds `-b<k>`).
         #[arg(long, requires = "iox_prefix")]
         iox_root: Option<PathBuf>,
+    },
+    /// Remove the iceoryx2 files of dead runs (a SIGKILLed supervisor, a lost machine); live
+    /// runs are left alone. Prints what it removed and what it left, and why.
+    Clean {
+        /// Only say what would be removed.
+        #[arg(long)]
+        dry_run: bool,
     },
     /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
     /// critical points with types and basins) without running.
@@ -142,6 +166,7 @@ fn main() -> ExitCode {
         transport,
         wait,
         out,
+        rate,
         iox_prefix,
         iox_root,
     } = cli.command
@@ -155,6 +180,7 @@ fn main() -> ExitCode {
             namespace: iox_prefix
                 .zip(iox_root)
                 .map(|(prefix, root)| Namespace { prefix, root }),
+            rates: rate,
         };
         if let Err(e) = swarm::limits::raise_open_files(
             8 * opts.agents.iter().max().copied().unwrap_or(1) as u64 + 256,
@@ -173,6 +199,7 @@ fn main() -> ExitCode {
         };
     }
     let config = match &cli.command {
+        Cmd::Clean { dry_run } => return clean::clean(*dry_run),
         Cmd::Run { config, .. }
         | Cmd::Simulate { config, .. }
         | Cmd::Sweep { config, .. }
@@ -187,6 +214,7 @@ fn main() -> ExitCode {
         }
     };
     let outcome = match cli.command {
+        Cmd::Clean { .. } => unreachable!("handled before a config is read"),
         Cmd::Bench { .. } => unreachable!("bench returned above"),
         Cmd::Check { .. } => {
             check::print(&scn);
@@ -257,13 +285,19 @@ fn main() -> ExitCode {
             record_observations,
             transport,
             wait,
+            rate,
+            max_age_us,
+            agent_delay: agent_delays,
             ..
         } => {
+            let realtime = rate.map(|r| (r, max_age_us));
             let out = out.unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
             let namespace = match (iox_prefix, iox_root) {
                 (Some(prefix), Some(root)) => Namespace { prefix, root },
                 _ => Namespace::unique(),
             };
+            // Leftovers of dead runs (a SIGKILLed supervisor) go before this run starts.
+            swarm::cleanup::clean_dead_runs(false).log();
             check::print(&scn);
             let opts = run::RunOptions {
                 config: config.clone(),
@@ -274,6 +308,8 @@ fn main() -> ExitCode {
                 wait,
                 measure: None,
                 pin: false,
+                realtime,
+                agent_delays,
             };
             run::run(&scn, &opts).map(|r| (r, opts.out))
         }
@@ -288,6 +324,17 @@ fn main() -> ExitCode {
             ExitCode::from(3)
         }
     }
+}
+
+/// Parses `ID:US` for `--agent-delay`.
+fn parse_delay(text: &str) -> Result<(u32, u64), String> {
+    let (id, us) = text
+        .split_once(':')
+        .ok_or_else(|| format!("{text:?}: expected ID:US, e.g. 1:20000"))?;
+    Ok((
+        id.parse().map_err(|e| format!("robot id {id:?}: {e}"))?,
+        us.parse().map_err(|e| format!("delay {us:?}: {e}"))?,
+    ))
 }
 
 fn print_verdict(report: &Report, out: &std::path::Path) {

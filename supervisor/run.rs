@@ -36,6 +36,10 @@ pub struct RunOptions {
     pub measure: Option<PathBuf>,
     /// Pin the world to CPU 0 and agent k to CPU k+1 (spinning benchmarks on free cores).
     pub pin: bool,
+    /// Real-time mode: the world's tick rate (Hz) and command age limit (µs); lockstep if None.
+    pub realtime: Option<(f64, Option<f64>)>,
+    /// Robots whose agents wait this many µs before each answer (deliberately slow).
+    pub agent_delays: Vec<(u32, u64)>,
 }
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
@@ -101,6 +105,12 @@ fn drive(
     if let Some(path) = &opts.measure {
         world_args.push("--measure".into());
         world_args.push(path.display().to_string());
+    }
+    if let Some((rate, max_age)) = opts.realtime {
+        world_args.extend(["--rate".into(), format!("{rate:?}")]);
+        if let Some(us) = max_age {
+            world_args.extend(["--max-age-us".into(), format!("{us:?}")]);
+        }
     }
     children.push(RunChild::spawn(
         "world".into(),
@@ -224,6 +234,9 @@ fn spawn_agents(
         };
         let mut args = opts.namespace.to_args();
         args.extend(link_args(opts));
+        if let Some((_, us)) = opts.agent_delays.iter().find(|(id, _)| *id == robot.id) {
+            args.extend(["--delay-us".into(), us.to_string()]);
+        }
         for (flag, value) in [
             ("--id", robot.id.to_string()),
             ("--index", index.to_string()),

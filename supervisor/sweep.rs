@@ -340,6 +340,8 @@ fn replay(
             wait: swarm::link::WaitMode::Event,
             measure: None,
             pin: false,
+            realtime: None,
+            agent_delays: Vec::new(),
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs

@@ -4,6 +4,7 @@
 //! Started by the supervisor; see docs/DESIGN.md for the tick protocol.
 
 mod measure;
+mod realtime;
 mod shm_link;
 mod state;
 mod tick;
@@ -37,6 +38,14 @@ struct Args {
     /// How to wait for commands.
     #[arg(long, value_enum, default_value_t = WaitMode::Event)]
     wait: WaitMode,
+    /// Real-time mode: tick on the wall clock at this rate (Hz), agents running free;
+    /// without it the world runs in lockstep (deterministic).
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Real-time mode: a command answering an observation older than this (µs) at the tick
+    /// boundary is stale and its robot holds still (default: one period).
+    #[arg(long)]
+    max_age_us: Option<f64>,
     /// Write latency measurements (JSON) here when the world stops.
     #[arg(long)]
     measure: Option<PathBuf>,
@@ -94,7 +103,19 @@ fn run(args: &Args) -> anyhow::Result<()> {
         connect_ms = measure.connect_ns / 1_000_000,
         "all agents connected; lockstep starts"
     );
-    let result = tick::lockstep(&scn, link, &state, &stop, &mut measure);
+    measure.robots = scn.robots.len() as u64;
+    let result = match args.rate {
+        Some(rate) => {
+            anyhow::ensure!(
+                rate.is_finite() && rate > 0.0,
+                "--rate must be positive, got {rate}"
+            );
+            let max_age =
+                Duration::from_secs_f64(args.max_age_us.map_or(1.0 / rate, |us| us * 1e-6));
+            realtime::realtime(&scn, link, &state, &stop, &mut measure, (rate, max_age))
+        }
+        None => tick::lockstep(&scn, link, &state, &stop, &mut measure),
+    };
     if let Some(path) = &args.measure {
         measure.write(path)?;
     }

@@ -25,12 +25,15 @@ pub struct Measurements {
     to_agent: Histogram<u64>,
     compute: Histogram<u64>,
     to_world: Histogram<u64>,
+    jitter: Histogram<u64>,
     /// Ticks run.
     pub ticks: u64,
     /// Commands that missed their deadline or were stale.
     pub misses: u64,
     /// Commands received.
     pub commands: u64,
+    /// Robots of the run (for the miss fraction).
+    pub robots: u64,
     /// Nanoseconds from process start to every agent connected.
     pub connect_ns: u64,
     /// `clock::now_ns` when every agent was connected.
@@ -50,9 +53,11 @@ impl Default for Measurements {
             to_agent: histogram(),
             compute: histogram(),
             to_world: histogram(),
+            jitter: histogram(),
             ticks: 0,
             misses: 0,
             commands: 0,
+            robots: 0,
             connect_ns: 0,
             connected_at_ns: 0,
             run_ns: 0,
@@ -87,6 +92,11 @@ fn cdf(h: &Histogram<u64>) -> Vec<(f64, f64)> {
 }
 
 impl Measurements {
+    /// Records how late a real-time tick started against its schedule.
+    pub fn jitter(&mut self, ns: u64) {
+        let _ = self.jitter.record(ns.max(1));
+    }
+
     /// Records one tick's duration.
     pub fn tick(&mut self, ns: u64) {
         self.ticks += 1;
@@ -129,6 +139,10 @@ impl Measurements {
             to_agent_us: Quantiles,
             compute_us: Quantiles,
             to_world_us: Quantiles,
+            /// Real-time mode: how late ticks started (empty in lockstep).
+            jitter_us: Quantiles,
+            /// Commands that missed the deadline or were stale, over commands expected.
+            miss_fraction: f64,
             /// (latency µs, fraction of ticks at or below it), for a CDF plot.
             tick_cdf: Vec<(f64, f64)>,
         }
@@ -149,6 +163,8 @@ impl Measurements {
             to_agent_us: quantiles(&self.to_agent),
             compute_us: quantiles(&self.compute),
             to_world_us: quantiles(&self.to_world),
+            jitter_us: quantiles(&self.jitter),
+            miss_fraction: self.misses as f64 / (self.ticks * self.robots).max(1) as f64,
             tick_cdf: cdf(&self.tick),
         };
         swarm::report::write_json(path, &out)?;

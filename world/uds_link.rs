@@ -12,6 +12,12 @@ use swarm::wire::{Command, Neighbour, ObservationHeader};
 /// The world's socket and its agents' addresses.
 pub struct UdsLink {
     socket: UnixDatagram,
+    /// Sends never block: an agent whose queue is full (it fell behind, in real-time mode)
+    /// loses that observation rather than stalling the world (and, both blocked in sendto,
+    /// deadlocking with an agent that waits to send its command).
+    sender: UnixDatagram,
+    /// Observations dropped because an agent's queue was full.
+    pub dropped: u64,
     agents: Vec<PathBuf>,
     mode: WaitMode,
     send_buf: Vec<u8>,
@@ -33,8 +39,12 @@ impl UdsLink {
         if mode == WaitMode::Spin {
             socket.set_nonblocking(true)?;
         }
+        let sender = UnixDatagram::unbound().context("sender socket")?;
+        sender.set_nonblocking(true)?;
         Ok(Self {
             socket,
+            sender,
+            dropped: 0,
             agents: (0..robots).map(|i| link::uds_agent(root, i)).collect(),
             mode,
             send_buf: Vec::new(),
@@ -116,10 +126,16 @@ impl WorldLink for UdsLink {
             ..*header
         };
         link::encode_observation(&mut self.send_buf, &header, entries);
-        self.socket
-            .send_to(&self.send_buf, &self.agents[i])
-            .with_context(|| format!("send observation to {}", self.agents[i].display()))?;
-        Ok(())
+        match self.sender.send_to(&self.send_buf, &self.agents[i]) {
+            Ok(_) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                self.dropped += 1;
+                Ok(())
+            }
+            Err(e) => {
+                Err(e).with_context(|| format!("send observation to {}", self.agents[i].display()))
+            }
+        }
     }
 
     fn receive_commands(

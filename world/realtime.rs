@@ -1,0 +1,95 @@
+//! The real-time tick: the world ticks on the wall clock at a fixed rate and the agents run
+//! free. At each tick boundary every robot moves with its newest command, unless that command
+//! answers an observation older than the age limit (stale) or none came: then it holds still.
+//! Not deterministic, by design: this is the mode that shows what a rate costs.
+
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use nalgebra::Vector2;
+use swarm::clock::now_ns;
+use swarm::link::{Flow, WorldLink};
+use swarm::scenario::Scenario;
+use swarm::stepper::Stepper;
+use swarm::wire::{vector, StateHeader};
+
+use crate::measure::Measurements;
+use crate::state::StatePorts;
+
+/// Ticks at `rate` Hz until `max_ticks` or a termination request. A command counts if the
+/// observation it answers was sent at most `max_age` before the tick boundary.
+pub fn realtime(
+    scn: &Scenario,
+    link: &mut dyn WorldLink,
+    state: &StatePorts,
+    stop: &dyn Fn() -> bool,
+    measure: &mut Measurements,
+    (rate, max_age): (f64, Duration),
+) -> Result<()> {
+    let n = scn.robots.len();
+    let period = Duration::from_secs_f64(1.0 / rate);
+    let mut stepper = Stepper::new(scn);
+    let mut entries = Vec::with_capacity(n + scn.obstacles().len());
+    // Newest command per robot: (tick it answers, velocity).
+    let mut newest: Vec<Option<(u64, Vector2<f64>)>> = vec![None; n];
+    let mut sent_ns: Vec<u64> = Vec::with_capacity(scn.max_ticks.min(1 << 20) as usize);
+    let mut commands: Vec<Option<Vector2<f64>>> = vec![None; n];
+    let mut record = Vec::with_capacity(n);
+    let origin = Instant::now();
+    let first = now_ns();
+    while stepper.tick() < scn.max_ticks {
+        let tick = stepper.tick();
+        let scheduled = origin + period * tick as u32;
+        let late = Instant::now().saturating_duration_since(scheduled);
+        measure.jitter(late.as_nanos() as u64);
+        let tick_start = now_ns();
+        sent_ns.push(tick_start);
+        for i in 0..n {
+            let header = stepper.observe(i, &mut entries);
+            link.send_observation(i, &header, &entries)?;
+        }
+        let boundary = scheduled + period;
+        let flow = link.receive_commands(boundary, stop, &mut |i, command| {
+            let received = now_ns();
+            if let Some(&sent) = sent_ns.get(command.tick as usize) {
+                measure.command(
+                    sent,
+                    command.observation_received_ns,
+                    command.sent_ns,
+                    received,
+                );
+            }
+            if newest[i].is_none_or(|(t, _)| command.tick >= t) {
+                newest[i] = Some((command.tick, vector(command.velocity)));
+            }
+            false
+        })?;
+        if flow == Flow::Terminate {
+            measure.run_ns = now_ns() - first;
+            return Ok(());
+        }
+        let boundary_ns = now_ns();
+        for (slot, latest) in commands.iter_mut().zip(&newest) {
+            *slot = latest.and_then(|(t, u)| {
+                let age = boundary_ns.saturating_sub(sent_ns[t as usize]);
+                (age <= max_age.as_nanos() as u64).then_some(u)
+            });
+        }
+        let stale = commands.iter().filter(|c| c.is_none()).count();
+        measure.misses += stale as u64;
+        measure.tick(boundary_ns - tick_start);
+        stepper.advance(&commands, &mut record);
+        let header = StateHeader {
+            tick,
+            time: tick as f64 * scn.dt,
+            deadline_misses: stepper.deadline_misses(),
+            saturated: stepper.saturated(),
+        };
+        state.publish(header, &record)?;
+    }
+    measure.run_ns = now_ns() - first;
+    while !stop() {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    Ok(())
+}
