@@ -73,3 +73,28 @@ fn both_transports_give_byte_identical_trajectories() {
         "iceoryx2 and uds trajectories differ"
     );
 }
+
+#[test]
+fn real_time_mode_counts_a_slow_agents_commands_as_stale() {
+    // Robot 1 answers 20 ms late at a 200 Hz tick (5 ms period): its commands are stale and
+    // it holds still; the other robots keep moving.
+    let text = std::fs::read_to_string(config("paper-fig2-d-large.toml")).unwrap().replace("max_ticks = 100000", "max_ticks = 300");
+    let mut sb = Sandbox::new("realtime");
+    std::fs::create_dir_all(&sb.out).unwrap();
+    let path = sb.out.with_extension("toml");
+    std::fs::write(&path, text).unwrap();
+    let done = sb.run(&["run", path.to_str().unwrap(), "--rate", "200", "--agent-delay", "1:20000"]);
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(done.code, 1, "a 300-tick run ends in timeout: {}", done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "timeout");
+    let agents = report["agents"].as_array().unwrap();
+    let misses: Vec<u64> = agents.iter().map(|a| a["deadline_misses"].as_u64().unwrap()).collect();
+    assert!(misses[0] > 270, "robot 1 must be stale nearly every tick: {misses:?}");
+    assert!(misses[1..].iter().all(|&m| m < 150), "the others answer in time: {misses:?}");
+    let rows = common::trajectory(&sb.out);
+    let first = rows.iter().find(|r| r.id == 1).unwrap();
+    let last = rows.iter().rev().find(|r| r.id == 1).unwrap();
+    assert!(((first.x - last.x).powi(2) + (first.y - last.y).powi(2)).sqrt() < 1e-3, "stale robot 1 moved");
+    sb.assert_clean();
+}

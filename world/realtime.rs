@@ -37,6 +37,7 @@ pub fn realtime(
     let mut record = Vec::with_capacity(n);
     let origin = Instant::now();
     let first = now_ns();
+    let period_ns = period.as_nanos() as u64;
     while stepper.tick() < scn.max_ticks {
         let tick = stepper.tick();
         let scheduled = origin + period * tick as u32;
@@ -68,7 +69,9 @@ pub fn realtime(
             measure.run_ns = now_ns() - first;
             return Ok(());
         }
-        let boundary_ns = now_ns();
+        // Ages are taken at the scheduled boundary, not when this code gets to run, so that
+        // a command answering this tick's observation is never stale by our own lateness.
+        let boundary_ns = first + (tick + 1) * period_ns;
         for (slot, latest) in commands.iter_mut().zip(&newest) {
             *slot = latest.and_then(|(t, u)| {
                 let age = boundary_ns.saturating_sub(sent_ns[t as usize]);
@@ -77,7 +80,7 @@ pub fn realtime(
         }
         let stale = commands.iter().filter(|c| c.is_none()).count();
         measure.misses += stale as u64;
-        measure.tick(boundary_ns - tick_start);
+        measure.tick(now_ns() - tick_start);
         stepper.advance(&commands, &mut record);
         let header = StateHeader {
             tick,
