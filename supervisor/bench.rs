@@ -417,4 +417,47 @@ fn print_table(rows: &[BenchRow], m: &Machine) {
         );
     }
     println!("(latencies in µs, medians for the hops; hop→agt: world publish to agent receive; hop→wld: agent publish to world receive)");
+    let realtime: Vec<&BenchRow> = rows.iter().filter(|r| r.rate_hz > 0.0).collect();
+    if realtime.is_empty() {
+        return;
+    }
+    println!();
+    println!("real-time mode (event waits): commands missed or stale, tick start jitter");
+    println!(
+        "{:<10} {:>6} {:>9} {:>9} {:>11} {:>11}",
+        "transport", "agents", "rate Hz", "missed %", "jitter p50", "jitter p99"
+    );
+    for r in &realtime {
+        println!(
+            "{:<10} {:>6} {:>9.0} {:>9.3} {:>11.1} {:>11.1}",
+            name(r.transport, r.wait).split('-').next().unwrap_or(""),
+            r.agents,
+            r.rate_hz,
+            100.0 * r.miss_fraction,
+            q(&r.jitter_us, "p50"),
+            q(&r.jitter_us, "p99")
+        );
+    }
+    let mut keys: Vec<(String, usize)> = realtime
+        .iter()
+        .map(|r| (name(r.transport, r.wait), r.agents))
+        .collect();
+    keys.dedup();
+    for (label, n) in keys {
+        let best = realtime
+            .iter()
+            .filter(|r| {
+                name(r.transport, r.wait) == label && r.agents == n && r.miss_fraction < 0.001
+            })
+            .map(|r| r.rate_hz)
+            .fold(None, |a: Option<f64>, b| Some(a.map_or(b, |a| a.max(b))));
+        match best {
+            Some(rate) => {
+                println!("  {label} with {n} agents sustains {rate:.0} Hz with < 0.1 % missed")
+            }
+            None => println!(
+                "  {label} with {n} agents sustains none of the rates tried with < 0.1 % missed"
+            ),
+        }
+    }
 }

@@ -132,8 +132,8 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Real-time rates (Hz), comma-separated, run besides lockstep (event waits): stale
-        /// fraction and tick jitter per rate and N (e.g. 100,1000,10000).
-        #[arg(long, value_delimiter = ',')]
+        /// fraction and tick jitter per rate and N.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![1000.0, 5000.0])]
         rate: Vec<f64>,
         /// iceoryx2 prefix base for the cases (each adds `b<k>_`; default: unique ones).
         #[arg(long, requires = "iox_root")]

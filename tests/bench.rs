@@ -10,7 +10,8 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     let mut sb = Sandbox::new("bench");
     let out = sb.out.to_str().unwrap().to_string();
     let done = sb.run(&[
-        "bench", "--agents", "1,3", "--ticks", "40", "--wait", "event", "--out", &out,
+        "bench", "--agents", "1,3", "--ticks", "40", "--wait", "event", "--rate", "2000", "--out",
+        &out,
     ]);
     assert_eq!(
         done.code, 0,
@@ -20,13 +21,24 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(sb.out.join("bench.json")).unwrap()).unwrap();
     let rows = rows.as_array().unwrap();
-    assert_eq!(rows.len(), 4, "2 agent counts × 2 transports");
+    assert_eq!(
+        rows.len(),
+        8,
+        "2 agent counts × 2 transports × (lockstep, 2 kHz real-time)"
+    );
+    assert_eq!(rows.iter().filter(|r| r["rate_hz"] == 2000.0).count(), 4);
     for r in rows {
         assert_eq!(r["ticks"], 40, "{r}");
-        assert_eq!(r["deadline_misses"], 0, "{r}");
-        let agents = r["agents"].as_u64().unwrap();
         assert_eq!(r["tick_us"]["samples"], 40);
-        assert_eq!(r["to_agent_us"]["samples"].as_u64().unwrap(), 40 * agents);
+        let fraction = r["miss_fraction"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&fraction), "{r}");
+        if r["rate_hz"] == 0.0 {
+            let agents = r["agents"].as_u64().unwrap();
+            assert_eq!(r["deadline_misses"], 0, "{r}");
+            assert_eq!(r["to_agent_us"]["samples"].as_u64().unwrap(), 40 * agents);
+        } else {
+            assert!(r["jitter_us"]["samples"] == 40, "{r}");
+        }
         assert!(r["tick_us"]["p50"].as_f64().unwrap() > 0.0);
         assert!(r["tick_us"]["min"].as_f64().unwrap() <= r["tick_us"]["max"].as_f64().unwrap());
         assert!(
@@ -40,7 +52,7 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     }
     let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines.len(), 5);
+    assert_eq!(lines.len(), 9);
     let columns = lines[0].split(',').count();
     assert!(
         lines[1..].iter().all(|l| l.split(',').count() == columns),
@@ -78,23 +90,48 @@ fn both_transports_give_byte_identical_trajectories() {
 fn real_time_mode_counts_a_slow_agents_commands_as_stale() {
     // Robot 1 answers 20 ms late at a 200 Hz tick (5 ms period): its commands are stale and
     // it holds still; the other robots keep moving.
-    let text = std::fs::read_to_string(config("paper-fig2-d-large.toml")).unwrap().replace("max_ticks = 100000", "max_ticks = 300");
+    let text = std::fs::read_to_string(config("paper-fig2-d-large.toml"))
+        .unwrap()
+        .replace("max_ticks = 100000", "max_ticks = 300");
     let mut sb = Sandbox::new("realtime");
     std::fs::create_dir_all(&sb.out).unwrap();
     let path = sb.out.with_extension("toml");
     std::fs::write(&path, text).unwrap();
-    let done = sb.run(&["run", path.to_str().unwrap(), "--rate", "200", "--agent-delay", "1:20000"]);
+    let done = sb.run(&[
+        "run",
+        path.to_str().unwrap(),
+        "--rate",
+        "200",
+        "--agent-delay",
+        "1:20000",
+    ]);
     let _ = std::fs::remove_file(&path);
-    assert_eq!(done.code, 1, "a 300-tick run ends in timeout: {}", done.stderr);
+    assert_eq!(
+        done.code, 1,
+        "a 300-tick run ends in timeout: {}",
+        done.stderr
+    );
     let report = sb.report();
     assert_eq!(report["outcome"]["verdict"], "timeout");
     let agents = report["agents"].as_array().unwrap();
-    let misses: Vec<u64> = agents.iter().map(|a| a["deadline_misses"].as_u64().unwrap()).collect();
-    assert!(misses[0] > 270, "robot 1 must be stale nearly every tick: {misses:?}");
-    assert!(misses[1..].iter().all(|&m| m < 150), "the others answer in time: {misses:?}");
+    let misses: Vec<u64> = agents
+        .iter()
+        .map(|a| a["deadline_misses"].as_u64().unwrap())
+        .collect();
+    assert!(
+        misses[0] > 270,
+        "robot 1 must be stale nearly every tick: {misses:?}"
+    );
+    assert!(
+        misses[1..].iter().all(|&m| m < 150),
+        "the others answer in time: {misses:?}"
+    );
     let rows = common::trajectory(&sb.out);
     let first = rows.iter().find(|r| r.id == 1).unwrap();
     let last = rows.iter().rev().find(|r| r.id == 1).unwrap();
-    assert!(((first.x - last.x).powi(2) + (first.y - last.y).powi(2)).sqrt() < 1e-3, "stale robot 1 moved");
+    assert!(
+        ((first.x - last.x).powi(2) + (first.y - last.y).powi(2)).sqrt() < 1e-3,
+        "stale robot 1 moved"
+    );
     sb.assert_clean();
 }

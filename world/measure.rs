@@ -32,6 +32,8 @@ pub struct Measurements {
     pub misses: u64,
     /// Commands received.
     pub commands: u64,
+    /// Real-time ticks that started more than a period late.
+    pub overruns: u64,
     /// Robots of the run (for the miss fraction).
     pub robots: u64,
     /// Nanoseconds from process start to every agent connected.
@@ -57,6 +59,7 @@ impl Default for Measurements {
             ticks: 0,
             misses: 0,
             commands: 0,
+            overruns: 0,
             robots: 0,
             connect_ns: 0,
             connected_at_ns: 0,
@@ -141,7 +144,9 @@ impl Measurements {
             to_world_us: Quantiles,
             /// Real-time mode: how late ticks started (empty in lockstep).
             jitter_us: Quantiles,
-            /// Commands that missed the deadline or were stale, over commands expected.
+            /// Real-time ticks that started more than a period late.
+            overruns: u64,
+            /// Commands missed or stale (a late tick counts for every robot), over expected.
             miss_fraction: f64,
             /// (latency µs, fraction of ticks at or below it), for a CDF plot.
             tick_cdf: Vec<(f64, f64)>,
@@ -164,6 +169,7 @@ impl Measurements {
             compute_us: quantiles(&self.compute),
             to_world_us: quantiles(&self.to_world),
             jitter_us: quantiles(&self.jitter),
+            overruns: self.overruns,
             miss_fraction: self.misses as f64 / (self.ticks * self.robots).max(1) as f64,
             tick_cdf: cdf(&self.tick),
         };

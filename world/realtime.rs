@@ -16,6 +16,11 @@ use swarm::wire::{vector, StateHeader};
 use crate::measure::Measurements;
 use crate::state::StatePorts;
 
+/// How long before a tick boundary the world stops blocking and starts polling.
+const COARSE_MARGIN: Duration = Duration::from_millis(5);
+/// The polling step near the boundary (a high-resolution sleep).
+const FINE_STEP: Duration = Duration::from_micros(50);
+
 /// Ticks at `rate` Hz until `max_ticks` or a termination request. A command counts if the
 /// observation it answers was sent at most `max_age` before the tick boundary.
 pub fn realtime(
@@ -43,6 +48,12 @@ pub fn realtime(
         let scheduled = origin + period * tick as u32;
         let late = Instant::now().saturating_duration_since(scheduled);
         measure.jitter(late.as_nanos() as u64);
+        let overrun = late > period;
+        if overrun {
+            // The world itself could not keep the rate: a tick that starts a whole period
+            // late is counted as missed for every robot.
+            measure.overruns += 1;
+        }
         let tick_start = now_ns();
         sent_ns.push(tick_start);
         for i in 0..n {
@@ -50,24 +61,37 @@ pub fn realtime(
             link.send_observation(i, &header, &entries)?;
         }
         let boundary = scheduled + period;
-        let flow = link.receive_commands(boundary, stop, &mut |i, command| {
-            let received = now_ns();
+        let mut take = |i: usize, command: &swarm::wire::Command| {
             if let Some(&sent) = sent_ns.get(command.tick as usize) {
                 measure.command(
                     sent,
                     command.observation_received_ns,
                     command.sent_ns,
-                    received,
+                    now_ns(),
                 );
             }
             if newest[i].is_none_or(|(t, _)| command.tick >= t) {
                 newest[i] = Some((command.tick, vector(command.velocity)));
             }
             false
-        })?;
-        if flow == Flow::Terminate {
+        };
+        // Blocking waits end on the kernel's coarse timers (epoll in milliseconds, socket
+        // timeouts in jiffies, 4 ms here): block until a margin before the boundary, then
+        // poll with short high-resolution sleeps to end on time.
+        let coarse_end = boundary.checked_sub(COARSE_MARGIN).unwrap_or(boundary);
+        if Instant::now() < coarse_end
+            && link.receive_commands(coarse_end, stop, &mut take)? == Flow::Terminate
+        {
             measure.run_ns = now_ns() - first;
             return Ok(());
+        }
+        loop {
+            link.receive_commands(Instant::now(), stop, &mut take)?;
+            let now = Instant::now();
+            if now >= boundary {
+                break;
+            }
+            std::thread::sleep((boundary - now).min(FINE_STEP));
         }
         // Ages are taken at the scheduled boundary, not when this code gets to run, so that
         // a command answering this tick's observation is never stale by our own lateness.
@@ -79,7 +103,7 @@ pub fn realtime(
             });
         }
         let stale = commands.iter().filter(|c| c.is_none()).count();
-        measure.misses += stale as u64;
+        measure.misses += if overrun { n } else { stale } as u64;
         measure.tick(now_ns() - tick_start);
         stepper.advance(&commands, &mut record);
         let header = StateHeader {

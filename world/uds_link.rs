@@ -54,6 +54,10 @@ impl UdsLink {
 
     /// Receives one datagram before `until`; `None` when the time is up.
     fn receive(&mut self, until: Instant) -> Result<Option<FromAgent>> {
+        // Whatever has arrived is taken first, even when the time is already up.
+        if let Some(n) = link::try_recv(&self.socket, &mut self.recv_buf)? {
+            return link::decode_from_agent(&self.recv_buf[..n]).map(Some);
+        }
         if self.mode == WaitMode::Adaptive {
             let spin_until = (Instant::now() + link::SPIN_BUDGET).min(until);
             while Instant::now() < spin_until {
