@@ -49,7 +49,7 @@ impl AgentLink for UdsAgent {
         &mut self,
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<()> {
-        let mut buf = vec![0u8; 1 << 16];
+        let mut buf = vec![0u8; 1 << 18];
         let mut out = Vec::with_capacity(64);
         let mut entries = Vec::new();
         while !swarm::signals::stop_requested() {

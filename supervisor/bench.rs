@@ -30,6 +30,9 @@ pub struct BenchOptions {
     pub namespace: Option<Namespace>,
     /// Real-time rates (Hz) to run besides lockstep, with event waits.
     pub rates: Vec<f64>,
+    /// Observation sizes (entries) for the payload sweep: one robot sensing that many
+    /// obstacles, lockstep.
+    pub payloads: Vec<usize>,
 }
 
 /// The machine, recorded in every row.
@@ -76,6 +79,10 @@ pub struct BenchRow {
     wait: WaitMode,
     /// 0 in lockstep; the world's tick rate in real-time mode.
     rate_hz: f64,
+    /// Entries per observation in the payload sweep (0 for the formation workload).
+    payload_entries: usize,
+    /// Bytes per observation in the payload sweep (header + entries).
+    payload_bytes: usize,
     agents: usize,
     ticks: u64,
     /// Commands missed or stale, over commands expected.
@@ -163,6 +170,60 @@ fn derived(opts: &BenchOptions, k: usize) -> Namespace {
     }
 }
 
+/// One robot whose every observation carries `k` obstacles: all within the sensing
+/// threshold, none near enough to matter, so each tick moves `k` entries each way.
+fn payload_workload(k: usize, ticks: u64) -> String {
+    let mut s = format!(
+        "version = 1\ndescription = \"bench payload, {k} entries\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\n[repulsive]\nk_r = 1e-9\nd = 1e6\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n[navigation]\nk_a = 0.001\nstart = [-10.0, -10.0]\ngoal = [-1000.0, -10.0]\n"
+    );
+    let side = (k as f64).sqrt().ceil() as usize;
+    for j in 0..k {
+        s += &format!(
+            "[[obstacles]]\ncenter = [{}.0, {}.0]\nradius = 0.1\n",
+            j % side,
+            j / side
+        );
+    }
+    s
+}
+
+/// Lockstep with one agent and observations of each payload size, both transports, spinning
+/// (pinned) where two cores are free, else blocking.
+fn payload_sweep(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> Result<()> {
+    let wait = if machine.cores >= 2 {
+        WaitMode::Spin
+    } else {
+        WaitMode::Event
+    };
+    for &k in &opts.payloads {
+        let config = opts.out.join("configs").join(format!("payload-{k}.toml"));
+        std::fs::write(&config, payload_workload(k, opts.ticks))?;
+        let scn = Scenario::load(&config)?;
+        for &transport in &opts.transports {
+            eprintln!(
+                "  {} payload {k} entries, {} ticks…",
+                name(transport, wait),
+                opts.ticks
+            );
+            let namespace = derived(opts, rows.len());
+            let mut row = case(
+                &scn,
+                &config,
+                1,
+                (transport, wait, None),
+                namespace,
+                opts,
+                machine,
+            )?;
+            row.payload_entries = k;
+            row.payload_bytes = std::mem::size_of::<swarm::wire::ObservationHeader>()
+                + k * std::mem::size_of::<swarm::wire::Neighbour>();
+            rows.push(row);
+        }
+    }
+    Ok(())
+}
+
 /// Runs every case, writes bench.json, bench.csv and the plots, prints the table.
 pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     let machine = Machine::read();
@@ -217,6 +278,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
             }
         }
     }
+    payload_sweep(opts, &machine, &mut rows)?;
     write_json(&opts.out.join("bench.json"), &rows)?;
     write_csv(&opts.out.join("bench.csv"), &rows)?;
     plots(&opts.out, &rows)?;
@@ -233,9 +295,13 @@ fn case(
     opts: &BenchOptions,
     machine: &Machine,
 ) -> Result<BenchRow> {
+    let stem = config
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let label = match rate {
-        Some(r) => format!("{}-{r}hz-{n}", name(transport, wait)),
-        None => format!("{}-{n}", name(transport, wait)),
+        Some(r) => format!("{}-{r}hz-{stem}", name(transport, wait)),
+        None => format!("{}-{stem}", name(transport, wait)),
     };
     let dir = opts.out.join("cases").join(label);
     let measure = dir.join("measure.json");
@@ -271,6 +337,8 @@ fn case(
         transport,
         wait,
         rate_hz: rate.unwrap_or(0.0),
+        payload_entries: 0,
+        payload_bytes: 0,
         agents: n,
         ticks: m["ticks"].as_u64().unwrap_or(0),
         miss_fraction: m["miss_fraction"].as_f64().unwrap_or(0.0),
@@ -417,6 +485,7 @@ fn print_table(rows: &[BenchRow], m: &Machine) {
         );
     }
     println!("(latencies in µs, medians for the hops; hop→agt: world publish to agent receive; hop→wld: agent publish to world receive)");
+    print_payloads(rows);
     let realtime: Vec<&BenchRow> = rows.iter().filter(|r| r.rate_hz > 0.0).collect();
     if realtime.is_empty() {
         return;
@@ -459,5 +528,46 @@ fn print_table(rows: &[BenchRow], m: &Machine) {
                 "  {label} with {n} agents sustains none of the rates tried with < 0.1 % missed"
             ),
         }
+    }
+}
+
+/// The payload sweep: round trip and hop per size and transport, and iceoryx2's speed-up.
+fn print_payloads(rows: &[BenchRow]) {
+    let sizes: Vec<usize> = {
+        let mut v: Vec<usize> = rows
+            .iter()
+            .filter(|r| r.payload_entries > 0)
+            .map(|r| r.payload_entries)
+            .collect();
+        v.dedup();
+        v
+    };
+    if sizes.is_empty() {
+        return;
+    }
+    println!();
+    println!("payload sweep (1 agent, lockstep): tick p50 µs, hop world→agent p50 µs");
+    println!(
+        "{:>8} {:>9} {:>13} {:>13} {:>12} {:>12} {:>10}",
+        "entries", "bytes", "iceoryx2 tick", "uds tick", "iceoryx2 hop", "uds hop", "uds/iox2"
+    );
+    for k in sizes {
+        let of = |t: Transport| {
+            rows.iter()
+                .find(|r| r.payload_entries == k && r.transport == t)
+        };
+        let (Some(i), Some(u)) = (of(Transport::Iceoryx2), of(Transport::Uds)) else {
+            continue;
+        };
+        println!(
+            "{:>8} {:>9} {:>13.1} {:>13.1} {:>12.1} {:>12.1} {:>9.2}×",
+            k,
+            i.payload_bytes,
+            q(&i.tick_us, "p50"),
+            q(&u.tick_us, "p50"),
+            q(&i.to_agent_us, "p50"),
+            q(&u.to_agent_us, "p50"),
+            q(&u.tick_us, "p50") / q(&i.tick_us, "p50")
+        );
     }
 }

@@ -135,6 +135,10 @@ enum Cmd {
         /// fraction and tick jitter per rate and N.
         #[arg(long, value_delimiter = ',', default_values_t = vec![1000.0, 5000.0])]
         rate: Vec<f64>,
+        /// Payload sweep: entries per observation (48 bytes each), comma-separated; 85 entries
+        /// are ~4 KB, 1365 ~64 KB. Empty to skip.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 16, 85, 256, 1365])]
+        payload: Vec<usize>,
         /// iceoryx2 prefix base for the cases (each adds `b<k>_`; default: unique ones).
         #[arg(long, requires = "iox_root")]
         iox_prefix: Option<String>,
@@ -167,6 +171,7 @@ fn main() -> ExitCode {
         wait,
         out,
         rate,
+        payload,
         iox_prefix,
         iox_root,
     } = cli.command
@@ -181,6 +186,7 @@ fn main() -> ExitCode {
                 .zip(iox_root)
                 .map(|(prefix, root)| Namespace { prefix, root }),
             rates: rate,
+            payloads: payload,
         };
         if let Err(e) = swarm::limits::raise_open_files(
             8 * opts.agents.iter().max().copied().unwrap_or(1) as u64 + 256,

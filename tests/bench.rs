@@ -10,7 +10,18 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     let mut sb = Sandbox::new("bench");
     let out = sb.out.to_str().unwrap().to_string();
     let done = sb.run(&[
-        "bench", "--agents", "1,3", "--ticks", "40", "--wait", "event", "--rate", "2000", "--out",
+        "bench",
+        "--agents",
+        "1,3",
+        "--ticks",
+        "40",
+        "--wait",
+        "event",
+        "--rate",
+        "2000",
+        "--payload",
+        "4",
+        "--out",
         &out,
     ]);
     assert_eq!(
@@ -23,9 +34,14 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     let rows = rows.as_array().unwrap();
     assert_eq!(
         rows.len(),
-        8,
-        "2 agent counts × 2 transports × (lockstep, 2 kHz real-time)"
+        10,
+        "2 agent counts × 2 transports × (lockstep, 2 kHz real-time), plus 2 payload rows"
     );
+    let payload: Vec<_> = rows.iter().filter(|r| r["payload_entries"] == 4).collect();
+    assert_eq!(payload.len(), 2);
+    assert!(payload
+        .iter()
+        .all(|r| r["payload_bytes"].as_u64().unwrap() == 56 + 4 * 48 && r["deadline_misses"] == 0));
     assert_eq!(rows.iter().filter(|r| r["rate_hz"] == 2000.0).count(), 4);
     for r in rows {
         assert_eq!(r["ticks"], 40, "{r}");
@@ -52,7 +68,7 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     }
     let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines.len(), 9);
+    assert_eq!(lines.len(), 11);
     let columns = lines[0].split(',').count();
     assert!(
         lines[1..].iter().all(|l| l.split(',').count() == columns),

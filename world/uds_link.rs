@@ -48,7 +48,7 @@ impl UdsLink {
             agents: (0..robots).map(|i| link::uds_agent(root, i)).collect(),
             mode,
             send_buf: Vec::new(),
-            recv_buf: vec![0u8; 1 << 16],
+            recv_buf: vec![0u8; 1 << 18],
         })
     }
 
