@@ -407,7 +407,14 @@ fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     Ok(())
 }
 
+/// Whether a row belongs to the lockstep scaling runs (not real-time, not the payload sweep).
+fn is_scaling(r: &BenchRow) -> bool {
+    r.rate_hz == 0.0 && r.payload_entries == 0
+}
+
 fn plots(out: &Path, rows: &[BenchRow]) -> Result<()> {
+    let rows: Vec<BenchRow> = rows.iter().filter(|r| is_scaling(r)).cloned().collect();
+    let rows = rows.as_slice();
     let mut names: Vec<String> = rows.iter().map(|r| name(r.transport, r.wait)).collect();
     names.dedup();
     names.sort();
@@ -466,7 +473,7 @@ fn print_table(rows: &[BenchRow], m: &Machine) {
         "world MB",
         "agent MB"
     );
-    for r in rows {
+    for r in rows.iter().filter(|r| is_scaling(r)) {
         println!(
             "{:<15} {:>6} {:>10.0} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>10.1} {:>9.1} {:>9.1}",
             name(r.transport, r.wait),
@@ -484,6 +491,7 @@ fn print_table(rows: &[BenchRow], m: &Machine) {
             r.agent_max_rss_kb as f64 / 1024.0
         );
     }
+    println!("lockstep, formation workload (ring of N robots; one navigating robot for N = 1):");
     println!("(latencies in µs, medians for the hops; hop→agt: world publish to agent receive; hop→wld: agent publish to world receive)");
     print_payloads(rows);
     let realtime: Vec<&BenchRow> = rows.iter().filter(|r| r.rate_hz > 0.0).collect();
