@@ -212,5 +212,8 @@ fn summary(scn: &Scenario, outcome: &Outcome, ticks: u64, error: f64) -> String 
         }
         Outcome::Timeout => format!("timeout after {ticks} ticks: {what} {error:.3e}"),
         Outcome::Failed { reason } => format!("failed: {reason}"),
+        Outcome::Interrupted => {
+            format!("interrupted by a signal after {ticks} ticks, before a verdict")
+        }
     }
 }

@@ -29,10 +29,13 @@ pub enum Outcome {
         /// What went wrong.
         reason: String,
     },
+    /// The supervisor was asked to stop (SIGINT/SIGTERM) before a verdict; the run was
+    /// stopped and cleaned up in order.
+    Interrupted,
 }
 
 impl Outcome {
-    /// The short name users see: converged, trapped, collision, timeout, failed.
+    /// The short name users see: converged, trapped, collision, timeout, failed, interrupted.
     pub fn name(&self) -> &'static str {
         match self {
             Self::Converged => "converged",
@@ -40,15 +43,17 @@ impl Outcome {
             Self::Collision { .. } => "collision",
             Self::Timeout => "timeout",
             Self::Failed { .. } => "failed",
+            Self::Interrupted => "interrupted",
         }
     }
 
-    /// The supervisor's exit code: 0 converged, 1 not converged, 3 runtime failure.
+    /// The supervisor's exit code: 0 converged, 1 not converged, 3 runtime failure or
+    /// interrupted (no verdict).
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Converged => 0,
             Self::Trapped | Self::Collision { .. } | Self::Timeout => 1,
-            Self::Failed { .. } => 3,
+            Self::Failed { .. } | Self::Interrupted => 3,
         }
     }
 }

@@ -155,13 +155,7 @@ fn drive(
             )
             .map_err(|e| anyhow!("wait for states: {e:?}"))?;
         if result == WaitSetRunResult::TerminationRequest {
-            return Ok((
-                Outcome::Failed {
-                    reason: "interrupted by a signal".into(),
-                },
-                recorder,
-                saturated,
-            ));
+            return Ok((Outcome::Interrupted, recorder, saturated));
         }
         // Drain on every pass, woken or not (see iox::drain_notifications).
         iox::drain_notifications(&wake, |_| {})?;

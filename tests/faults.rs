@@ -521,3 +521,41 @@ fn nobody_else_can_publish_a_robots_commands() {
         "the run with an impostor differs from the in-process run"
     );
 }
+
+#[test]
+fn sigint_to_the_supervisor_ends_the_run_interrupted_and_clean() {
+    // A run that would last minutes: the 200,000-tick Fig. 2 config with an impossible tolerance.
+    let text = std::fs::read_to_string(config("paper-fig2-d-small.toml"))
+        .unwrap()
+        .replace(
+            "tolerance = 1e-4        # largest",
+            "tolerance = 1e-300        # largest",
+        );
+    let mut sb = Sandbox::new("sigint");
+    std::fs::create_dir_all(&sb.out).unwrap();
+    let path = sb.out.with_extension("toml");
+    std::fs::write(&path, text).unwrap();
+    sb.spawn(&["run", path.to_str().unwrap()]);
+    // Wait until states are being recorded, then interrupt.
+    let started = std::time::Instant::now();
+    while std::fs::metadata(sb.out.join("trajectory.csv")).map_or(0, |m| m.len()) < 10_000 {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(60),
+            "the run never started"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let pid = sb.pid().expect("supervisor running");
+    // SAFETY: kill(2) on the supervisor this test spawned and has not reaped.
+    unsafe {
+        libc::kill(pid as libc::pid_t, libc::SIGINT);
+    }
+    let done = sb.wait(std::time::Duration::from_secs(30));
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(done.code, 3, "{}", done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "interrupted", "{report}");
+    assert_eq!(report["world_exit"], "exit status: 0");
+    assert!(report["ticks"].as_u64().unwrap() > 0);
+    sb.assert_clean();
+}

@@ -39,7 +39,7 @@ impl Class {
             Outcome::Converged => Self::Converged,
             Outcome::Trapped => Self::Trapped,
             Outcome::Collision { .. } => Self::Collision,
-            Outcome::Timeout | Outcome::Failed { .. } => Self::Timeout,
+            Outcome::Timeout | Outcome::Failed { .. } | Outcome::Interrupted => Self::Timeout,
         }
     }
 

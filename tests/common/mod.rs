@@ -76,6 +76,11 @@ impl Sandbox {
         self.child = Some(self.command(args).spawn().expect("spawn supervisor"));
     }
 
+    /// The spawned supervisor's process id, while it runs.
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
+    }
+
     /// Waits for the spawned supervisor, failing the test after `limit`.
     pub fn wait(&mut self, limit: Duration) -> Finished {
         let mut child = self.child.take().expect("spawned");
