@@ -1,0 +1,174 @@
+//! The supervisor's command line: one argument struct per subcommand.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use swarm::link::{Transport, WaitMode};
+
+/// Launch and judge robot swarms as real processes over iceoryx2 shared memory.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Cmd,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Cmd {
+    /// Run a config as processes (world + one agent per robot) and report the verdict.
+    Run(RunArgs),
+    /// Run a config in-process (no processes, same maths) and write the same files.
+    Simulate(SimulateArgs),
+    /// Many in-process runs over starts drawn from W and a range of gains: the measured
+    /// fraction that converges, the traps, and pictures.
+    Sweep(SweepArgs),
+    /// Benchmark the control loop through real processes: iceoryx2 against Unix datagram
+    /// sockets, from 1 to 256 agents, real-time rates and payload sizes (about two and a half
+    /// minutes with the defaults).
+    Bench(BenchArgs),
+    /// Remove the iceoryx2 files of dead runs (a SIGKILLed supervisor, a lost machine); live
+    /// runs are left alone. Prints what it removed and what it left, and why.
+    Clean(CleanArgs),
+    /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
+    /// critical points with types and basins) without running.
+    Check(CheckArgs),
+}
+
+/// Run a config as processes (world + one agent per robot) and report the verdict.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The config file (see configs/).
+    pub config: PathBuf,
+    /// Run directory (default: runs/<config>-<UTC time>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// iceoryx2 prefix of the run (default: a unique one).
+    #[arg(long, requires = "iox_root")]
+    pub iox_prefix: Option<String>,
+    /// iceoryx2 root directory of the run (default: a unique one under the temp dir).
+    #[arg(long, requires = "iox_prefix")]
+    pub iox_root: Option<PathBuf>,
+    /// Make every agent log each observation it receives (out/observations/agent-<id>.csv).
+    #[arg(long)]
+    pub record_observations: bool,
+    /// Transport of the control loop.
+    #[arg(long, value_enum, default_value_t = Transport::Iceoryx2)]
+    pub transport: Transport,
+    /// How the world and agents wait for messages (spin burns a core per process).
+    #[arg(long, value_enum, default_value_t = WaitMode::Event)]
+    pub wait: WaitMode,
+    /// Real-time mode: the world ticks on the wall clock at this rate (Hz) and the agents
+    /// run free; not deterministic. Without it: lockstep.
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Real-time mode: a command answering an observation older than this many µs is
+    /// stale and its robot holds still (default: one period).
+    #[arg(long, requires = "rate")]
+    pub max_age_us: Option<f64>,
+    /// Make robot ID's agent wait US microseconds before each answer: `ID:US`
+    /// (repeatable; for tests and demonstrations).
+    #[arg(long, value_parser = crate::parse_delay)]
+    pub agent_delay: Vec<(u32, u64)>,
+}
+
+/// Run a config in-process (no processes, same maths) and write the same files.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The config file.
+    pub config: PathBuf,
+    /// Run directory (default: runs/<config>-sim-<UTC time>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Many in-process runs over starts drawn from W and a range of gains: the measured
+/// fraction that converges, the traps, and pictures.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The config file.
+    pub config: PathBuf,
+    /// Starts per gain.
+    #[arg(long, default_value_t = 1000)]
+    pub starts: usize,
+    /// Gains as a:b:n (n values from a to b; default: nine spanning the bound and the
+    /// configured gain, ×4 beyond each, geometric).
+    #[arg(long)]
+    pub gains: Option<String>,
+    /// Space the --gains values geometrically.
+    #[arg(long)]
+    pub log_gains: bool,
+    /// Seed of the start sampler.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: the machine's cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Replay this many starts (at the gain nearest the configured one) through the
+    /// real processes and check they agree with the in-process runs.
+    #[arg(long, default_value_t = 0)]
+    pub processes: usize,
+    /// iceoryx2 prefix base for the replays (each adds `r<k>_`; default: unique ones).
+    #[arg(long, requires = "iox_root")]
+    pub iox_prefix: Option<String>,
+    /// iceoryx2 root base for the replays (each adds `-r<k>`).
+    #[arg(long, requires = "iox_prefix")]
+    pub iox_root: Option<PathBuf>,
+    /// Output directory (default: runs/<config>-sweep-<UTC time>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Benchmark the control loop through real processes: iceoryx2 against Unix datagram
+/// sockets, from 1 to 256 agents, real-time rates and payload sizes (about two and a half
+/// minutes with the defaults).
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Agent counts, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 4, 16, 64, 256])]
+    pub agents: Vec<usize>,
+    /// Lockstep ticks per case.
+    #[arg(long, default_value_t = 2000)]
+    pub ticks: u64,
+    /// Transports, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![Transport::Iceoryx2, Transport::Uds])]
+    pub transport: Vec<Transport>,
+    /// Wait modes, comma-separated (spin runs only where every process has a core).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![WaitMode::Event, WaitMode::Adaptive, WaitMode::Spin])]
+    pub wait: Vec<WaitMode>,
+    /// Output directory (default: runs/bench-<UTC time>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Real-time rates (Hz), comma-separated, run besides lockstep (event waits): stale
+    /// fraction and tick jitter per rate and N.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1000.0, 5000.0])]
+    pub rate: Vec<f64>,
+    /// Payload sweep: entries per observation (48 bytes each), comma-separated; 85 entries
+    /// are ~4 KB, 1365 ~64 KB. Empty to skip.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 16, 85, 256, 1365])]
+    pub payload: Vec<usize>,
+    /// iceoryx2 prefix base for the cases (each adds `b<k>_`; default: unique ones).
+    #[arg(long, requires = "iox_root")]
+    pub iox_prefix: Option<String>,
+    /// iceoryx2 root base for the cases (each adds `-b<k>`).
+    #[arg(long, requires = "iox_prefix")]
+    pub iox_root: Option<PathBuf>,
+}
+
+/// Remove the iceoryx2 files of dead runs (a SIGKILLed supervisor, a lost machine); live
+/// runs are left alone. Prints what it removed and what it left, and why.
+#[derive(Debug, Args)]
+pub struct CleanArgs {
+    /// Only say what would be removed.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
+/// critical points with types and basins) without running.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The config file.
+    pub config: PathBuf,
+}
