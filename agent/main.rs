@@ -61,9 +61,24 @@ struct Args {
     /// agent, for tests and demonstrations of the real-time mode.
     #[arg(long, default_value_t = 0)]
     delay_us: u64,
+    /// Fault injection: send bad commands instead of the control law's (`nan`, `inf`, or
+    /// `fast`: the right direction at a million times the speed).
+    #[arg(long, value_enum)]
+    bad_commands: Option<BadCommand>,
     /// Write every observation received to this CSV file (for audits and tests).
     #[arg(long)]
     record: Option<PathBuf>,
+}
+
+/// Kinds of deliberately bad commands, for fault-injection tests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BadCommand {
+    /// x is NaN.
+    Nan,
+    /// y is +∞.
+    Inf,
+    /// A million times too fast.
+    Fast,
 }
 
 fn main() -> ExitCode {
@@ -114,7 +129,13 @@ fn run(args: &Args) -> Result<()> {
         if args.delay_us > 0 {
             std::thread::sleep(std::time::Duration::from_micros(args.delay_us));
         }
-        let velocity = controller.velocity(header, entries);
+        let mut velocity = controller.velocity(header, entries);
+        match args.bad_commands {
+            Some(BadCommand::Nan) => velocity.x = f64::NAN,
+            Some(BadCommand::Inf) => velocity.y = f64::INFINITY,
+            Some(BadCommand::Fast) => velocity *= 1e6,
+            None => {}
+        }
         if let Some(log) = recorder.as_mut() {
             log.write(args.id, header, entries)?;
         }

@@ -20,8 +20,10 @@ pub struct RunFacts {
     pub mode: &'static str,
     /// Wall time from the first spawn (or the first tick) to the verdict.
     pub wall: Duration,
-    /// Commands the world saturated or replaced.
+    /// Commands the world scaled down to the speed limit.
     pub saturated: u64,
+    /// Non-finite commands the world replaced by zero velocity.
+    pub rejected: u64,
     /// Restarts per robot, in robot order.
     pub restarts: Vec<u32>,
     /// How each agent process ended, in robot order (`None` in-process).
@@ -123,6 +125,7 @@ impl Recorder {
                 statement,
             },
             saturated_commands: facts.saturated,
+            rejected_commands: facts.rejected,
             world_exit: facts.world_exit.clone(),
             agents,
         };

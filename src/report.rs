@@ -70,8 +70,10 @@ pub struct Report {
     pub tolerance: f64,
     /// The paper's gain bound against the configured gain.
     pub bound: BoundReport,
-    /// Commands saturated or replaced (non-finite) by the world.
+    /// Commands the world scaled down to `run.speed_limit`.
     pub saturated_commands: u64,
+    /// NaN or infinite commands the world replaced by zero velocity (never integrated).
+    pub rejected_commands: u64,
     /// How the world process ended; absent in-process.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub world_exit: Option<String>,

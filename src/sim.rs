@@ -50,6 +50,11 @@ impl InProcess {
     pub fn saturated(&self) -> u64 {
         self.stepper.saturated()
     }
+
+    /// Non-finite commands the world rejected so far.
+    pub fn rejected(&self) -> u64 {
+        self.stepper.rejected()
+    }
 }
 
 /// How an in-process run ended.

@@ -6,7 +6,7 @@
 
 use nalgebra::{Point2, Vector2};
 
-use crate::dynamics::{admissible, integrate};
+use crate::dynamics::{admissible, integrate, Admission};
 use crate::scenario::Scenario;
 use crate::sensing::Sensing;
 use crate::wire::{Neighbour, ObservationHeader, RobotState};
@@ -22,6 +22,7 @@ pub struct Stepper {
     tick: u64,
     deadline_misses: u64,
     saturated: u64,
+    rejected: u64,
 }
 
 impl Stepper {
@@ -36,6 +37,7 @@ impl Stepper {
             tick: 0,
             deadline_misses: 0,
             saturated: 0,
+            rejected: 0,
         }
     }
 
@@ -54,9 +56,14 @@ impl Stepper {
         self.deadline_misses
     }
 
-    /// Commands that were saturated or replaced because they were not finite.
+    /// Commands scaled down to the speed limit so far.
     pub fn saturated(&self) -> u64 {
         self.saturated
+    }
+
+    /// Non-finite commands replaced by zero velocity so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
     }
 
     /// Robot index `i`'s observation for the current tick (entries into `out`).
@@ -71,8 +78,9 @@ impl Stepper {
         for (i, command) in commands.iter().enumerate() {
             let (velocity, missed) = match command {
                 Some(u) => {
-                    let (v, altered) = admissible(*u, self.speed_limit);
-                    self.saturated += u64::from(altered);
+                    let (v, admission) = admissible(*u, self.speed_limit);
+                    self.saturated += u64::from(admission == Admission::Saturated);
+                    self.rejected += u64::from(admission == Admission::Rejected);
                     (v, false)
                 }
                 None => {

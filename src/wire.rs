@@ -83,8 +83,10 @@ pub struct StateHeader {
     pub time: f64,
     /// Commands that missed their deadline so far, all robots together.
     pub deadline_misses: u64,
-    /// Commands saturated or replaced (non-finite) so far, all robots together.
+    /// Commands scaled down to the speed limit so far, all robots together.
     pub saturated: u64,
+    /// Non-finite commands replaced by zero velocity so far, all robots together.
+    pub rejected: u64,
 }
 
 /// One robot's entry in the world state.

@@ -318,6 +318,7 @@ fn case(
         pin: wait != WaitMode::Event,
         realtime: rate.map(|r| (r, None)),
         agent_delays: Vec::new(),
+        bad_agents: Vec::new(),
     };
     let (report, cost) = run_costed(scn, &run_opts)?;
     let text = std::fs::read_to_string(&measure)

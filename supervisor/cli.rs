@@ -71,6 +71,10 @@ pub struct RunArgs {
     /// (repeatable; for tests and demonstrations).
     #[arg(long, value_parser = crate::parse_delay)]
     pub agent_delay: Vec<(u32, u64)>,
+    /// Make robot ID's agent send bad commands: `ID:nan`, `ID:inf` or `ID:fast`
+    /// (repeatable; fault injection for tests and demonstrations).
+    #[arg(long, value_parser = crate::parse_bad_agent)]
+    pub bad_agent: Vec<(u32, String)>,
 }
 
 /// Run a config in-process (no processes, same maths) and write the same files.

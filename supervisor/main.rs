@@ -94,6 +94,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         pin: false,
         realtime: args.rate.map(|r| (r, args.max_age_us)),
         agent_delays: args.agent_delay,
+        bad_agents: args.bad_agent,
     };
     finished(run::run(&scn, &opts), &opts.out)
 }
@@ -177,6 +178,20 @@ fn bench_command(args: BenchArgs) -> ExitCode {
         }
         Err(e) => failure(e),
     }
+}
+
+/// Parses `ID:KIND` for `--bad-agent`.
+fn parse_bad_agent(text: &str) -> Result<(u32, String), String> {
+    let (id, kind) = text
+        .split_once(':')
+        .ok_or_else(|| format!("{text:?}: expected ID:KIND, e.g. 2:nan"))?;
+    if !matches!(kind, "nan" | "inf" | "fast") {
+        return Err(format!("{kind:?}: the kinds are nan, inf and fast"));
+    }
+    Ok((
+        id.parse().map_err(|e| format!("robot id {id:?}: {e}"))?,
+        kind.to_string(),
+    ))
 }
 
 /// Parses `ID:US` for `--agent-delay`.

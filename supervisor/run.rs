@@ -40,6 +40,8 @@ pub struct RunOptions {
     pub realtime: Option<(f64, Option<f64>)>,
     /// Robots whose agents wait this many µs before each answer (deliberately slow).
     pub agent_delays: Vec<(u32, u64)>,
+    /// Robots whose agents send bad commands, and which kind (nan, inf, fast).
+    pub bad_agents: Vec<(u32, String)>,
 }
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
@@ -68,13 +70,14 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     let wall = started.elapsed();
     stop_all(&mut children, Duration::from_secs(3));
     let cleanup = iox::remove_namespace(&opts.namespace);
-    let (outcome, recorder, saturated) = result?;
+    let (outcome, recorder, (saturated, rejected)) = result?;
     cleanup.context("remove the run's iceoryx2 files")?;
     let exit = |c: &mut RunChild| c.exited().map(|s| s.to_string());
     let facts = RunFacts {
         mode: "run",
         wall,
         saturated,
+        rejected,
         restarts: vec![0; scn.robots.len()],
         world_exit: children.first_mut().and_then(exit),
         agent_exits: children.iter_mut().skip(1).map(exit).collect(),
@@ -88,14 +91,14 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
 }
 
 /// Spawns, follows and judges the run; returns the outcome, the recording and the world's
-/// count of saturated commands.
+/// counts of saturated and rejected commands.
 fn drive(
     scn: &Scenario,
     opts: &RunOptions,
     logs: &Path,
     children: &mut Vec<RunChild>,
     started: Instant,
-) -> Result<(Outcome, Recorder, u64)> {
+) -> Result<(Outcome, Recorder, (u64, u64))> {
     let node = iox::node(&opts.namespace, "supervisor")?;
     let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
     let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
@@ -145,7 +148,7 @@ fn drive(
         .map_err(|e| anyhow!("attach: {e:?}"))?;
     let mut progress = Progress::new(scn);
     let mut expected_tick = 0u64;
-    let mut saturated = 0u64;
+    let mut counts = (0u64, 0u64);
     let mut last_health_check = Instant::now();
     loop {
         let result = waitset
@@ -155,7 +158,7 @@ fn drive(
             )
             .map_err(|e| anyhow!("wait for states: {e:?}"))?;
         if result == WaitSetRunResult::TerminationRequest {
-            return Ok((Outcome::Interrupted, recorder, saturated));
+            return Ok((Outcome::Interrupted, recorder, counts));
         }
         // Drain on every pass, woken or not (see iox::drain_notifications).
         iox::drain_notifications(&wake, |_| {})?;
@@ -167,21 +170,24 @@ fn drive(
             if tick != expected_tick {
                 let reason =
                     format!("state of tick {expected_tick} never arrived (got tick {tick})");
-                return Ok((Outcome::Failed { reason }, recorder, saturated));
+                return Ok((Outcome::Failed { reason }, recorder, counts));
             }
             expected_tick += 1;
-            saturated = sample.user_header().saturated;
+            counts = (
+                sample.user_header().saturated,
+                sample.user_header().rejected,
+            );
             progress.tick(tick, sample.payload());
             if let Some(outcome) = recorder.tick(tick, sample.payload())? {
                 progress.done();
-                return Ok((outcome, recorder, saturated));
+                return Ok((outcome, recorder, counts));
             }
         }
         if last_health_check.elapsed() >= Duration::from_millis(50) {
             last_health_check = Instant::now();
             if let Some(reason) = dead_child(children) {
                 progress.done();
-                return Ok((Outcome::Failed { reason }, recorder, saturated));
+                return Ok((Outcome::Failed { reason }, recorder, counts));
             }
         }
     }
@@ -230,6 +236,9 @@ fn spawn_agents(
         args.extend(link_args(opts));
         if let Some((_, us)) = opts.agent_delays.iter().find(|(id, _)| *id == robot.id) {
             args.extend(["--delay-us".into(), us.to_string()]);
+        }
+        if let Some((_, kind)) = opts.bad_agents.iter().find(|(id, _)| *id == robot.id) {
+            args.extend(["--bad-commands".into(), kind.clone()]);
         }
         for (flag, value) in [
             ("--id", robot.id.to_string()),

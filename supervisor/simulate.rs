@@ -24,6 +24,7 @@ pub fn simulate(scn: &Scenario, config: &Path, out: &Path) -> Result<(Report, Pa
         mode: "simulate",
         wall: started.elapsed(),
         saturated: swarm.saturated(),
+        rejected: swarm.rejected(),
         restarts: vec![0; scn.robots.len()],
         ..RunFacts::default()
     };

@@ -342,6 +342,7 @@ fn replay(
             pin: false,
             realtime: None,
             agent_delays: Vec::new(),
+            bad_agents: Vec::new(),
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs

@@ -559,3 +559,59 @@ fn sigint_to_the_supervisor_ends_the_run_interrupted_and_clean() {
     assert!(report["ticks"].as_u64().unwrap() > 0);
     sb.assert_clean();
 }
+
+#[test]
+fn bad_commands_are_never_integrated() {
+    // Robot 2 sends NaN (run 1) or a million-fold speed (run 2, with a speed limit).
+    let base = std::fs::read_to_string(config("paper-fig2-d-large.toml"))
+        .unwrap()
+        .replace("max_ticks = 100000", "max_ticks = 400\nspeed_limit = 0.004");
+    for kind in ["nan", "fast"] {
+        let mut sb = Sandbox::new(&format!("bad-{kind}"));
+        std::fs::create_dir_all(&sb.out).unwrap();
+        let path = sb.out.with_extension("toml");
+        std::fs::write(&path, &base).unwrap();
+        let done = sb.run(&[
+            "run",
+            path.to_str().unwrap(),
+            "--bad-agent",
+            &format!("2:{kind}"),
+        ]);
+        let _ = std::fs::remove_file(&path);
+        assert!(done.code == 0 || done.code == 1, "{kind}: {}", done.stderr);
+        let report = sb.report();
+        let ticks = report["ticks"].as_u64().unwrap();
+        let rows = common::trajectory(&sb.out);
+        assert!(
+            rows.iter()
+                .all(|r| [r.x, r.y, r.vx, r.vy].iter().all(|v| v.is_finite())),
+            "{kind}: non-finite state"
+        );
+        assert!(
+            rows.iter()
+                .all(|r| (r.vx * r.vx + r.vy * r.vy).sqrt() <= 0.004 * (1.0 + 1e-12)),
+            "{kind}: speed limit broken"
+        );
+        let robot2: Vec<_> = rows.iter().filter(|r| r.id == 2).collect();
+        if kind == "nan" {
+            assert_eq!(
+                report["rejected_commands"].as_u64().unwrap(),
+                ticks,
+                "every robot-2 command is rejected"
+            );
+            assert!(
+                robot2
+                    .iter()
+                    .all(|r| r.x == robot2[0].x && r.y == robot2[0].y),
+                "robot 2 must hold still"
+            );
+        } else {
+            assert!(
+                report["saturated_commands"].as_u64().unwrap() >= ticks,
+                "robot 2 is saturated every tick"
+            );
+            assert_eq!(report["rejected_commands"], 0);
+        }
+        sb.assert_clean();
+    }
+}

@@ -74,6 +74,7 @@ pub fn lockstep(
             time: tick as f64 * scn.dt,
             deadline_misses: stepper.deadline_misses(),
             saturated: stepper.saturated(),
+            rejected: stepper.rejected(),
         };
         state.publish(header, &record)?;
     }
