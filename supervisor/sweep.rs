@@ -277,22 +277,7 @@ fn traps(
     }
     let at_configured: Vec<&SweepRun> = runs.iter().filter(|r| r.gain == configured).collect();
     if !at_configured.is_empty() {
-        for p in points
-            .iter_mut()
-            .filter(|p| p.kind == Kind::SpuriousMinimum)
-        {
-            let here = at_configured
-                .iter()
-                .filter(|r| r.class == Class::Trapped)
-                .filter(|r| {
-                    ((r.final_positions[0][0] - p.at[0]).powi(2)
-                        + (r.final_positions[0][1] - p.at[1]).powi(2))
-                    .sqrt()
-                        < same
-                })
-                .count();
-            p.basin_fraction = Some(here as f64 / at_configured.len() as f64);
-        }
+        sweep::assign_basins(&mut points, &at_configured, same);
     }
     (points, traps)
 }

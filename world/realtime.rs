@@ -11,7 +11,7 @@ use swarm::clock::now_ns;
 use swarm::link::{Flow, WorldLink};
 use swarm::scenario::Scenario;
 use swarm::stepper::Stepper;
-use swarm::wire::{vector, StateHeader};
+use swarm::wire::vector;
 
 use crate::measure::Measurements;
 use crate::state::StatePorts;
@@ -106,14 +106,7 @@ pub fn realtime(
         measure.misses += if overrun { n } else { stale } as u64;
         measure.tick(now_ns() - tick_start);
         stepper.advance(&commands, &mut record);
-        let header = StateHeader {
-            tick,
-            time: tick as f64 * scn.dt,
-            deadline_misses: stepper.deadline_misses(),
-            saturated: stepper.saturated(),
-            rejected: stepper.rejected(),
-        };
-        state.publish(header, &record)?;
+        state.publish(&stepper, tick, scn.dt, &record)?;
     }
     measure.run_ns = now_ns() - first;
     while !stop() {

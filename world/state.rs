@@ -7,6 +7,7 @@ use anyhow::{anyhow, bail, Result};
 use iceoryx2::port::{notifier::Notifier, publisher::Publisher};
 use iceoryx2::prelude::*;
 use swarm::iox::{self, EventService, StateService};
+use swarm::stepper::Stepper;
 use swarm::wire::{RobotState, StateHeader};
 
 /// The state publisher and its wake event.
@@ -53,8 +54,21 @@ impl StatePorts {
         Ok(true)
     }
 
-    /// Publishes one tick's state and wakes the readers.
-    pub fn publish(&self, header: StateHeader, record: &[RobotState]) -> Result<()> {
+    /// Publishes tick `tick`'s record with the stepper's counters, and wakes the readers.
+    pub fn publish(
+        &self,
+        stepper: &Stepper,
+        tick: u64,
+        dt: f64,
+        record: &[RobotState],
+    ) -> Result<()> {
+        let header = StateHeader {
+            tick,
+            time: tick as f64 * dt,
+            deadline_misses: stepper.deadline_misses(),
+            saturated: stepper.saturated(),
+            rejected: stepper.rejected(),
+        };
         let mut sample = self
             .publisher
             .loan_slice_uninit(record.len())

@@ -8,7 +8,7 @@ use swarm::clock::now_ns;
 use swarm::link::{Flow, WorldLink};
 use swarm::scenario::Scenario;
 use swarm::stepper::Stepper;
-use swarm::wire::{vector, StateHeader};
+use swarm::wire::vector;
 
 use crate::measure::Measurements;
 use crate::state::StatePorts;
@@ -69,14 +69,7 @@ pub fn lockstep(
         }
         measure.tick(now_ns() - start);
         stepper.advance(&commands, &mut record);
-        let header = StateHeader {
-            tick,
-            time: tick as f64 * scn.dt,
-            deadline_misses: stepper.deadline_misses(),
-            saturated: stepper.saturated(),
-            rejected: stepper.rejected(),
-        };
-        state.publish(header, &record)?;
+        state.publish(&stepper, tick, scn.dt, &record)?;
     }
     measure.run_ns = now_ns() - first;
     tracing::info!(

@@ -42,22 +42,8 @@ pub fn certify(scn: &Scenario, basin_starts: usize, threads: usize) -> Result<Ce
             let runs = sweep::run(scn, &starts, &[scn.robots[0].gain], threads, &|_, _| {});
             let converged = runs.iter().filter(|r| r.class == Class::Converged).count();
             let same = 1e-3 * region.radius;
-            for p in points
-                .iter_mut()
-                .filter(|p| p.kind == Kind::SpuriousMinimum)
-            {
-                let here = runs
-                    .iter()
-                    .filter(|r| r.class == Class::Trapped)
-                    .filter(|r| {
-                        ((r.final_positions[0][0] - p.at[0]).powi(2)
-                            + (r.final_positions[0][1] - p.at[1]).powi(2))
-                        .sqrt()
-                            < same
-                    })
-                    .count();
-                p.basin_fraction = Some(here as f64 / runs.len().max(1) as f64);
-            }
+            let all: Vec<&sweep::SweepRun> = runs.iter().collect();
+            sweep::assign_basins(&mut points, &all, same);
             let fraction = converged as f64 / runs.len().max(1) as f64;
             let statement = navigation_statement(
                 &bound,

@@ -291,3 +291,28 @@ pub fn default_threads() -> usize {
         .map(|n| n.get())
         .unwrap_or(1)
 }
+
+/// Fills in each spurious minimum's basin: the fraction of `runs` (all at one gain) that came
+/// to rest trapped within `tolerance` of it.
+pub fn assign_basins(
+    points: &mut [super::critical::CriticalPoint],
+    runs: &[&SweepRun],
+    tolerance: f64,
+) {
+    for p in points
+        .iter_mut()
+        .filter(|p| p.kind == super::critical::Kind::SpuriousMinimum)
+    {
+        let here = runs
+            .iter()
+            .filter(|r| r.class == Class::Trapped)
+            .filter(|r| {
+                ((r.final_positions[0][0] - p.at[0]).powi(2)
+                    + (r.final_positions[0][1] - p.at[1]).powi(2))
+                .sqrt()
+                    < tolerance
+            })
+            .count();
+        p.basin_fraction = Some(here as f64 / runs.len().max(1) as f64);
+    }
+}
