@@ -230,6 +230,9 @@ pub fn create_agent_wake(node: &Node<ipc::Service>, id: u32) -> Result<EventServ
         .max_notifiers(1)
         .max_listeners(1)
         .max_nodes(4)
+        // Every drain scans the event-id bit set: keep it to the one id used (default 255,
+        // which made the agents' drains their largest user-space cost under perf).
+        .event_id_max_value(1)
         .create()
         .map_err(|e| anyhow!("create {n}: {e:?}"))
 }
@@ -262,6 +265,7 @@ pub fn create_state(node: &Node<ipc::Service>) -> Result<(StateService, EventSer
         .max_notifiers(1)
         .max_listeners(4)
         .max_nodes(8)
+        .event_id_max_value(1)
         .create()
         .map_err(|e| anyhow!("create {}: {e:?}", service::STATE_WAKE))?;
     let state = node
