@@ -524,6 +524,8 @@ fn nobody_else_can_publish_a_robots_commands() {
 
 #[test]
 fn sigint_to_the_supervisor_ends_the_run_interrupted_and_clean() {
+    // Its supervisor's start-up clean must not race the SIGKILL test's leftover checks.
+    let _machine = machine();
     // A run that would last minutes: the 200,000-tick Fig. 2 config with an impossible tolerance.
     let text = std::fs::read_to_string(config("paper-fig2-d-small.toml"))
         .unwrap()
@@ -562,6 +564,8 @@ fn sigint_to_the_supervisor_ends_the_run_interrupted_and_clean() {
 
 #[test]
 fn bad_commands_are_never_integrated() {
+    // Its supervisors' start-up cleans must not race the SIGKILL test's leftover checks.
+    let _machine = machine();
     // Robot 2 sends NaN (run 1) or a million-fold speed (run 2, with a speed limit).
     let base = std::fs::read_to_string(config("paper-fig2-d-large.toml"))
         .unwrap()
