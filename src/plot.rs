@@ -212,12 +212,17 @@ fn pen(c: impl Color, width: u32) -> ShapeStyle {
 }
 
 /// A font `size` output pixels tall.
-fn font(family: &'static str, size: i32, style: FontStyle, c: RGBColor) -> TextStyle<'static> {
+pub(crate) fn font(
+    family: &'static str,
+    size: i32,
+    style: FontStyle,
+    c: RGBColor,
+) -> TextStyle<'static> {
     (family, (size * K) as f64, style).into_font().color(&c)
 }
 
 /// Margins and label areas of the chart; called twice so both builds get the same layout.
-fn layout<'a, 'b, DB: DrawingBackend>(
+pub(crate) fn layout<'a, 'b, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
 ) -> ChartBuilder<'a, 'b, DB> {
     let mut b = ChartBuilder::on(area);

@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontTransform;
 
-use crate::plot::DrawnObstacle;
+use crate::plot::{font, layout, DrawnObstacle};
 use SweepClass::{Collision, Converged, Timeout, Trapped};
 
 /// How one sweep run ended, as the pictures colour it.
@@ -581,22 +581,6 @@ fn view(items: &[([f64; 2], f64)], px: (u32, u32)) -> (Range<f64>, Range<f64>, f
 /// A stroke `width` output pixels wide.
 fn pen(c: impl Color, width: f64) -> ShapeStyle {
     c.stroke_width((width * KF).round() as u32)
-}
-
-/// A font `size` output pixels tall.
-fn font(family: &'static str, size: i32, style: FontStyle, c: RGBColor) -> TextStyle<'static> {
-    (family, (size * K) as f64, style).into_font().color(&c)
-}
-
-/// Margins and label areas of a chart (as plot.rs); the basin builds it twice to learn its size.
-fn layout<'a, 'b, DB: DrawingBackend>(
-    area: &'a DrawingArea<DB, Shift>,
-) -> ChartBuilder<'a, 'b, DB> {
-    let mut b = ChartBuilder::on(area);
-    b.margin_left(10 * K).margin_right(30 * K);
-    b.margin_top(6 * K).margin_bottom(10 * K);
-    b.x_label_area_size(46 * K).y_label_area_size(66 * K);
-    b
 }
 
 #[cfg(test)]
