@@ -66,14 +66,7 @@ impl AgentLink for UdsAgent {
                         .send_to(&out, &self.world)
                         .context("send command")?;
                 }
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        std::io::ErrorKind::WouldBlock
-                            | std::io::ErrorKind::TimedOut
-                            | std::io::ErrorKind::Interrupted
-                    ) =>
-                {
+                Err(e) if link::is_idle(&e) => {
                     if self.mode == WaitMode::Spin {
                         std::hint::spin_loop();
                     }

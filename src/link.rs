@@ -39,6 +39,16 @@ pub enum WaitMode {
 /// How long [`WaitMode::Adaptive`] polls before it blocks.
 pub const SPIN_BUDGET: std::time::Duration = std::time::Duration::from_micros(50);
 
+/// Whether a receive error only means "nothing yet" (no data, a timeout, or a signal).
+pub fn is_idle(err: &std::io::Error) -> bool {
+    matches!(
+        err.kind(),
+        std::io::ErrorKind::WouldBlock
+            | std::io::ErrorKind::TimedOut
+            | std::io::ErrorKind::Interrupted
+    )
+}
+
 /// Receives one datagram without blocking (MSG_DONTWAIT), whatever the socket's mode.
 pub fn try_recv(
     socket: &std::os::unix::net::UnixDatagram,

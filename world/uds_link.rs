@@ -78,14 +78,7 @@ impl UdsLink {
             }
             match self.socket.recv(&mut self.recv_buf) {
                 Ok(n) => return link::decode_from_agent(&self.recv_buf[..n]).map(Some),
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        std::io::ErrorKind::WouldBlock
-                            | std::io::ErrorKind::TimedOut
-                            | std::io::ErrorKind::Interrupted
-                    ) =>
-                {
+                Err(e) if link::is_idle(&e) => {
                     if self.mode != WaitMode::Spin {
                         return Ok(None);
                     }

@@ -115,18 +115,7 @@ impl Sandbox {
     /// Files of this namespace (and of namespaces derived from it) still in /dev/shm, and
     /// whether its root (or a derived one) still exists.
     pub fn leftovers(&self) -> (Vec<String>, bool) {
-        let root_name = self
-            .root
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .into_owned();
-        let derived_root = std::fs::read_dir(self.root.parent().unwrap())
-            .map(|d| {
-                d.filter_map(|e| e.ok())
-                    .any(|e| is_derived(&e.file_name().to_string_lossy(), &root_name))
-            })
-            .unwrap_or(false);
+        let derived_root = !self.roots().is_empty();
         let shm = std::fs::read_dir("/dev/shm")
             .map(|d| {
                 d.filter_map(|e| e.ok())
@@ -136,6 +125,24 @@ impl Sandbox {
             })
             .unwrap_or_default();
         (shm, derived_root)
+    }
+
+    /// This sandbox's root and the roots sweeps and benches derived from it, if they exist.
+    fn roots(&self) -> Vec<PathBuf> {
+        let name = self
+            .root
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        std::fs::read_dir(self.root.parent().unwrap())
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter(|e| is_derived(&e.file_name().to_string_lossy(), &name))
+                    .map(|e| e.path())
+                    .collect()
+            })
+            .unwrap_or_default()
     }
 
     /// Asserts that nothing of the run is left in /dev/shm or under its root.
@@ -173,19 +180,8 @@ impl Drop for Sandbox {
         for name in self.leftovers().0 {
             let _ = std::fs::remove_file(Path::new("/dev/shm").join(name));
         }
-        let root_name = self
-            .root
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .into_owned();
-        if let Ok(dir) = std::fs::read_dir(self.root.parent().unwrap()) {
-            for e in dir
-                .filter_map(|e| e.ok())
-                .filter(|e| is_derived(&e.file_name().to_string_lossy(), &root_name))
-            {
-                let _ = std::fs::remove_dir_all(e.path());
-            }
+        for root in self.roots() {
+            let _ = std::fs::remove_dir_all(root);
         }
     }
 }
