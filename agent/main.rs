@@ -61,17 +61,18 @@ struct Args {
     /// agent, for tests and demonstrations of the real-time mode.
     #[arg(long, default_value_t = 0)]
     delay_us: u64,
-    /// Fault injection: send bad commands instead of the control law's (`nan`, `inf`, or
-    /// `fast`: the right direction at a million times the speed).
-    #[arg(long, value_enum)]
-    bad_commands: Option<BadCommand>,
+    /// Fault injection: send bad commands instead of the control law's, `KIND` for the whole
+    /// run or `KIND@TICK+TICKS` for a window (kinds: `nan`, `inf`, or `fast`: the right
+    /// direction at a million times the speed). Repeatable.
+    #[arg(long, value_parser = parse_bad_window)]
+    bad_commands: Vec<BadWindow>,
     /// Write every observation received to this CSV file (for audits and tests).
     #[arg(long)]
     record: Option<PathBuf>,
 }
 
 /// Kinds of deliberately bad commands, for fault-injection tests.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum BadCommand {
     /// x is NaN.
     Nan,
@@ -79,6 +80,45 @@ enum BadCommand {
     Inf,
     /// A million times too fast.
     Fast,
+}
+
+/// Ticks `[from, from + ticks)` during which the agent sends `kind` commands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct BadWindow {
+    kind: BadCommand,
+    from: u64,
+    ticks: u64,
+}
+
+impl BadWindow {
+    fn covers(&self, tick: u64) -> bool {
+        tick >= self.from && tick - self.from < self.ticks
+    }
+}
+
+fn parse_bad_window(s: &str) -> Result<BadWindow, String> {
+    let usage = || format!("{s:?}: expected KIND or KIND@TICK+TICKS with KIND nan, inf or fast");
+    let (kind, window) = match s.split_once('@') {
+        Some((kind, window)) => (kind, Some(window)),
+        None => (s, None),
+    };
+    let kind = match kind {
+        "nan" => BadCommand::Nan,
+        "inf" => BadCommand::Inf,
+        "fast" => BadCommand::Fast,
+        _ => return Err(usage()),
+    };
+    let (from, ticks) = match window {
+        None => (0, u64::MAX),
+        Some(w) => {
+            let (from, ticks) = w.split_once('+').ok_or_else(usage)?;
+            (
+                from.parse().map_err(|_| usage())?,
+                ticks.parse().map_err(|_| usage())?,
+            )
+        }
+    };
+    Ok(BadWindow { kind, from, ticks })
 }
 
 fn main() -> ExitCode {
@@ -130,10 +170,10 @@ fn run(args: &Args) -> Result<()> {
             std::thread::sleep(std::time::Duration::from_micros(args.delay_us));
         }
         let mut velocity = controller.velocity(header, entries);
-        match args.bad_commands {
-            Some(BadCommand::Nan) => velocity.x = f64::NAN,
-            Some(BadCommand::Inf) => velocity.y = f64::INFINITY,
-            Some(BadCommand::Fast) => velocity *= 1e6,
+        match args.bad_commands.iter().find(|w| w.covers(header.tick)) {
+            Some(w) if w.kind == BadCommand::Nan => velocity.x = f64::NAN,
+            Some(w) if w.kind == BadCommand::Inf => velocity.y = f64::INFINITY,
+            Some(_) => velocity *= 1e6,
             None => {}
         }
         if let Some(log) = recorder.as_mut() {

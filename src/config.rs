@@ -6,6 +6,11 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::config_recovery::{
+    BackoffSection, FaultKind, FaultSection, RandomFaultsSection, RestartMode, RestartSection,
+    RobotRestartSection,
+};
+
 /// The only config format version this build reads.
 pub const CONFIG_VERSION: u32 = 1;
 
@@ -33,6 +38,15 @@ pub struct ConfigFile {
     /// N robots stabilising a formation (exclusive with `navigation`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub formation: Option<FormationSection>,
+    /// What the supervisor does when an agent dies or hangs (default: end the run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restart: Option<RestartSection>,
+    /// Faults to inject at given ticks (tests and demonstrations).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<FaultSection>,
+    /// Faults to inject at random, from a seed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random_faults: Option<RandomFaultsSection>,
 }
 
 /// `[run]`: how the world integrates and how long a run may last.

@@ -10,6 +10,7 @@ use std::path::{Path as StdPath, PathBuf};
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
+use iceoryx2::node::NodeView;
 use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
@@ -344,4 +345,45 @@ pub fn drain_notifications(
         }
         total += found;
     }
+}
+
+/// What became of a dead process's iceoryx2 node.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DeadNodeCleanup {
+    /// iceoryx2 listed a node of that name as dead.
+    pub found_dead: bool,
+    /// Its stale resources (ports in every service's dynamic config, its samples, its
+    /// files) were removed, so a successor can take the same ports.
+    pub removed: bool,
+}
+
+/// Finds the dead nodes named `name` in `ns` and removes their stale resources.
+///
+/// Our iceoryx2 config turns the automatic dead-node scans off (see [`Namespace::config`]),
+/// so this is how a crashed agent's single-publisher command port is freed for its restart.
+pub fn remove_dead_node(ns: &Namespace, name: &str) -> Result<DeadNodeCleanup> {
+    let cfg = ns.config()?;
+    let mut result = DeadNodeCleanup::default();
+    let mut failure = None;
+    Node::<ipc::Service>::list(&cfg, |state| {
+        if let NodeState::Dead(view) = state {
+            let named = view
+                .details()
+                .as_ref()
+                .is_some_and(|d| d.name().as_str() == name);
+            if named {
+                result.found_dead = true;
+                match view.try_remove_stale_resources() {
+                    Ok(()) => result.removed = true,
+                    Err(e) => failure = Some(format!("{e:?}")),
+                }
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| anyhow!("list the nodes of {}: {e:?}", ns.prefix))?;
+    if let Some(e) = failure {
+        tracing::warn!(node = name, error = %e, "could not remove a dead node's resources");
+    }
+    Ok(result)
 }

@@ -9,6 +9,7 @@ pub mod bounds;
 pub mod cleanup;
 pub mod clock;
 pub mod config;
+mod config_recovery;
 pub mod control;
 pub mod dynamics;
 pub mod iox;
@@ -21,6 +22,8 @@ pub mod plot_bench;
 pub mod plot_sweep;
 pub mod potential;
 pub mod recorder;
+pub mod recovery;
+pub mod recovery_log;
 
 pub mod report;
 pub mod scenario;

@@ -97,6 +97,12 @@ pub trait WorldLink {
         timeout: std::time::Duration,
         stop: &dyn Fn() -> bool,
     ) -> Result<bool>;
+    /// Whether robot index `i` has an agent connected now; the world waits only for those,
+    /// so a dead or restarting agent's robot holds still without costing a deadline per
+    /// tick. Transports that cannot tell answer true (a missing agent then costs the deadline).
+    fn present(&self, _i: usize) -> bool {
+        true
+    }
     /// Sends robot index `i` its observation and wakes its agent.
     fn send_observation(
         &mut self,

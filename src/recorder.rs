@@ -11,7 +11,7 @@ use crate::report::{
 };
 use crate::scenario::{Scenario, Task};
 use crate::verdict::{Judge, Outcome};
-use crate::wire::RobotState;
+use crate::wire::{RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_STALE};
 
 /// What the runner knows of a run besides its states.
 #[derive(Debug, Clone, Default)]
@@ -30,6 +30,8 @@ pub struct RunFacts {
     pub agent_exits: Vec<Option<String>>,
     /// How the world process ended (`None` in-process).
     pub world_exit: Option<String>,
+    /// Restarts and injected faults (empty in-process).
+    pub recovery: crate::recovery_log::RecoveryLog,
 }
 
 /// A run in progress: the judge, the trajectory file and what the picture needs.
@@ -41,6 +43,7 @@ pub struct Recorder {
     writer: TrajectoryWriter,
     paths: Vec<Vec<[f64; 2]>>,
     misses: Vec<u64>,
+    absent: Vec<u64>,
     last: Vec<RobotState>,
     ticks: u64,
 }
@@ -58,6 +61,7 @@ impl Recorder {
             writer: TrajectoryWriter::create(&out_dir.join("trajectory.csv"), scn)?,
             paths: vec![Vec::new(); n],
             misses: vec![0; n],
+            absent: vec![0; n],
             last: Vec::new(),
             ticks: 0,
         })
@@ -68,7 +72,8 @@ impl Recorder {
         self.writer.write_tick(tick, robots)?;
         for (i, r) in robots.iter().enumerate() {
             self.paths[i].push(r.position);
-            self.misses[i] += u64::from(r.missed);
+            self.misses[i] += u64::from(r.status == STATUS_MISSED || r.status == STATUS_STALE);
+            self.absent[i] += u64::from(r.status == STATUS_ABSENT);
         }
         self.last.clear();
         self.last.extend_from_slice(robots);
@@ -99,6 +104,7 @@ impl Recorder {
                     .map_or([r.start.x, r.start.y], |s| s.position),
                 target: targets.as_ref().map(|t| [t[i].x, t[i].y]),
                 deadline_misses: self.misses[i],
+                absent_ticks: self.absent[i],
                 restarts: facts.restarts.get(i).copied().unwrap_or(0),
                 exit: facts.agent_exits.get(i).cloned().flatten(),
             })
@@ -128,6 +134,8 @@ impl Recorder {
             rejected_commands: facts.rejected,
             world_exit: facts.world_exit.clone(),
             agents,
+            restarts: facts.recovery.restarts.clone(),
+            faults: facts.recovery.faults.clone(),
         };
         write_json(&self.out_dir.join("report.json"), &report)?;
         self.write_svg(&report)?;

@@ -20,8 +20,11 @@ pub struct AgentReport {
     pub final_position: [f64; 2],
     /// Formation target (start centroid + shape), when there is one.
     pub target: Option<[f64; 2]>,
-    /// Ticks at which this robot's command missed the deadline.
+    /// Ticks at which this robot's command missed the deadline (or, in real-time mode, was
+    /// stale).
     pub deadline_misses: u64,
+    /// Ticks at which no agent was connected for this robot (dead or restarting).
+    pub absent_ticks: u64,
     /// Times the supervisor restarted this robot's agent.
     pub restarts: u32,
     /// How its process ended ("exit status: 0" after a clean stop); absent in-process.
@@ -79,6 +82,10 @@ pub struct Report {
     pub world_exit: Option<String>,
     /// Per robot.
     pub agents: Vec<AgentReport>,
+    /// Every agent that went down, and its restart.
+    pub restarts: Vec<crate::recovery_log::RestartRecord>,
+    /// Every injected fault: when, detected when, recovered when.
+    pub faults: Vec<crate::recovery_log::FaultRecord>,
 }
 
 /// The report's plain reading of bound (6)/(11) next to what the run measured.

@@ -165,6 +165,10 @@ pub struct Scenario {
     pub robots: Vec<Robot>,
     /// Navigation or formation.
     pub task: Task,
+    /// Restart policies and the hang threshold.
+    pub recovery: crate::recovery::Recovery,
+    /// Faults to inject, by tick.
+    pub faults: Vec<crate::recovery::Fault>,
 }
 
 impl Scenario {
@@ -177,9 +181,31 @@ impl Scenario {
         Self::from_toml(path, &text)
     }
 
+    /// Reads and parses a config file, lets `edit` change it (command-line overrides),
+    /// then validates it.
+    pub fn load_edited(
+        path: &Path,
+        edit: impl FnOnce(&mut ConfigFile),
+    ) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_edited(path, &text, edit)
+    }
+
     /// Parses and validates config text; `path` names the source in errors and gives the name.
     pub fn from_toml(path: &Path, text: &str) -> Result<Self, ConfigError> {
-        let file = parse(path, text)?;
+        Self::from_toml_edited(path, text, |_| {})
+    }
+
+    fn from_toml_edited(
+        path: &Path,
+        text: &str,
+        edit: impl FnOnce(&mut ConfigFile),
+    ) -> Result<Self, ConfigError> {
+        let mut file = parse(path, text)?;
+        edit(&mut file);
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())

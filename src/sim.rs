@@ -4,11 +4,9 @@
 //! It is the reference the multi-process runtime is tested against (same trajectory to the
 //! last bit), and the fast path for sweeps.
 
-use nalgebra::Vector2;
-
 use crate::control::Controller;
 use crate::scenario::Scenario;
-use crate::stepper::Stepper;
+use crate::stepper::{Input, Stepper};
 use crate::verdict::{Judge, Measures, Outcome};
 use crate::wire::{Neighbour, RobotState};
 
@@ -17,7 +15,7 @@ pub struct InProcess {
     controllers: Vec<Controller>,
     stepper: Stepper,
     entries: Vec<Neighbour>,
-    commands: Vec<Option<Vector2<f64>>>,
+    commands: Vec<Input>,
     record: Vec<RobotState>,
 }
 
@@ -29,7 +27,7 @@ impl InProcess {
             controllers: (0..n).map(|i| Controller::for_robot(scn, i)).collect(),
             stepper: Stepper::new(scn),
             entries: Vec::new(),
-            commands: vec![None; n],
+            commands: vec![Input::Missed; n],
             record: Vec::with_capacity(n),
         }
     }
@@ -39,7 +37,7 @@ impl InProcess {
     pub fn step(&mut self) -> (u64, &[RobotState]) {
         for (i, controller) in self.controllers.iter().enumerate() {
             let header = self.stepper.observe(i, &mut self.entries);
-            self.commands[i] = Some(controller.velocity(&header, &self.entries));
+            self.commands[i] = Input::Command(controller.velocity(&header, &self.entries));
         }
         let tick = self.stepper.tick();
         self.stepper.advance(&self.commands, &mut self.record);

@@ -9,7 +9,23 @@ use nalgebra::{Point2, Vector2};
 use crate::dynamics::{admissible, integrate, Admission};
 use crate::scenario::Scenario;
 use crate::sensing::Sensing;
-use crate::wire::{Neighbour, ObservationHeader, RobotState};
+use crate::wire::{
+    Neighbour, ObservationHeader, RobotState, STATUS_ABSENT, STATUS_APPLIED, STATUS_MISSED,
+    STATUS_REJECTED, STATUS_SATURATED, STATUS_STALE,
+};
+
+/// What the world has for one robot when a tick ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Input {
+    /// The agent's velocity command for this tick.
+    Command(Vector2<f64>),
+    /// The agent is connected but its command did not come in time: the robot holds still.
+    Missed,
+    /// No agent is connected (dead or restarting): the robot holds still.
+    Absent,
+    /// Real-time mode: commands came, all too old; the robot holds still.
+    Stale,
+}
 
 /// The state of every robot and the rules to move it.
 #[derive(Debug, Clone)]
@@ -71,27 +87,37 @@ impl Stepper {
         self.sensing.observe(self.tick, &self.positions, i, out)
     }
 
-    /// Applies one tick's commands (`None`: missed the deadline, the robot holds still),
-    /// writes the tick's record into `record` and advances to tick k+1.
-    pub fn advance(&mut self, commands: &[Option<Vector2<f64>>], record: &mut Vec<RobotState>) {
+    /// Applies one tick's inputs (a robot without a command holds still), writes the tick's
+    /// record into `record` and advances to tick k+1.
+    pub fn advance(&mut self, inputs: &[Input], record: &mut Vec<RobotState>) {
         record.clear();
-        for (i, command) in commands.iter().enumerate() {
-            let (velocity, missed) = match command {
-                Some(u) => {
-                    let (v, admission) = admissible(*u, self.speed_limit);
-                    self.saturated += u64::from(admission == Admission::Saturated);
-                    self.rejected += u64::from(admission == Admission::Rejected);
-                    (v, false)
-                }
-                None => {
+        for (i, input) in inputs.iter().enumerate() {
+            let (velocity, status) = match input {
+                Input::Command(u) => match admissible(*u, self.speed_limit) {
+                    (v, Admission::Accepted) => (v, STATUS_APPLIED),
+                    (v, Admission::Saturated) => {
+                        self.saturated += 1;
+                        (v, STATUS_SATURATED)
+                    }
+                    (v, Admission::Rejected) => {
+                        self.rejected += 1;
+                        (v, STATUS_REJECTED)
+                    }
+                },
+                Input::Missed => {
                     self.deadline_misses += 1;
-                    (Vector2::zeros(), true)
+                    (Vector2::zeros(), STATUS_MISSED)
+                }
+                Input::Absent => (Vector2::zeros(), STATUS_ABSENT),
+                Input::Stale => {
+                    self.deadline_misses += 1;
+                    (Vector2::zeros(), STATUS_STALE)
                 }
             };
             let q = self.positions[i];
             record.push(RobotState {
                 id: self.ids[i],
-                missed: u32::from(missed),
+                status,
                 position: [q.x, q.y],
                 velocity: [velocity.x, velocity.y],
             });

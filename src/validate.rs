@@ -16,12 +16,13 @@ use crate::scenario::{ConfigError, Edge, Obstacle, Robot, Scenario, Task, Tolera
 /// Most robots one run may hold: every agent is a process with ~43 file descriptors.
 pub const MAX_ROBOTS: usize = 512;
 
-struct Checker<'a> {
-    file: &'a Path,
+/// Builds the refusals of one config file (shared with [`crate::recovery`]).
+pub(crate) struct Checker<'a> {
+    pub(crate) file: &'a Path,
 }
 
 impl Checker<'_> {
-    fn fail(
+    pub(crate) fn fail(
         &self,
         field: impl Into<String>,
         value: impl std::fmt::Debug,
@@ -35,7 +36,7 @@ impl Checker<'_> {
         }
     }
 
-    fn positive(&self, field: &str, value: f64) -> Result<f64, ConfigError> {
+    pub(crate) fn positive(&self, field: &str, value: f64) -> Result<f64, ConfigError> {
         if value.is_finite() && value > 0.0 {
             Ok(value)
         } else {
@@ -110,6 +111,7 @@ pub fn scenario(file: &Path, name: String, cfg: ConfigFile) -> Result<Scenario, 
             ))
         }
     };
+    let (recovery, faults) = crate::recovery::resolve(&ck, &cfg, &robots, cfg.run.max_ticks)?;
     Ok(Scenario {
         name,
         description: cfg.description,
@@ -121,6 +123,8 @@ pub fn scenario(file: &Path, name: String, cfg: ConfigFile) -> Result<Scenario, 
         tolerances,
         robots,
         task,
+        recovery,
+        faults,
     })
 }
 

@@ -7,7 +7,7 @@ use nalgebra::Point2;
 use serde::Serialize;
 
 use crate::scenario::{Scenario, Task};
-use crate::wire::{point, vector, RobotState};
+use crate::wire::{point, vector, RobotState, STATUS_ABSENT};
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -144,9 +144,12 @@ impl Judge {
         let error = self.error();
         self.measures.final_error = error;
         self.measures.final_max_speed = max_speed;
+        // A robot without an agent is still because it is held, not because the law settled
+        // it: no verdict of rest is counted while one is absent.
+        let all_driven = robots.iter().all(|r| r.status != STATUS_ABSENT);
         let reached = error < self.tolerance;
-        let settled = reached && max_speed < self.speed_tolerance;
-        let at_rest = !reached && max_speed < self.rest_speed;
+        let settled = all_driven && reached && max_speed < self.speed_tolerance;
+        let at_rest = all_driven && !reached && max_speed < self.rest_speed;
         self.reached_for = if settled { self.reached_for + 1 } else { 0 };
         self.still_for = if at_rest { self.still_for + 1 } else { 0 };
         if self.reached_for >= self.hold_ticks {

@@ -72,6 +72,23 @@ pub struct Command {
     pub sent_ns: u64,
 }
 
+/// Robot status: its command was applied as sent.
+pub const STATUS_APPLIED: u32 = 0;
+/// Robot status: its agent is connected but no command for this tick came before the
+/// deadline (lockstep), or no command at all came during the tick (real-time); the robot held
+/// still.
+pub const STATUS_MISSED: u32 = 1;
+/// Robot status: no agent held the robot's command service (dead, or being restarted); the
+/// world did not wait for it and the robot held still.
+pub const STATUS_ABSENT: u32 = 2;
+/// Robot status: the command was NaN or infinite and was replaced by zero velocity.
+pub const STATUS_REJECTED: u32 = 3;
+/// Robot status: the command was faster than the speed limit and was scaled down to it.
+pub const STATUS_SATURATED: u32 = 4;
+/// Robot status (real-time mode): commands came, but none answered an observation younger
+/// than the age limit; the robot held still.
+pub const STATUS_STALE: u32 = 5;
+
 /// Header of the world's state sample: one per tick, for the supervisor and tools.
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("swarm::StateHeader")]
@@ -96,8 +113,9 @@ pub struct StateHeader {
 pub struct RobotState {
     /// Robot id as in the config.
     pub id: u32,
-    /// 1 when this robot's command for the tick missed its deadline (it held still).
-    pub missed: u32,
+    /// What the world did with this robot's command for the tick: one of the `STATUS_*`
+    /// values (applied, missed, absent, rejected, saturated, stale).
+    pub status: u32,
     /// Position q_i(k).
     pub position: [f64; 2],
     /// Velocity applied from tick k to k+1 (after saturation).

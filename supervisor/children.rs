@@ -138,10 +138,32 @@ impl RunChild {
         }
     }
 
-    fn signal(&self, signal: libc::c_int) {
+    /// Sends `signal` to the process, unless it has already been reaped (its pid could then
+    /// belong to another process).
+    pub fn signal(&self, signal: libc::c_int) {
+        if self.status.is_some() {
+            return;
+        }
         // SAFETY: kill(2) on our own unreaped child's pid.
         unsafe {
             libc::kill(self.child.id() as libc::pid_t, signal);
+        }
+    }
+
+    /// Whether the process is stopped (SIGSTOP), from `/proc/<pid>/stat`.
+    pub fn is_stopped(&self) -> bool {
+        let stat =
+            std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).unwrap_or_default();
+        // The state follows the parenthesised command name, which may itself hold spaces.
+        stat.rsplit_once(") ")
+            .is_some_and(|(_, rest)| rest.starts_with('T'))
+    }
+
+    /// SIGKILLs the process (stopped or not) and waits for it.
+    pub fn kill_and_reap(&mut self) {
+        if self.exited().is_none() {
+            self.signal(libc::SIGKILL);
+            self.reap(0);
         }
     }
 
@@ -157,7 +179,14 @@ impl RunChild {
 pub fn stop_all(children: &mut [RunChild], grace: Duration) {
     for c in children.iter_mut() {
         if c.exited().is_none() {
-            c.signal(libc::SIGTERM);
+            if c.is_stopped() {
+                // A stopped (hung) process cannot act on SIGTERM; continuing it is no
+                // answer either, as iceoryx2 keeps only the last signal it caught and a
+                // SIGCONT would hide the termination request.
+                c.kill_and_reap();
+            } else {
+                c.signal(libc::SIGTERM);
+            }
         }
     }
     let start = Instant::now();
@@ -167,8 +196,7 @@ pub fn stop_all(children: &mut [RunChild], grace: Duration) {
     for c in children.iter_mut() {
         if c.exited().is_none() {
             tracing::warn!(child = %c.name, pid = c.pid(), "did not stop on SIGTERM; killing");
-            c.signal(libc::SIGKILL);
-            c.reap(0);
+            c.kill_and_reap();
         }
     }
 }

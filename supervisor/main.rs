@@ -5,6 +5,7 @@
 //! Exit codes: 0 converged, 1 not converged (trapped, collision, timeout), 2 bad config or
 //! usage, 3 runtime failure (a process died, the run was interrupted).
 
+mod agents;
 mod bench;
 mod check;
 mod children;
@@ -14,6 +15,7 @@ mod outdir;
 mod progress;
 mod run;
 mod simulate;
+mod supervision;
 mod sweep;
 mod sweep_plots;
 
@@ -76,6 +78,13 @@ fn finished(result: anyhow::Result<Report>, out: &Path) -> ExitCode {
 }
 
 fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
+    let scn = match with_fault_flags(scn, &args) {
+        Ok(scn) => scn,
+        Err(e) => {
+            eprintln!("error: {e} (with the --fault, --random-faults and --restart flags applied)");
+            return ExitCode::from(2);
+        }
+    };
     let out = args
         .out
         .unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
@@ -97,6 +106,29 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         bad_agents: args.bad_agent,
     };
     finished(run::run(&scn, &opts), &opts.out)
+}
+
+/// The scenario with `run`'s fault-injection and restart flags applied (validated again).
+fn with_fault_flags(
+    scn: Scenario,
+    args: &RunArgs,
+) -> Result<Scenario, swarm::scenario::ConfigError> {
+    if args.fault.is_empty() && args.random_faults.is_none() && args.restart.is_none() {
+        return Ok(scn);
+    }
+    Scenario::load_edited(&args.config, |cfg| {
+        cfg.faults.extend(args.fault.iter().cloned());
+        if let Some(random) = &args.random_faults {
+            cfg.random_faults = Some(random.clone());
+        }
+        if let Some(mode) = args.restart {
+            let restart = cfg.restart.get_or_insert_with(Default::default);
+            restart.policy = mode;
+            for robot in &mut restart.robots {
+                robot.policy = None;
+            }
+        }
+    })
 }
 
 fn simulate_command(scn: Scenario, args: SimulateArgs) -> ExitCode {
@@ -214,8 +246,41 @@ fn print_verdict(report: &Report, out: &std::path::Path) {
         report.measures.min_separation, report.wall_time_s
     );
     println!("  {}", report.bound.statement);
+    print_recovery(report);
     println!(
         "  results: {}/report.json, trajectory.csv, trajectory.svg",
         out.display()
     );
+}
+
+/// The restarts and injected faults of a run, one line each.
+fn print_recovery(report: &Report) {
+    let ms = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.1} ms"));
+    for r in &report.restarts {
+        let after = match (r.restarted_s, r.recovered_s) {
+            (Some(restarted), Some(recovered)) => format!(
+                "restarted after {:.1} ms, recovered after {:.1} ms",
+                (restarted - r.detected_s) * 1e3,
+                (recovered - r.detected_s) * 1e3
+            ),
+            (Some(restarted), None) => format!(
+                "restarted after {:.1} ms, not recovered",
+                (restarted - r.detected_s) * 1e3
+            ),
+            _ => "not restarted".to_string(),
+        };
+        println!(
+            "  robot {}: agent {} (detected by {} at tick {}); {after}",
+            r.robot, r.cause, r.detected_by, r.detected_at_tick
+        );
+    }
+    for f in &report.faults {
+        println!(
+            "  fault {}: {}; detected in {}, recovered in {}",
+            f.fault,
+            f.result,
+            ms(f.detection_ms),
+            ms(f.recovery_ms)
+        );
+    }
 }

@@ -6,17 +6,19 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, Context, Result};
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
-use swarm::control::{Controller, Law};
 use swarm::iox::{self, Namespace};
 use swarm::link::{Transport, WaitMode};
 use swarm::recorder::{Recorder, RunFacts};
+use swarm::recovery_log::RecoveryLog;
 use swarm::report::Report;
 use swarm::scenario::Scenario;
 use swarm::verdict::Outcome;
 use swarm::wire::service;
 
+use crate::agents::AgentSpawner;
 use crate::children::{sibling_binary, stop_all, RunChild, Usage};
 use crate::progress::Progress;
+use crate::supervision::Supervision;
 
 /// What `run` needs besides the scenario.
 pub struct RunOptions {
@@ -59,6 +61,19 @@ pub fn run(scn: &Scenario, opts: &RunOptions) -> Result<Report> {
     run_costed(scn, opts).map(|(report, _)| report)
 }
 
+/// How often the supervisor looks for dead agents and due restarts.
+const HEALTH_PERIOD: Duration = Duration::from_millis(5);
+
+/// What following a run gave, whatever its end.
+struct Followed {
+    outcome: Outcome,
+    recorder: Recorder,
+    saturated: u64,
+    rejected: u64,
+    restarts: Vec<u32>,
+    recovery: RecoveryLog,
+}
+
 /// [`run`], also returning what the processes cost.
 pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)> {
     let logs = opts.out.join("logs");
@@ -70,55 +85,41 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     let wall = started.elapsed();
     stop_all(&mut children, Duration::from_secs(3));
     let cleanup = iox::remove_namespace(&opts.namespace);
-    let (outcome, recorder, (saturated, rejected)) = result?;
+    let followed = result?;
     cleanup.context("remove the run's iceoryx2 files")?;
     let exit = |c: &mut RunChild| c.exited().map(|s| s.to_string());
     let facts = RunFacts {
         mode: "run",
         wall,
-        saturated,
-        rejected,
-        restarts: vec![0; scn.robots.len()],
+        saturated: followed.saturated,
+        rejected: followed.rejected,
+        restarts: followed.restarts,
         world_exit: children.first_mut().and_then(exit),
         agent_exits: children.iter_mut().skip(1).map(exit).collect(),
+        recovery: followed.recovery,
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),
         agents: children.iter().skip(1).map(RunChild::usage).collect(),
         spawned_at_ns,
     };
-    Ok((recorder.finish(outcome, facts)?, cost))
+    Ok((followed.recorder.finish(followed.outcome, facts)?, cost))
 }
 
-/// Spawns, follows and judges the run; returns the outcome, the recording and the world's
-/// counts of saturated and rejected commands.
+/// Spawns, follows and judges the run.
 fn drive(
     scn: &Scenario,
     opts: &RunOptions,
     logs: &Path,
     children: &mut Vec<RunChild>,
     started: Instant,
-) -> Result<(Outcome, Recorder, (u64, u64))> {
+) -> Result<Followed> {
     let node = iox::node(&opts.namespace, "supervisor")?;
-    let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
-    let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
-    let mut world_args = vec!["--config".to_string(), config.display().to_string()];
-    world_args.extend(opts.namespace.to_args());
-    world_args.extend(link_args(opts));
-    if let Some(path) = &opts.measure {
-        world_args.push("--measure".into());
-        world_args.push(path.display().to_string());
-    }
-    if let Some((rate, max_age)) = opts.realtime {
-        world_args.extend(["--rate".into(), format!("{rate:?}")]);
-        if let Some(us) = max_age {
-            world_args.extend(["--max-age-us".into(), format!("{us:?}")]);
-        }
-    }
+    let recorder = Recorder::create(scn, &opts.config, &opts.out)?;
     children.push(RunChild::spawn(
         "world".into(),
         &sibling_binary("world")?,
-        &world_args,
+        &world_args(opts)?,
         logs.join("world.log"),
         opts.pin.then_some(0),
     )?);
@@ -133,7 +134,15 @@ fn drive(
         .listener_builder()
         .create()
         .map_err(|e| anyhow!("state listener: {e:?}"))?;
-    spawn_agents(scn, opts, logs, children)?;
+    let spawner = AgentSpawner::new(scn, opts, logs)?;
+    let mut supervision = Supervision::start(
+        scn,
+        &opts.namespace,
+        spawner,
+        started,
+        opts.realtime.map(|(rate, _)| rate),
+        children,
+    )?;
     tracing::info!(
         agents = scn.robots.len(),
         elapsed_ms = started.elapsed().as_millis() as u64,
@@ -150,15 +159,20 @@ fn drive(
     let mut expected_tick = 0u64;
     let mut counts = (0u64, 0u64);
     let mut last_health_check = Instant::now();
-    loop {
+    let mut followed = Followed {
+        outcome: Outcome::Interrupted,
+        recorder,
+        saturated: 0,
+        rejected: 0,
+        restarts: Vec::new(),
+        recovery: RecoveryLog::default(),
+    };
+    let outcome = 'run: loop {
         let result = waitset
-            .wait_and_process_once_with_timeout(
-                |_| CallbackProgression::Continue,
-                Duration::from_millis(50),
-            )
+            .wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, HEALTH_PERIOD)
             .map_err(|e| anyhow!("wait for states: {e:?}"))?;
         if result == WaitSetRunResult::TerminationRequest {
-            return Ok((Outcome::Interrupted, recorder, counts));
+            break Outcome::Interrupted;
         }
         // Drain on every pass, woken or not (see iox::drain_notifications).
         iox::drain_notifications(&wake, |_| {})?;
@@ -170,7 +184,7 @@ fn drive(
             if tick != expected_tick {
                 let reason =
                     format!("state of tick {expected_tick} never arrived (got tick {tick})");
-                return Ok((Outcome::Failed { reason }, recorder, counts));
+                break 'run Outcome::Failed { reason };
             }
             expected_tick += 1;
             counts = (
@@ -178,19 +192,50 @@ fn drive(
                 sample.user_header().rejected,
             );
             progress.tick(tick, sample.payload());
-            if let Some(outcome) = recorder.tick(tick, sample.payload())? {
-                progress.done();
-                return Ok((outcome, recorder, counts));
+            if let Some(reason) =
+                supervision.on_state(tick, sample.payload(), &mut children[1..])?
+            {
+                break 'run Outcome::Failed { reason };
+            }
+            if let Some(outcome) = followed.recorder.tick(tick, sample.payload())? {
+                break 'run outcome;
             }
         }
-        if last_health_check.elapsed() >= Duration::from_millis(50) {
+        if last_health_check.elapsed() >= HEALTH_PERIOD {
             last_health_check = Instant::now();
-            if let Some(reason) = dead_child(children) {
-                progress.done();
-                return Ok((Outcome::Failed { reason }, recorder, counts));
+            if let Some(reason) = dead_world(&mut children[0]) {
+                break Outcome::Failed { reason };
             }
+            if let Some(reason) = supervision.poll(&mut children[1..])? {
+                break Outcome::Failed { reason };
+            }
+        }
+    };
+    progress.done();
+    followed.outcome = outcome;
+    (followed.saturated, followed.rejected) = counts;
+    followed.restarts = supervision.restart_counts();
+    followed.recovery = supervision.finish();
+    Ok(followed)
+}
+
+/// The world's command line.
+fn world_args(opts: &RunOptions) -> Result<Vec<String>> {
+    let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
+    let mut args = vec!["--config".to_string(), config.display().to_string()];
+    args.extend(opts.namespace.to_args());
+    args.extend(link_args(opts));
+    if let Some(path) = &opts.measure {
+        args.push("--measure".into());
+        args.push(path.display().to_string());
+    }
+    if let Some((rate, max_age)) = opts.realtime {
+        args.extend(["--rate".into(), format!("{rate:?}")]);
+        if let Some(us) = max_age {
+            args.extend(["--max-age-us".into(), format!("{us:?}")]);
         }
     }
+    Ok(args)
 }
 
 /// Waits until the world has created every service (the state service comes last).
@@ -215,67 +260,8 @@ fn wait_for_world(node: &Node<ipc::Service>, world: &mut RunChild) -> Result<iox
     }
 }
 
-fn spawn_agents(
-    scn: &Scenario,
-    opts: &RunOptions,
-    logs: &Path,
-    children: &mut Vec<RunChild>,
-) -> Result<()> {
-    let agent = sibling_binary("agent")?;
-    let record_dir = opts.out.join("observations");
-    if opts.record_observations {
-        std::fs::create_dir_all(&record_dir)?;
-    }
-    for (index, robot) in scn.robots.iter().enumerate() {
-        let ctl = Controller::for_robot(scn, index);
-        let law = match ctl.law {
-            Law::Navigation => "navigation",
-            Law::Formation => "formation",
-        };
-        let mut args = opts.namespace.to_args();
-        args.extend(link_args(opts));
-        if let Some((_, us)) = opts.agent_delays.iter().find(|(id, _)| *id == robot.id) {
-            args.extend(["--delay-us".into(), us.to_string()]);
-        }
-        if let Some((_, kind)) = opts.bad_agents.iter().find(|(id, _)| *id == robot.id) {
-            args.extend(["--bad-commands".into(), kind.clone()]);
-        }
-        for (flag, value) in [
-            ("--id", robot.id.to_string()),
-            ("--index", index.to_string()),
-            ("--law", law.to_string()),
-            ("--gain", format!("{:?}", ctl.gain)),
-            ("--k-r", format!("{:?}", ctl.repulsive.k_r())),
-            ("--c", format!("{:?}", ctl.repulsive.c())),
-            ("--d", format!("{:?}", ctl.repulsive.d())),
-            ("--robot-radius", format!("{:?}", ctl.robot_radius)),
-        ] {
-            args.push(flag.into());
-            args.push(value);
-        }
-        if opts.record_observations {
-            args.push("--record".into());
-            args.push(
-                record_dir
-                    .join(format!("agent-{}.csv", robot.id))
-                    .display()
-                    .to_string(),
-            );
-        }
-        let log = logs.join(format!("agent-{}.log", robot.id));
-        children.push(RunChild::spawn(
-            format!("agent {}", robot.id),
-            &agent,
-            &args,
-            log,
-            opts.pin.then_some(index + 1),
-        )?);
-    }
-    Ok(())
-}
-
 /// `--transport` and `--wait` as the world and agents take them.
-fn link_args(opts: &RunOptions) -> Vec<String> {
+pub fn link_args(opts: &RunOptions) -> Vec<String> {
     let transport = match opts.transport {
         Transport::Iceoryx2 => "iceoryx2",
         Transport::Uds => "uds",
@@ -293,17 +279,13 @@ fn link_args(opts: &RunOptions) -> Vec<String> {
     ]
 }
 
-/// The first child found dead, described.
-fn dead_child(children: &mut [RunChild]) -> Option<String> {
-    for c in children.iter_mut() {
-        if let Some(status) = c.exited() {
-            return Some(format!(
-                "{} exited early ({status}); log {}:\n{}",
-                c.name,
-                c.log.display(),
-                c.log_tail(10)
-            ));
-        }
-    }
-    None
+/// The world's death, described.
+fn dead_world(world: &mut RunChild) -> Option<String> {
+    let status = world.exited()?;
+    Some(format!(
+        "{} exited early ({status}); log {}:\n{}",
+        world.name,
+        world.log.display(),
+        world.log_tail(10)
+    ))
 }

@@ -98,6 +98,18 @@ const CASES: &[(&str, &str, &str, &str, &[&str])] = &[
     ("obstacles in a formation", "F", "version = 1", "version = 1\n[[obstacles]]\ncenter = [5.0, 5.0]\nradius = 1.0", &["obstacles"]),
     ("both tasks", "N", "[[obstacles]]", "[formation]\nrobot_radius = 0.1\ngain = 1.0\nrobots = []\nedges = []\n[[obstacles]]", &["navigation/formation"]),
     ("too many robots", "F", "[[formation.robots]]\nid = 1\n", "<MANY>", &["formation.robots", "at most"]),
+    ("unknown restart policy", "F", "version = 1", "version = 1\n[restart]\npolicy = \"sometimes\"", &["sometimes", "on-failure"]),
+    ("zero hang ticks", "F", "version = 1", "version = 1\n[restart]\nhang_ticks = 0", &["restart.hang_ticks"]),
+    ("backoff shrinking", "F", "version = 1", "version = 1\n[restart]\nbackoff = { factor = 0.5 }", &["restart.backoff.factor"]),
+    ("backoff cap below initial", "F", "version = 1", "version = 1\n[restart]\nbackoff = { initial_ms = 100.0, cap_ms = 10.0 }", &["restart.backoff.cap_ms"]),
+    ("negative reset window", "F", "version = 1", "version = 1\n[restart]\nreset_after_s = -1.0", &["restart.reset_after_s"]),
+    ("restart override of unknown robot", "F", "version = 1", "version = 1\n[[restart.robots]]\nid = 9", &["restart.robots[0].id", "9"]),
+    ("fault on unknown robot", "F", "version = 1", "version = 1\n[[faults]]\nrobot = 7\nat_tick = 10\nkind = \"kill\"", &["faults[0].robot", "7"]),
+    ("fault after the last tick", "F", "version = 1", "version = 1\n[[faults]]\nrobot = 1\nat_tick = 5000\nkind = \"kill\"", &["faults[0].at_tick", "5000"]),
+    ("unknown fault kind", "F", "version = 1", "version = 1\n[[faults]]\nrobot = 1\nat_tick = 10\nkind = \"explode\"", &["explode"]),
+    ("duration on a kill", "F", "version = 1", "version = 1\n[[faults]]\nrobot = 1\nat_tick = 10\nkind = \"kill\"\nticks = 5", &["faults[0].ticks"]),
+    ("random fault ticks reversed", "F", "version = 1", "version = 1\n[random_faults]\nseed = 1\ncount = 2\nticks = [500, 100]", &["random_faults.ticks"]),
+    ("no random faults", "F", "version = 1", "version = 1\n[random_faults]\nseed = 1\ncount = 0\nticks = [1, 100]", &["random_faults.count"]),
 ];
 
 fn many_robots() -> String {

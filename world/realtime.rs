@@ -10,7 +10,7 @@ use nalgebra::Vector2;
 use swarm::clock::now_ns;
 use swarm::link::{Flow, WorldLink};
 use swarm::scenario::Scenario;
-use swarm::stepper::Stepper;
+use swarm::stepper::{Input, Stepper};
 use swarm::wire::vector;
 
 use crate::measure::Measurements;
@@ -38,7 +38,9 @@ pub fn realtime(
     // Newest command per robot: (tick it answers, velocity).
     let mut newest: Vec<Option<(u64, Vector2<f64>)>> = vec![None; n];
     let mut sent_ns: Vec<u64> = Vec::with_capacity(scn.max_ticks.min(1 << 20) as usize);
-    let mut commands: Vec<Option<Vector2<f64>>> = vec![None; n];
+    let mut commands = vec![Input::Missed; n];
+    // Whether any command came from robot i's agent during the current tick.
+    let mut arrived = vec![false; n];
     let mut record = Vec::with_capacity(n);
     let origin = Instant::now();
     let first = now_ns();
@@ -61,7 +63,9 @@ pub fn realtime(
             link.send_observation(i, &header, &entries)?;
         }
         let boundary = scheduled + period;
+        arrived.fill(false);
         let mut take = |i: usize, command: &swarm::wire::Command| {
+            arrived[i] = true;
             if let Some(&sent) = sent_ns.get(command.tick as usize) {
                 measure.command(
                     sent,
@@ -96,13 +100,22 @@ pub fn realtime(
         // Ages are taken at the scheduled boundary, not when this code gets to run, so that
         // a command answering this tick's observation is never stale by our own lateness.
         let boundary_ns = first + (tick + 1) * period_ns;
-        for (slot, latest) in commands.iter_mut().zip(&newest) {
-            *slot = latest.and_then(|(t, u)| {
+        for (i, (slot, latest)) in commands.iter_mut().zip(&newest).enumerate() {
+            let fresh = latest.and_then(|(t, u)| {
                 let age = boundary_ns.saturating_sub(sent_ns[t as usize]);
                 (age <= max_age.as_nanos() as u64).then_some(u)
             });
+            *slot = match fresh {
+                Some(u) => Input::Command(u),
+                None if arrived[i] => Input::Stale,
+                None if link.present(i) => Input::Missed,
+                None => Input::Absent,
+            };
         }
-        let stale = commands.iter().filter(|c| c.is_none()).count();
+        let stale = commands
+            .iter()
+            .filter(|c| matches!(c, Input::Missed | Input::Stale))
+            .count();
         measure.misses += if overrun { n } else { stale } as u64;
         measure.tick(now_ns() - tick_start);
         stepper.advance(&commands, &mut record);

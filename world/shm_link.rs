@@ -161,6 +161,17 @@ impl WorldLink for ShmLink<'_> {
         }
     }
 
+    fn present(&self, i: usize) -> bool {
+        // The agent creates its command publisher last and the supervisor removes a dead
+        // agent's ports before restarting it, so a publisher means a live, connected agent
+        // (or one not yet found dead: the world then waits for it in short slices).
+        self.ports.agents[i]
+            .command_service
+            .dynamic_config()
+            .number_of_publishers()
+            > 0
+    }
+
     fn send_observation(
         &mut self,
         i: usize,

@@ -1,17 +1,21 @@
 //! The lockstep tick: observations out, commands in (or the deadline), integrate, state out.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use nalgebra::Vector2;
 use swarm::clock::now_ns;
 use swarm::link::{Flow, WorldLink};
 use swarm::scenario::Scenario;
-use swarm::stepper::Stepper;
+use swarm::stepper::{Input, Stepper};
 use swarm::wire::vector;
 
 use crate::measure::Measurements;
 use crate::state::StatePorts;
+
+/// How often a long wait for commands looks again at which agents are still connected: an
+/// agent that dies mid-tick stops being waited for this soon after the supervisor has
+/// removed its ports.
+const PRESENCE_POLL: Duration = Duration::from_millis(5);
 
 /// Runs ticks until `max_ticks` or a termination request; then idles until asked to stop.
 pub fn lockstep(
@@ -24,51 +28,71 @@ pub fn lockstep(
     let n = scn.robots.len();
     let mut stepper = Stepper::new(scn);
     let mut entries = Vec::with_capacity(n + scn.obstacles().len());
-    let mut commands: Vec<Option<Vector2<f64>>> = vec![None; n];
+    let mut inputs = vec![Input::Missed; n];
+    let mut expected = vec![false; n];
     let mut sent_at = vec![0u64; n];
     let mut record = Vec::with_capacity(n);
     let first = now_ns();
     while stepper.tick() < scn.max_ticks {
         let tick = stepper.tick();
         let start = now_ns();
-        for (i, sent) in sent_at.iter_mut().enumerate() {
+        for i in 0..n {
+            expected[i] = link.present(i);
+            inputs[i] = if expected[i] {
+                Input::Missed
+            } else {
+                Input::Absent
+            };
             let header = stepper.observe(i, &mut entries);
-            *sent = now_ns();
+            sent_at[i] = now_ns();
             link.send_observation(i, &header, &entries)?;
         }
-        commands.fill(None);
-        let mut pending = n;
+        let mut pending = expected.iter().filter(|&&e| e).count();
         let deadline = Instant::now() + scn.deadline;
-        let flow = link.receive_commands(deadline, stop, &mut |i, command| {
-            if command.tick == tick && commands[i].is_none() {
-                commands[i] = Some(vector(command.velocity));
-                pending -= 1;
-                measure.command(
-                    sent_at[i],
-                    command.observation_received_ns,
-                    command.sent_ns,
-                    now_ns(),
-                );
+        while pending > 0 {
+            let until = deadline.min(Instant::now() + PRESENCE_POLL);
+            let flow = link.receive_commands(until, stop, &mut |i, command| {
+                if expected[i] && command.tick == tick && inputs[i] == Input::Missed {
+                    inputs[i] = Input::Command(vector(command.velocity));
+                    pending -= 1;
+                    measure.command(
+                        sent_at[i],
+                        command.observation_received_ns,
+                        command.sent_ns,
+                        now_ns(),
+                    );
+                }
+                pending == 0
+            })?;
+            match flow {
+                Flow::Terminate => {
+                    measure.run_ns = now_ns() - first;
+                    return Ok(());
+                }
+                Flow::Done => {}
+                Flow::TimedOut if Instant::now() >= deadline => {
+                    tracing::warn!(
+                        tick,
+                        missing = pending,
+                        "commands missed the deadline; those robots hold still"
+                    );
+                    measure.misses += pending as u64;
+                    break;
+                }
+                Flow::TimedOut => {
+                    // Agents that vanished while we waited are not waited for any longer.
+                    for i in 0..n {
+                        if expected[i] && inputs[i] == Input::Missed && !link.present(i) {
+                            expected[i] = false;
+                            inputs[i] = Input::Absent;
+                            pending -= 1;
+                        }
+                    }
+                }
             }
-            pending == 0
-        })?;
-        match flow {
-            Flow::Terminate => {
-                measure.run_ns = now_ns() - first;
-                return Ok(());
-            }
-            Flow::TimedOut => {
-                tracing::warn!(
-                    tick,
-                    missing = pending,
-                    "commands missed the deadline; those robots hold still"
-                );
-                measure.misses += pending as u64;
-            }
-            Flow::Done => {}
         }
         measure.tick(now_ns() - start);
-        stepper.advance(&commands, &mut record);
+        stepper.advance(&inputs, &mut record);
         state.publish(&stepper, tick, scn.dt, &record)?;
     }
     measure.run_ns = now_ns() - first;
@@ -77,7 +101,7 @@ pub fn lockstep(
         "tick limit reached; waiting to be stopped"
     );
     while !stop() {
-        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(20));
     }
     Ok(())
 }

@@ -1,0 +1,187 @@
+//! Restarts through the real binaries: formations still converge, collision-free, with
+//! agents SIGKILLed, SIGSTOPped (hung) and sending bad commands mid-run; the report lists
+//! every fault with its detection and recovery; past the restart limit the run fails naming
+//! the robot.
+
+mod common;
+
+use common::{config, Sandbox};
+use serde_json::Value;
+
+/// Runs `args` and returns the report, asserting the exit code and a clean namespace.
+fn run(sb: &mut Sandbox, args: &[&str], code: i32) -> Value {
+    let done = sb.run(args);
+    assert_eq!(
+        done.code, code,
+        "stdout:\n{}\nstderr:\n{}",
+        done.stdout, done.stderr
+    );
+    sb.assert_clean();
+    sb.report()
+}
+
+/// Asserts a converged run whose every injected fault was detected and recovered from.
+fn assert_recovered(report: &Value, robot_radius: f64) {
+    assert_eq!(report["outcome"]["verdict"], "converged", "{report:#}");
+    let separation = report["measures"]["min_separation"].as_f64().unwrap();
+    assert!(
+        separation > 2.0 * robot_radius,
+        "bodies overlapped: min separation {separation}"
+    );
+    for fault in report["faults"].as_array().unwrap() {
+        assert_eq!(fault["result"], "recovered", "{fault:#}");
+        let detection = fault["detection_ms"].as_f64().unwrap();
+        let recovery = fault["recovery_ms"].as_f64().unwrap();
+        assert!(
+            detection >= 0.0 && recovery >= detection,
+            "detection {detection} ms, recovery {recovery} ms: {fault:#}"
+        );
+    }
+}
+
+/// The restart records of `report` caused by faults of `kind`, with their causes.
+fn restarts_of(report: &Value, kind: &str) -> Vec<Value> {
+    let restarts = report["restarts"].as_array().unwrap();
+    report["faults"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["kind"] == kind)
+        .map(|f| restarts[f["restart"].as_u64().expect("a restart") as usize].clone())
+        .collect()
+}
+
+fn assert_restart(restart: &Value, robot: u64, detected_by: &str) {
+    assert_eq!(restart["robot"], robot, "{restart:#}");
+    assert_eq!(restart["detected_by"], detected_by, "{restart:#}");
+    assert_eq!(restart["iceoryx2_dead_node"], true, "{restart:#}");
+    assert_eq!(restart["stale_resources_removed"], true, "{restart:#}");
+    assert!(restart["restarted_s"].as_f64().is_some(), "{restart:#}");
+    assert!(restart["recovered_s"].as_f64().is_some(), "{restart:#}");
+}
+
+#[test]
+fn four_robots_converge_through_a_kill_and_a_hang() {
+    let mut sb = Sandbox::new("recover4");
+    let path = config("paper-fig2-faults.toml");
+    let report = run(&mut sb, &["run", path.to_str().unwrap()], 0);
+    assert_recovered(&report, 0.004);
+    assert_eq!(report["faults"].as_array().unwrap().len(), 2);
+    assert_restart(&restarts_of(&report, "kill")[0], 2, "exit");
+    let hung = &restarts_of(&report, "stop")[0];
+    assert_restart(hung, 4, "missed deadlines");
+    assert!(hung["cause"].as_str().unwrap().contains("hung"), "{hung:#}");
+    let restarts: Vec<u64> = report["agents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["restarts"].as_u64().unwrap())
+        .collect();
+    assert!(restarts[1] >= 1 && restarts[3] >= 1, "{restarts:?}");
+    // The crashed agent's log is kept beside its successor's.
+    assert!(sb.out.join("logs/agent-2.log").exists());
+    assert!(sb.out.join("logs/agent-2.restart1.log").exists());
+}
+
+#[test]
+fn sixteen_robots_converge_through_kills_a_hang_and_bad_commands() {
+    let mut sb = Sandbox::new("recover16");
+    let path = config("grid16-faults.toml");
+    let report = run(&mut sb, &["run", path.to_str().unwrap()], 0);
+    assert_recovered(&report, 0.1);
+    let kills = restarts_of(&report, "kill");
+    assert_eq!(kills.len(), 2);
+    assert_restart(&kills[0], 6, "exit");
+    assert_restart(&kills[1], 14, "exit");
+    assert_restart(&restarts_of(&report, "stop")[0], 11, "missed deadlines");
+    // 100 ticks of NaN from robot 3: each rejected, none integrated (the trajectory is finite).
+    let rejected = report["rejected_commands"].as_u64().unwrap();
+    assert!((1..=100).contains(&rejected), "rejected {rejected}");
+    let rows = common::trajectory(&sb.out);
+    assert!(rows.iter().all(|r| r.x.is_finite() && r.y.is_finite()));
+}
+
+#[test]
+fn random_faults_from_a_seed_are_injected_and_listed() {
+    let mut sb = Sandbox::new("recoverrandom");
+    let path = config("paper-fig2-faults.toml");
+    let args = [
+        "run",
+        path.to_str().unwrap(),
+        "--random-faults",
+        "5:2@100-1000",
+    ];
+    let report = run(&mut sb, &args, 0);
+    assert_eq!(report["outcome"]["verdict"], "converged", "{report:#}");
+    let faults = report["faults"].as_array().unwrap();
+    assert_eq!(
+        faults.len(),
+        4,
+        "two from the config, two drawn: {faults:#?}"
+    );
+    for f in faults {
+        let result = f["result"].as_str().unwrap();
+        // A drawn fault may land while its robot's agent is down already.
+        assert!(
+            result == "recovered" || result.starts_with("skipped"),
+            "{f:#}"
+        );
+    }
+}
+
+#[test]
+fn under_policy_never_a_killed_agent_fails_the_run_naming_its_robot() {
+    let mut sb = Sandbox::new("recovernever");
+    let path = config("paper-fig2-d-large.toml");
+    let args = ["run", path.to_str().unwrap(), "--fault", "kill:3@100"];
+    let report = run(&mut sb, &args, 3);
+    assert_eq!(report["outcome"]["verdict"], "failed");
+    let reason = report["outcome"]["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("robot 3") && reason.contains("SIGKILL") && reason.contains("never"),
+        "{reason}"
+    );
+}
+
+#[test]
+fn past_max_restarts_the_run_fails_naming_the_robot() {
+    let mut sb = Sandbox::new("recovermax");
+    std::fs::create_dir_all(&sb.out).unwrap();
+    let text = std::fs::read_to_string(config("paper-fig2-faults.toml"))
+        .unwrap()
+        .replace("max_restarts = 3", "max_restarts = 1");
+    let path = sb.out.with_extension("toml");
+    std::fs::write(&path, text).unwrap();
+    // Robot 2 is killed at tick 200 by the config, and again at 700 after its one restart.
+    let args = ["run", path.to_str().unwrap(), "--fault", "kill:2@700"];
+    let done = sb.run(&args);
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
+    sb.assert_clean();
+    let report = sb.report();
+    let reason = report["outcome"]["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("robot 2") && reason.contains("max_restarts = 1"),
+        "{reason}"
+    );
+    assert!(done.stdout.contains("robot 2"), "{}", done.stdout);
+}
+
+#[test]
+fn a_bad_fault_flag_is_refused_with_exit_2() {
+    let sb = Sandbox::new("recoverflag");
+    let path = config("paper-fig2-faults.toml");
+    for (flag, words) in [
+        ("kill:9@100", &["faults[2].robot", "9"][..]),
+        ("boom:1@100", &["KIND:ROBOT@TICK"][..]),
+        ("kill:1@999999999", &["faults[2].at_tick"][..]),
+    ] {
+        let out = sb
+            .command(&["run", path.to_str().unwrap(), "--fault", flag])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {err}");
+        assert!(words.iter().all(|w| err.contains(w)), "{flag}: {err}");
+    }
+}
