@@ -102,6 +102,19 @@ fn sixteen_robots_converge_through_kills_a_hang_and_bad_commands() {
 }
 
 #[test]
+fn unix_sockets_recover_too() {
+    // Over UDS the world learns of a dead agent when its socket refuses an observation,
+    // and of its successor by its hello.
+    let mut sb = Sandbox::new("recoveruds");
+    let path = config("paper-fig2-faults.toml");
+    let args = ["run", path.to_str().unwrap(), "--transport", "uds"];
+    let report = run(&mut sb, &args, 0);
+    assert_recovered(&report, 0.004);
+    assert_eq!(restarts_of(&report, "kill")[0]["robot"], 2);
+    assert_eq!(restarts_of(&report, "stop")[0]["robot"], 4);
+}
+
+#[test]
 fn random_faults_from_a_seed_are_injected_and_listed() {
     let mut sb = Sandbox::new("recoverrandom");
     let path = config("paper-fig2-faults.toml");

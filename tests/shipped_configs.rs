@@ -162,7 +162,11 @@ fn grid16_forms_without_collision() {
 fn every_shipped_config_is_covered_here() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
     // The fault-injection configs are run by tests/recovery.rs.
-    let source = [include_str!("shipped_configs.rs"), include_str!("recovery.rs")].concat();
+    let source = [
+        include_str!("shipped_configs.rs"),
+        include_str!("recovery.rs"),
+    ]
+    .concat();
     for entry in std::fs::read_dir(dir).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
         if name.ends_with(".toml") {

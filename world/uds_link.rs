@@ -19,6 +19,9 @@ pub struct UdsLink {
     /// Observations dropped because an agent's queue was full.
     pub dropped: u64,
     agents: Vec<PathBuf>,
+    /// Agents whose socket refused the last observation (dead, or restarting); an agent
+    /// is back when it says hello again.
+    absent: Vec<bool>,
     mode: WaitMode,
     send_buf: Vec<u8>,
     recv_buf: Vec<u8>,
@@ -46,6 +49,7 @@ impl UdsLink {
             sender,
             dropped: 0,
             agents: (0..robots).map(|i| link::uds_agent(root, i)).collect(),
+            absent: vec![false; robots],
             mode,
             send_buf: Vec::new(),
             recv_buf: vec![0u8; 1 << 18],
@@ -112,6 +116,10 @@ impl WorldLink for UdsLink {
         Ok(true)
     }
 
+    fn present(&self, i: usize) -> bool {
+        !self.absent[i]
+    }
+
     fn send_observation(
         &mut self,
         i: usize,
@@ -127,6 +135,17 @@ impl WorldLink for UdsLink {
             Ok(_) => Ok(()),
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                 self.dropped += 1;
+                Ok(())
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::ConnectionRefused | std::io::ErrorKind::NotFound
+                ) =>
+            {
+                // Nobody listens on the agent's socket: it died. Not waited for until its
+                // successor says hello.
+                self.absent[i] = true;
                 Ok(())
             }
             Err(e) => {
@@ -149,7 +168,11 @@ impl WorldLink for UdsLink {
                         return Ok(Flow::Done);
                     }
                 }
-                Some(FromAgent::Hello(_)) => {}
+                Some(FromAgent::Hello(i)) => {
+                    if let Some(absent) = self.absent.get_mut(i) {
+                        *absent = false;
+                    }
+                }
                 None => {
                     // Only between datagrams: the check costs a syscall.
                     if stop() {
