@@ -2,12 +2,12 @@
 //! agents (their exit) and hung ones (missed deadlines in a row), cleaning a dead agent's
 //! iceoryx2 ports, and restarting it under its policy, or ending the run `failed`.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use swarm::config::FaultKind;
 use swarm::iox::{self, Namespace};
-use swarm::recovery::Fault;
+use swarm::recovery::{Decision, Fault};
 use swarm::recovery_log::{FaultRecord, RecoveryLog, RestartRecord};
 use swarm::scenario::Scenario;
 use swarm::wire::{RobotState, STATUS_APPLIED, STATUS_MISSED, STATUS_REJECTED, STATUS_SATURATED};
@@ -239,11 +239,11 @@ impl<'a> Supervision<'a> {
         let cleanup = iox::remove_dead_node(self.ns, &format!("agent-{id}"))?;
         let policy = self.scn.recovery.policies[i];
         let watch = &mut self.watches[i];
-        if let Slot::Running { since } = watch.slot {
-            if now.duration_since(since) >= policy.reset_after {
-                watch.in_window = 0;
-            }
-        }
+        let ran_for = match watch.slot {
+            Slot::Running { since } => now.duration_since(since),
+            Slot::Backoff { .. } => Duration::ZERO,
+        };
+        let decision = policy.decide(watch.in_window, ran_for, failure);
         let mut record = RestartRecord {
             robot: id,
             cause: cause.clone(),
@@ -264,30 +264,27 @@ impl<'a> Supervision<'a> {
             watch.unrecovered.push(f);
         }
         tracing::warn!(robot = id, %cause, "agent down");
-        let end = if !policy.restarts(failure) {
-            Some(format!(
+        let end = match decision {
+            Decision::PolicyRefuses => Some(format!(
                 "robot {id}: agent {cause} (detected by {detected_by}); restart policy {} does not restart it",
                 policy.mode.name()
-            ))
-        } else if watch.in_window >= policy.max_restarts {
-            Some(format!(
-                "robot {id}: agent {cause} (detected by {detected_by}) after {} restarts, max_restarts = {}",
-                watch.in_window, policy.max_restarts
-            ))
-        } else {
-            None
-        };
-        if end.is_none() {
-            watch.in_window += 1;
-            let delay = policy.backoff.delay(watch.in_window);
-            record.restart_number = watch.in_window;
-            record.backoff_ms = delay.as_secs_f64() * 1e3;
-            watch.slot = Slot::Backoff { until: now + delay };
-            watch.open_restart = Some(k);
+            )),
+            Decision::LimitReached { restarts } => Some(format!(
+                "robot {id}: agent {cause} (detected by {detected_by}) after {restarts} restarts, max_restarts = {}",
+                policy.max_restarts
+            )),
+            Decision::Restart { number, delay } => {
+                watch.in_window = number;
+                record.restart_number = number;
+                record.backoff_ms = delay.as_secs_f64() * 1e3;
+                watch.slot = Slot::Backoff { until: now + delay };
+                watch.open_restart = Some(k);
             // Only an applied command after a tick without one is the new agent's: the
             // world cannot apply the dead agent's command for the tick it died in.
-            watch.seen_down = false;
-        }
+                watch.seen_down = false;
+                None
+            }
+        };
         self.restarts.push(record);
         Ok(end)
     }

@@ -78,6 +78,16 @@ fn four_robots_converge_through_a_kill_and_a_hang() {
         .map(|a| a["restarts"].as_u64().unwrap())
         .collect();
     assert!(restarts[1] >= 1 && restarts[3] >= 1, "{restarts:?}");
+    // While its agent was down, robot 2 held still: at least as many zero-velocity rows.
+    let absent = report["agents"][1]["absent_ticks"].as_u64().unwrap();
+    let still = common::trajectory(&sb.out)
+        .iter()
+        .filter(|r| r.id == 2 && r.vx == 0.0 && r.vy == 0.0)
+        .count() as u64;
+    assert!(
+        absent > 0 && still >= absent,
+        "absent {absent}, still {still}"
+    );
     // The crashed agent's log is kept beside its successor's.
     assert!(sb.out.join("logs/agent-2.log").exists());
     assert!(sb.out.join("logs/agent-2.restart1.log").exists());
@@ -178,6 +188,33 @@ fn past_max_restarts_the_run_fails_naming_the_robot() {
         "{reason}"
     );
     assert!(done.stdout.contains("robot 2"), "{}", done.stdout);
+}
+
+#[test]
+fn a_robots_own_policy_overrides_the_swarms() {
+    let mut sb = Sandbox::new("recoveroverride");
+    std::fs::create_dir_all(&sb.out).unwrap();
+    let text = std::fs::read_to_string(config("paper-fig2-faults.toml"))
+        .unwrap()
+        .replacen(
+            "[[faults]]",
+            "[[restart.robots]]\nid = 2\npolicy = \"never\"\n\n[[faults]]",
+            1,
+        );
+    let path = sb.out.with_extension("toml");
+    std::fs::write(&path, text).unwrap();
+    let done = sb.run(&["run", path.to_str().unwrap()]);
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
+    sb.assert_clean();
+    let reason = sb.report()["outcome"]["reason"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        reason.contains("robot 2") && reason.contains("restart policy never"),
+        "{reason}"
+    );
 }
 
 #[test]
