@@ -1,0 +1,162 @@
+//! What a clean-up did with each namespace, for the log and for `supervisor clean`.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use super::evidence::NodeInfo;
+use super::names::SHM_DIR;
+
+/// What `clean` did (or, in a dry run, would do) with one namespace.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Action {
+    /// Dead; its files were removed.
+    Removed,
+    /// Dead; a dry run, so nothing was removed.
+    WouldRemove,
+    /// Left as it is, and why.
+    Left(String),
+}
+
+/// One namespace found on the machine and what happened to it.
+#[derive(Debug, Clone)]
+pub struct NamespaceReport {
+    /// Its iceoryx2 prefix.
+    pub prefix: String,
+    /// Its root directories found when `clean` started (usually one, or none).
+    pub roots: Vec<PathBuf>,
+    /// Its files found in `/dev/shm` when `clean` started.
+    pub shm_files: usize,
+    /// Its dead nodes as iceoryx2 listed them.
+    pub dead_nodes: Vec<NodeInfo>,
+    /// The decision and what came of it.
+    pub action: Action,
+    /// Paths removed: `/dev/shm` files (after iceoryx2's own clean-up of the dead nodes)
+    /// and the root directories.
+    pub removed: Vec<PathBuf>,
+    /// What iceoryx2's own clean-up of the dead nodes reported, if it failed (not an error:
+    /// the files are removed afterwards in any case; e.g. another process was cleaning them).
+    pub notes: Vec<String>,
+    /// Files that could not be removed (the namespace may be partly removed).
+    pub errors: Vec<String>,
+}
+
+/// The result of one [`clean_dead_runs`].
+#[derive(Debug, Clone, Default)]
+pub struct Report {
+    /// Whether this was a dry run (nothing removed).
+    pub dry_run: bool,
+    /// Every namespace found, in prefix order.
+    pub namespaces: Vec<NamespaceReport>,
+    /// `/dev/shm` names and temp-dir entries that look like a swarm namespace but are not
+    /// iceoryx2 files of one, and were left alone.
+    pub strangers: Vec<PathBuf>,
+}
+
+impl Report {
+    /// Whether every removal that was attempted succeeded.
+    pub fn ok(&self) -> bool {
+        self.namespaces.iter().all(|n| n.errors.is_empty())
+    }
+
+    /// The namespaces that were removed (or, in a dry run, would be).
+    pub fn cleaned(&self) -> impl Iterator<Item = &NamespaceReport> {
+        self.namespaces
+            .iter()
+            .filter(|n| matches!(n.action, Action::Removed | Action::WouldRemove))
+    }
+
+    /// The report of namespace `prefix`, if it was found.
+    pub fn namespace(&self, prefix: &str) -> Option<&NamespaceReport> {
+        self.namespaces.iter().find(|n| n.prefix == prefix)
+    }
+
+    /// Logs removals (info), namespaces left (debug) and errors (warn) through `tracing`:
+    /// what a `supervisor run` wants before it starts, silent when nothing was dead.
+    pub fn log(&self) {
+        for n in &self.namespaces {
+            match &n.action {
+                Action::Left(why) => tracing::debug!(prefix = %n.prefix, "left: {why}"),
+                _ => tracing::info!("{}", n.line()),
+            }
+            for e in &n.errors {
+                tracing::warn!(prefix = %n.prefix, "clean: {e}");
+            }
+        }
+    }
+}
+
+impl NamespaceReport {
+    /// One line saying what was done with this namespace and why.
+    pub fn line(&self) -> String {
+        let roots: Vec<String> = self.roots.iter().map(|r| r.display().to_string()).collect();
+        let found = match roots.is_empty() {
+            false => format!(
+                "{} files in {SHM_DIR}, root {}",
+                self.shm_files,
+                roots.join(", ")
+            ),
+            true => format!("{} files in {SHM_DIR}, no root", self.shm_files),
+        };
+        let nodes = if self.dead_nodes.is_empty() {
+            "no node".to_string()
+        } else {
+            let names: Vec<String> = self.dead_nodes.iter().map(|n| n.to_string()).collect();
+            format!("dead nodes: {}", names.join(", "))
+        };
+        match &self.action {
+            Action::Left(why) => format!("left {} ({found}): {why}", self.prefix),
+            Action::WouldRemove => format!("would remove {} ({found}): dead, {nodes}", self.prefix),
+            Action::Removed => {
+                let files = self
+                    .removed
+                    .iter()
+                    .filter(|p| !self.roots.contains(p))
+                    .count();
+                let root = if self.roots.iter().any(|r| self.removed.contains(r)) {
+                    " and the root"
+                } else {
+                    ""
+                };
+                let mut errors = String::new();
+                if !self.notes.is_empty() {
+                    errors += &format!(" (note: {})", self.notes.join("; "));
+                }
+                if !self.errors.is_empty() {
+                    errors +=
+                        &format!("; {} errors: {}", self.errors.len(), self.errors.join("; "));
+                }
+                format!(
+                    "removed {} ({found}): dead, {nodes}; iceoryx2 removed the dead nodes' \
+                     resources, then {files} remaining files{root}{errors}",
+                    self.prefix
+                )
+            }
+        }
+    }
+}
+
+impl fmt::Display for Report {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for n in &self.namespaces {
+            writeln!(f, "{}", n.line())?;
+        }
+        for s in &self.strangers {
+            writeln!(
+                f,
+                "left {}: not an iceoryx2 file of a swarm namespace",
+                s.display()
+            )?;
+        }
+        let cleaned = self.cleaned().count();
+        let verb = if self.dry_run {
+            "would remove"
+        } else {
+            "removed"
+        };
+        write!(
+            f,
+            "{verb} {cleaned} dead namespace(s), left {}",
+            self.namespaces.len() - cleaned
+        )
+    }
+}
