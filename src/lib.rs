@@ -18,6 +18,7 @@ pub mod link;
 pub mod logging;
 
 pub mod plot;
+mod plot_axes;
 pub mod plot_bench;
 pub mod plot_sweep;
 pub mod potential;
