@@ -72,6 +72,8 @@ struct Followed {
     rejected: u64,
     restarts: Vec<u32>,
     recovery: RecoveryLog,
+    /// Each robot's agent's position in the run's children (`None`: on another host).
+    agents: Vec<Option<usize>>,
 }
 
 /// [`run`], also returning what the processes cost.
@@ -88,6 +90,16 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     let followed = result?;
     cleanup.context("remove the run's iceoryx2 files")?;
     let exit = |c: &mut RunChild| c.exited().map(|s| s.to_string());
+    let agent_exits = followed
+        .agents
+        .iter()
+        .map(|k| k.and_then(|k| exit(&mut children[k])))
+        .collect();
+    let agent_usage = followed
+        .agents
+        .iter()
+        .map(|k| k.and_then(|k| children[k].usage()))
+        .collect();
     let facts = RunFacts {
         mode: "run",
         wall,
@@ -95,12 +107,12 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         rejected: followed.rejected,
         restarts: followed.restarts,
         world_exit: children.first_mut().and_then(exit),
-        agent_exits: children.iter_mut().skip(1).map(exit).collect(),
+        agent_exits,
         recovery: followed.recovery,
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),
-        agents: children.iter().skip(1).map(RunChild::usage).collect(),
+        agents: agent_usage,
         spawned_at_ns,
     };
     Ok((followed.recorder.finish(followed.outcome, facts)?, cost))
@@ -141,6 +153,7 @@ fn drive(
         spawner,
         started,
         opts.realtime.map(|(rate, _)| rate),
+        &|_| true,
         children,
     )?;
     tracing::info!(
@@ -166,6 +179,7 @@ fn drive(
         rejected: 0,
         restarts: Vec::new(),
         recovery: RecoveryLog::default(),
+        agents: Vec::new(),
     };
     let outcome = 'run: loop {
         let result = waitset
@@ -192,9 +206,7 @@ fn drive(
                 sample.user_header().rejected,
             );
             progress.tick(tick, sample.payload());
-            if let Some(reason) =
-                supervision.on_state(tick, sample.payload(), &mut children[1..])?
-            {
+            if let Some(reason) = supervision.on_state(tick, sample.payload(), children)? {
                 break 'run Outcome::Failed { reason };
             }
             if let Some(outcome) = followed.recorder.tick(tick, sample.payload())? {
@@ -206,7 +218,7 @@ fn drive(
             if let Some(reason) = dead_world(&mut children[0]) {
                 break Outcome::Failed { reason };
             }
-            if let Some(reason) = supervision.poll(&mut children[1..])? {
+            if let Some(reason) = supervision.poll(children)? {
                 break Outcome::Failed { reason };
             }
         }
@@ -215,6 +227,7 @@ fn drive(
     followed.outcome = outcome;
     (followed.saturated, followed.rejected) = counts;
     followed.restarts = supervision.restart_counts();
+    followed.agents = supervision.agent_positions();
     followed.recovery = supervision.finish();
     Ok(followed)
 }

@@ -29,6 +29,8 @@ enum Slot {
 
 /// One robot's watch.
 struct Watch {
+    /// Where its agent is in the run's children; `None` when it runs on another host.
+    child: Option<usize>,
     slot: Slot,
     generation: u32,
     in_window: u32,
@@ -65,8 +67,8 @@ pub struct Supervision<'a> {
 }
 
 impl<'a> Supervision<'a> {
-    /// Spawns every agent (appended to `agents`) and starts watching them; `rate` is the
-    /// world's tick rate in real-time mode.
+    /// Spawns the agent of every robot that `local` accepts (appended to `children`) and
+    /// starts watching them; `rate` is the world's tick rate in real-time mode.
     ///
     /// In real-time mode a tick period is no deadline: an agent there is hung when nothing
     /// at all came from it for `hang_ticks` lockstep deadlines' worth of ticks.
@@ -76,7 +78,8 @@ impl<'a> Supervision<'a> {
         spawner: AgentSpawner,
         started: Instant,
         rate: Option<f64>,
-        agents: &mut Vec<RunChild>,
+        local: &dyn Fn(usize) -> bool,
+        children: &mut Vec<RunChild>,
     ) -> Result<Self> {
         let hang = u64::from(scn.recovery.hang_ticks);
         let hang_ticks = match rate {
@@ -84,11 +87,17 @@ impl<'a> Supervision<'a> {
             None => hang,
         };
         let now = Instant::now();
+        let mut positions = Vec::with_capacity(scn.robots.len());
         for index in 0..scn.robots.len() {
-            agents.push(spawner.spawn(index, 0)?);
+            positions.push(local(index).then_some(children.len()));
+            if local(index) {
+                children.push(spawner.spawn(index, 0)?);
+            }
         }
-        let watches = (0..scn.robots.len())
-            .map(|_| Watch {
+        let watches = positions
+            .into_iter()
+            .map(|child| Watch {
+                child,
                 slot: Slot::Running { since: now },
                 generation: 0,
                 in_window: 0,
@@ -137,11 +146,11 @@ impl<'a> Supervision<'a> {
         &mut self,
         tick: u64,
         robots: &[RobotState],
-        agents: &mut [RunChild],
+        children: &mut [RunChild],
     ) -> Result<Option<String>> {
         self.newest_tick = tick;
         let now = Instant::now();
-        self.inject_due(tick, now, agents);
+        self.inject_due(tick, now, children);
         for (i, r) in robots.iter().enumerate() {
             self.follow_bad_commands(i, tick, r.status, now);
             let watch = &mut self.watches[i];
@@ -173,13 +182,16 @@ impl<'a> Supervision<'a> {
             } else {
                 0
             };
+            let Some(c) = watch.child else {
+                continue; // another host's bridge watches it
+            };
             let hung = watch.missed_in_row >= self.hang_ticks
                 && matches!(watch.slot, Slot::Running { .. })
-                && agents[i].exited().is_none();
+                && children[c].exited().is_none();
             if hung {
                 let cause = format!("hung ({} deadlines missed in a row)", watch.missed_in_row);
                 watch.missed_in_row = 0;
-                agents[i].kill_and_reap();
+                children[c].kill_and_reap();
                 if let Some(reason) = self.down(i, cause, "missed deadlines", true, now)? {
                     return Ok(Some(reason));
                 }
@@ -190,9 +202,13 @@ impl<'a> Supervision<'a> {
 
     /// Notices agents that exited and restarts those whose backoff is over. Returns a reason
     /// when the run must end.
-    pub fn poll(&mut self, agents: &mut [RunChild]) -> Result<Option<String>> {
+    pub fn poll(&mut self, children: &mut [RunChild]) -> Result<Option<String>> {
         let now = Instant::now();
-        for (i, agent) in agents.iter_mut().enumerate() {
+        for i in 0..self.watches.len() {
+            let Some(c) = self.watches[i].child else {
+                continue;
+            };
+            let agent = &mut children[c];
             match self.watches[i].slot {
                 Slot::Running { .. } => {
                     if let Some(status) = agent.exited() {
@@ -290,22 +306,26 @@ impl<'a> Supervision<'a> {
     }
 
     /// Injects every fault whose tick has come.
-    fn inject_due(&mut self, tick: u64, now: Instant, agents: &mut [RunChild]) {
+    fn inject_due(&mut self, tick: u64, now: Instant, children: &mut [RunChild]) {
         while let Some(p) = self.planned.get_mut(self.next_fault) {
             if p.fault.at_tick > tick {
                 break;
             }
             self.next_fault += 1;
             let i = p.fault.robot;
+            let Some(c) = self.watches[i].child else {
+                p.record.result = "skipped: the agent runs on another host".into();
+                continue;
+            };
             let running = matches!(self.watches[i].slot, Slot::Running { .. })
-                && agents[i].exited().is_none();
+                && children[c].exited().is_none();
             if !running && !p.fault.kind.is_bad_commands() {
                 p.record.result = "skipped: the agent was not running".into();
                 continue;
             }
             match p.fault.kind {
-                FaultKind::Kill => agents[i].signal(libc::SIGKILL),
-                FaultKind::Stop => agents[i].signal(libc::SIGSTOP),
+                FaultKind::Kill => children[c].signal(libc::SIGKILL),
+                FaultKind::Stop => children[c].signal(libc::SIGSTOP),
                 FaultKind::Nan | FaultKind::Inf | FaultKind::Fast => {}
             }
             p.record.injected_at_tick = Some(tick);
@@ -336,6 +356,11 @@ impl<'a> Supervision<'a> {
             watch.unrecovered.push(k);
             false
         });
+    }
+
+    /// Where each robot's agent is in the run's children (robot order; `None`: remote).
+    pub fn agent_positions(&self) -> Vec<Option<usize>> {
+        self.watches.iter().map(|w| w.child).collect()
     }
 
     /// Restarts per robot so far, in robot order.
