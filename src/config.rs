@@ -33,6 +33,10 @@ pub struct ConfigFile {
     /// N robots stabilising a formation (exclusive with `navigation`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub formation: Option<FormationSection>,
+    /// Placement of the robots on machines (default: one machine, no Zenoh); see
+    /// [`crate::hosts`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hosts: Option<crate::hosts::HostsSection>,
 }
 
 /// `[run]`: how the world integrates and how long a run may last.

@@ -4,13 +4,17 @@
 //! control laws), the config and its validation, the sensing rule, the world's stepper, the
 //! verdict, the wire types and the iceoryx2 setup. The binaries only wire these together.
 
+pub mod agent_args;
 pub mod analysis;
 pub mod bounds;
+pub mod bridge_wire;
 pub mod cleanup;
 pub mod clock;
 pub mod config;
 pub mod control;
 pub mod dynamics;
+pub mod host_watch;
+pub mod hosts;
 pub mod iox;
 pub mod limits;
 pub mod link;

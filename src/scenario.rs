@@ -165,6 +165,8 @@ pub struct Scenario {
     pub robots: Vec<Robot>,
     /// Navigation or formation.
     pub task: Task,
+    /// Which robots run on which machine; `None` for one machine (see [`crate::hosts`]).
+    pub hosts: Option<crate::hosts::Placement>,
 }
 
 impl Scenario {

@@ -110,6 +110,8 @@ pub fn scenario(file: &Path, name: String, cfg: ConfigFile) -> Result<Scenario, 
             ))
         }
     };
+    let hosts =
+        crate::hosts::placement(file, cfg.hosts.as_ref(), &robots, cfg!(feature = "zenoh"))?;
     Ok(Scenario {
         name,
         description: cfg.description,
@@ -121,6 +123,7 @@ pub fn scenario(file: &Path, name: String, cfg: ConfigFile) -> Result<Scenario, 
         tolerances,
         robots,
         task,
+        hosts,
     })
 }
 

@@ -6,7 +6,6 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, Context, Result};
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
-use swarm::control::{Controller, Law};
 use swarm::iox::{self, Namespace};
 use swarm::link::{Transport, WaitMode};
 use swarm::recorder::{Recorder, RunFacts};
@@ -80,11 +79,11 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         rejected,
         restarts: vec![0; scn.robots.len()],
         world_exit: children.first_mut().and_then(exit),
-        agent_exits: children.iter_mut().skip(1).map(exit).collect(),
+        agent_exits: crate::bridge::per_robot(scn, &mut children, exit),
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),
-        agents: children.iter().skip(1).map(RunChild::usage).collect(),
+        agents: crate::bridge::per_robot(scn, &mut children, |c| c.usage()),
         spawned_at_ns,
     };
     Ok((recorder.finish(outcome, facts)?, cost))
@@ -134,6 +133,7 @@ fn drive(
         .create()
         .map_err(|e| anyhow!("state listener: {e:?}"))?;
     spawn_agents(scn, opts, logs, children)?;
+    crate::bridge::spawn(scn, opts, logs, children)?;
     tracing::info!(
         agents = scn.robots.len(),
         elapsed_ms = started.elapsed().as_millis() as u64,
@@ -227,11 +227,9 @@ fn spawn_agents(
         std::fs::create_dir_all(&record_dir)?;
     }
     for (index, robot) in scn.robots.iter().enumerate() {
-        let ctl = Controller::for_robot(scn, index);
-        let law = match ctl.law {
-            Law::Navigation => "navigation",
-            Law::Formation => "formation",
-        };
+        if scn.hosts.as_ref().is_some_and(|p| !p.is_local(robot.id)) {
+            continue; // its host's bridge starts it
+        }
         let mut args = opts.namespace.to_args();
         args.extend(link_args(opts));
         if let Some((_, us)) = opts.agent_delays.iter().find(|(id, _)| *id == robot.id) {
@@ -240,19 +238,7 @@ fn spawn_agents(
         if let Some((_, kind)) = opts.bad_agents.iter().find(|(id, _)| *id == robot.id) {
             args.extend(["--bad-commands".into(), kind.clone()]);
         }
-        for (flag, value) in [
-            ("--id", robot.id.to_string()),
-            ("--index", index.to_string()),
-            ("--law", law.to_string()),
-            ("--gain", format!("{:?}", ctl.gain)),
-            ("--k-r", format!("{:?}", ctl.repulsive.k_r())),
-            ("--c", format!("{:?}", ctl.repulsive.c())),
-            ("--d", format!("{:?}", ctl.repulsive.d())),
-            ("--robot-radius", format!("{:?}", ctl.robot_radius)),
-        ] {
-            args.push(flag.into());
-            args.push(value);
-        }
+        args.extend(swarm::agent_args::controller_args(scn, index));
         if opts.record_observations {
             args.push("--record".into());
             args.push(

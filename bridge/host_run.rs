@@ -1,0 +1,266 @@
+//! One run on a remote host: in a namespace of its own, the bridge plays the world for the
+//! host's robots. It creates their services with the world's limits (`swarm::iox`), starts
+//! the unchanged `agent` binaries with the supervisor's arguments, hands them the
+//! observations that arrive over Zenoh, and sends their commands back from a second thread.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, Result};
+use iceoryx2::port::{notifier::Notifier, publisher::Publisher};
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use swarm::bridge_wire::{self, Entries};
+use swarm::host_watch::HEARTBEAT;
+use swarm::iox::{self, CommandService, EventService, Namespace, ObservationService};
+use swarm::scenario::Scenario;
+use swarm::wire::{service, Neighbour, ObservationHeader};
+
+use crate::children::{sibling_binary, stop_all, RunChild};
+use crate::session;
+
+/// One local robot's world-side ports.
+struct RobotPorts {
+    id: u32,
+    observations: Publisher<ipc::Service, [Neighbour], ObservationHeader>,
+    wake: Notifier<ipc::Service>,
+    observation_service: ObservationService,
+    command_service: CommandService,
+    _wake_service: EventService,
+}
+
+/// A run being served on this host.
+pub struct HostRun {
+    /// The world side's run id.
+    pub run: u64,
+    ns: Namespace,
+    ports: Vec<RobotPorts>,
+    node: Option<Node<ipc::Service>>,
+    world_wake: Option<EventService>,
+    children: Vec<RunChild>,
+    stop: Arc<AtomicBool>,
+    up: Option<JoinHandle<Result<()>>>,
+}
+
+impl HostRun {
+    /// Creates the services of `robots` (ids) in `ns`, starts the command thread, then the
+    /// agents, with their logs in `logs`.
+    pub fn start(
+        scn: &Scenario,
+        robots: &[u32],
+        run: u64,
+        ns: Namespace,
+        (zenoh, key_up): (&zenoh::Session, String),
+        logs: &Path,
+        host: &str,
+    ) -> Result<Self> {
+        let node = iox::node(&ns, "bridge-host")?;
+        let max_entries = scn.robots.len() + scn.obstacles().len();
+        let mut ports = Vec::with_capacity(robots.len());
+        for &id in robots {
+            let observation_service = iox::create_observation(&node, id)?;
+            let observations = observation_service
+                .publisher_builder()
+                .initial_max_slice_len(max_entries.max(1))
+                .create()
+                .map_err(|e| anyhow!("observation publisher of robot {id}: {e:?}"))?;
+            let command_service = iox::create_command(&node, id)?;
+            let wake_service = iox::create_agent_wake(&node, id)?;
+            let wake = wake_service
+                .notifier_builder()
+                .create()
+                .map_err(|e| anyhow!("wake notifier of robot {id}: {e:?}"))?;
+            ports.push(RobotPorts {
+                id,
+                observations,
+                wake,
+                observation_service,
+                command_service,
+                _wake_service: wake_service,
+            });
+        }
+        let world_wake = iox::create_world_wake(&node, scn.robots.len())?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let (made, ports_made) = mpsc::channel();
+        let up = {
+            let (ns, ids, zenoh, stop) = (ns.clone(), robots.to_vec(), zenoh.clone(), stop.clone());
+            std::thread::Builder::new()
+                .name("up".into())
+                .spawn(move || up_loop(&ns, &ids, &zenoh, key_up, &stop, made))?
+        };
+        let mut me = Self {
+            run,
+            ns,
+            ports,
+            node: Some(node),
+            world_wake: Some(world_wake),
+            children: Vec::new(),
+            stop,
+            up: Some(up),
+        };
+        if ports_made.recv_timeout(Duration::from_secs(10)).is_err() {
+            let why = match me.up.take().map(|h| h.join()) {
+                Some(Ok(Err(e))) => format!("{e:#}"),
+                _ => "no answer within 10 s".into(),
+            };
+            me.finish();
+            return Err(anyhow!("the command thread did not start: {why}"));
+        }
+        let agent = sibling_binary("agent")?;
+        for &id in robots {
+            let index = scn
+                .index_of(id)
+                .ok_or_else(|| anyhow!("robot {id} is not in the config"))?;
+            let mut args = me.ns.to_args();
+            args.extend(["--transport", "iceoryx2", "--wait", "event"].map(String::from));
+            args.extend(swarm::agent_args::controller_args(scn, index));
+            let log = logs.join(format!("{host}-agent-{id}.log"));
+            me.children.push(RunChild::spawn(
+                format!("agent {id}"),
+                &agent,
+                &args,
+                log,
+                None,
+            )?);
+        }
+        Ok(me)
+    }
+
+    /// Whether every agent holds its ports (the world side may then send observations).
+    pub fn ready(&self) -> bool {
+        self.ports.iter().all(|p| {
+            p.command_service.dynamic_config().number_of_publishers() == 1
+                && p.observation_service
+                    .dynamic_config()
+                    .number_of_subscribers()
+                    >= 1
+        })
+    }
+
+    /// Agents that have exited.
+    pub fn lost(&mut self) -> u32 {
+        self.children
+            .iter_mut()
+            .filter_map(|c| c.exited().map(|status| (c.name.clone(), status)))
+            .inspect(|(name, status)| tracing::error!(agent = %name, %status, "agent exited"))
+            .count() as u32
+    }
+
+    /// Hands robot `robot` its observation and wakes its agent; false if it is not ours.
+    pub fn deliver(
+        &self,
+        robot: u32,
+        header: &ObservationHeader,
+        entries: &Entries<'_>,
+    ) -> Result<bool> {
+        let Some(p) = self.ports.iter().find(|p| p.id == robot) else {
+            return Ok(false);
+        };
+        let mut sample = p
+            .observations
+            .loan_slice_uninit(entries.len())
+            .map_err(|e| anyhow!("loan observation: {e:?}"))?;
+        *sample.user_header_mut() = *header;
+        let sample = sample.write_from_fn(|k| entries.get(k));
+        sample
+            .send()
+            .map_err(|e| anyhow!("send observation: {e:?}"))?;
+        p.wake.notify().map_err(|e| anyhow!("wake agent: {e:?}"))?;
+        Ok(true)
+    }
+
+    /// Stops the agents and the command thread and removes the run's namespace.
+    pub fn finish(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        stop_all(&mut self.children, Duration::from_secs(3));
+        if let Some(up) = self.up.take() {
+            match up.join() {
+                Ok(Err(e)) => tracing::warn!(cause = %format!("{e:#}"), "command thread failed"),
+                Err(_) => tracing::warn!("command thread panicked"),
+                Ok(Ok(())) => {}
+            }
+        }
+        self.ports.clear();
+        self.world_wake = None;
+        self.node = None;
+        if let Err(e) = iox::remove_namespace(&self.ns) {
+            tracing::warn!(cause = %format!("{e:#}"), "remove the run's iceoryx2 files");
+        }
+    }
+}
+
+impl Drop for HostRun {
+    fn drop(&mut self) {
+        if self.node.is_some() {
+            self.finish();
+        }
+    }
+}
+
+/// Commands out: waits on the world-wake event the agents notify, and sends every command
+/// to the world side. Signals on `made` once its ports exist.
+fn up_loop(
+    ns: &Namespace,
+    ids: &[u32],
+    zenoh: &zenoh::Session,
+    key: String,
+    stop: &AtomicBool,
+    made: mpsc::Sender<()>,
+) -> Result<()> {
+    let node = iox::node(ns, "bridge-host-up")?;
+    let commands = ids
+        .iter()
+        .map(|&id| {
+            iox::open_command(&node, id)?
+                .subscriber_builder()
+                .create()
+                .map_err(|e| anyhow!("command subscriber of robot {id}: {e:?}"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let listener = iox::open_event(&node, service::WORLD_WAKE)?
+        .listener_builder()
+        .create()
+        .map_err(|e| anyhow!("world wake listener: {e:?}"))?;
+    let publisher = session::publisher(zenoh, key)?;
+    let waitset = WaitSetBuilder::new()
+        .create::<ipc::Service>()
+        .map_err(|e| anyhow!("waitset: {e:?}"))?;
+    let _guard = waitset
+        .attach_notification(&listener)
+        .map_err(|e| anyhow!("attach world wake: {e:?}"))?;
+    let _ = made.send(());
+    let mut buf = Vec::new();
+    while !stop.load(Ordering::SeqCst) {
+        loop {
+            let notified = iox::drain_notifications(&listener, |_| {})?;
+            let mut sent = 0;
+            for (&id, sub) in ids.iter().zip(&commands) {
+                while let Some(sample) = sub
+                    .receive()
+                    .map_err(|e| anyhow!("receive command: {e:?}"))?
+                {
+                    bridge_wire::encode_command(&mut buf, id, &sample);
+                    session::send(&publisher, &buf)?;
+                    sent += 1;
+                }
+            }
+            if notified == 0 && sent == 0 {
+                break;
+            }
+        }
+        let until = Instant::now() + HEARTBEAT;
+        let result = waitset
+            .wait_and_process_once_with_timeout(
+                |_| CallbackProgression::Continue,
+                until.saturating_duration_since(Instant::now()),
+            )
+            .map_err(|e| anyhow!("wait for commands: {e:?}"))?;
+        if result == WaitSetRunResult::TerminationRequest {
+            break;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,203 @@
+//! `bridge serve`: the daemon a user starts on each machine other than the world's. It
+//! listens on its host's endpoint and waits for the world side's heartbeat; a heartbeat of
+//! a new run starts that run's agents here ([`HostRun`]), a stop or the world's silence past
+//! the host's `silence_timeout_s` ends it, and the daemon waits for the next run. Its own
+//! heartbeat tells the world side whether the agents are ready.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, bail, Context, Result};
+use swarm::bridge_wire::{self, HostBeat, Kind, Message, RefusalCounts};
+use swarm::host_watch::HEARTBEAT;
+use swarm::hosts;
+use swarm::iox::{self, Namespace};
+use swarm::scenario::Scenario;
+use zenoh::Wait;
+
+use crate::host_run::HostRun;
+use crate::session;
+
+/// What `serve` needs.
+pub struct ServeOptions {
+    /// The config file, the same as the world side's.
+    pub config: PathBuf,
+    /// This host's name in `[hosts]`.
+    pub host: String,
+    /// Base namespace; run k uses `<prefix>r<k>_` and `<root>-r<k>`.
+    pub namespace: Namespace,
+    /// Where the agents' logs go.
+    pub logs: PathBuf,
+    /// Exit after the first run ends.
+    pub once: bool,
+}
+
+/// Serves runs until SIGINT/SIGTERM (or, with `once`, until the first run ends).
+pub fn serve(opts: &ServeOptions) -> Result<()> {
+    let text =
+        std::fs::read(&opts.config).with_context(|| format!("read {}", opts.config.display()))?;
+    let scn = Scenario::load(&opts.config)?;
+    let placement = scn
+        .hosts
+        .clone()
+        .ok_or_else(|| anyhow!("{} has no [hosts]", opts.config.display()))?;
+    let Some(host) = placement.host(&opts.host).cloned() else {
+        bail!(
+            "host {:?} is not in the [hosts] of {}",
+            opts.host,
+            opts.config.display()
+        );
+    };
+    if placement.world_host().name == host.name {
+        bail!(
+            "host {:?} runs the world: start the supervisor there, not `bridge serve`",
+            host.name
+        );
+    }
+    std::fs::create_dir_all(&opts.logs)
+        .with_context(|| format!("create {}", opts.logs.display()))?;
+    let fingerprint = hosts::fingerprint(&text);
+    // This node exists for the signal handling iceoryx2 gives its nodes.
+    let daemon = iox::node(&opts.namespace, "bridge-serve")?;
+    let zenoh = session::open(std::slice::from_ref(&host.endpoint), &[])?;
+    let subscriber = session::subscriber(&zenoh, hosts::key_to_host(&scn.name, &host.name))?;
+    let key_up = hosts::key_from_host(&scn.name, &host.name);
+    let publisher = session::publisher(&zenoh, key_up.clone())?;
+    tracing::info!(host = %host.name, endpoint = %host.endpoint, robots = ?host.robots, "serving");
+
+    let mut current: Option<HostRun> = None;
+    let mut runs = 0usize;
+    let mut last_world = Instant::now();
+    let mut next_beat = Instant::now();
+    let mut refused = RefusalCounts::default();
+    let mut warned_config = false;
+    let mut buf = Vec::new();
+    let result = loop {
+        if daemon.wait(Duration::ZERO).is_err() {
+            break Ok(());
+        }
+        let sample = subscriber
+            .recv_timeout(Duration::from_millis(10))
+            .map_err(|e| anyhow!("zenoh receive: {e}"))?;
+        let now = Instant::now();
+        let mut ended = false;
+        if let Some(sample) = sample {
+            let bytes = sample.payload().to_bytes();
+            match bridge_wire::decode(&bytes) {
+                Err(refusal) => {
+                    refused.record(&refusal);
+                    tracing::warn!(%refusal, total = refused.total(), "frame refused");
+                }
+                Ok(Message::WorldBeat(beat)) if beat.config != fingerprint => {
+                    if !warned_config {
+                        tracing::error!(
+                            world = format!("{:x}", beat.config),
+                            here = format!("{fingerprint:x}"),
+                            "the world side reads another config file: give both the same one"
+                        );
+                        warned_config = true;
+                    }
+                }
+                Ok(Message::WorldBeat(beat)) => {
+                    last_world = now;
+                    if current.as_ref().map(|r| r.run) != Some(beat.run) {
+                        if let Some(mut old) = current.take() {
+                            tracing::info!(
+                                run = format!("{:x}", old.run),
+                                "a new run replaces this one"
+                            );
+                            old.finish();
+                        }
+                        runs += 1;
+                        let ns = Namespace {
+                            prefix: format!("{}r{runs}_", opts.namespace.prefix),
+                            root: PathBuf::from(format!(
+                                "{}-r{runs}",
+                                opts.namespace.root.display()
+                            )),
+                        };
+                        tracing::info!(run = format!("{:x}", beat.run), "starting the agents");
+                        current = Some(HostRun::start(
+                            &scn,
+                            &host.robots,
+                            beat.run,
+                            ns,
+                            (&zenoh, key_up.clone()),
+                            &opts.logs,
+                            &host.name,
+                        )?);
+                    }
+                }
+                Ok(Message::Observation {
+                    robot,
+                    header,
+                    entries,
+                }) => {
+                    if let Some(run) = &current {
+                        if !run.deliver(robot, &header, &entries)? {
+                            tracing::warn!(
+                                robot,
+                                "observation for a robot not on this host dropped"
+                            );
+                        }
+                    }
+                }
+                Ok(Message::Stop(stop)) => {
+                    if let Some(mut run) = current.take_if(|r| r.run == stop.run) {
+                        tracing::info!(
+                            run = format!("{:x}", run.run),
+                            "run over; stopping the agents"
+                        );
+                        run.finish();
+                        ended = true;
+                    }
+                }
+                Ok(other) => tracing::warn!(message = ?other, "unexpected frame dropped"),
+            }
+        }
+        if current.is_some() && now.duration_since(last_world) > host.silence_timeout {
+            tracing::warn!(
+                silent_s = now.duration_since(last_world).as_secs_f64(),
+                "the world side is silent past silence_timeout_s; stopping the agents"
+            );
+            if let Some(mut run) = current.take() {
+                run.finish();
+            }
+            ended = true;
+        }
+        if ended && opts.once {
+            break Ok(());
+        }
+        if now >= next_beat {
+            next_beat = now + HEARTBEAT;
+            let beat = match current.as_mut() {
+                Some(run) => HostBeat {
+                    run: run.run,
+                    config: fingerprint,
+                    ready: run.ready() as u32,
+                    agents_lost: run.lost(),
+                },
+                None => HostBeat {
+                    run: 0,
+                    config: fingerprint,
+                    ready: 0,
+                    agents_lost: 0,
+                },
+            };
+            bridge_wire::encode_host_message(&mut buf, Kind::HostBeat, &beat);
+            session::send(&publisher, &buf)?;
+        }
+    };
+    if let Some(mut run) = current.take() {
+        run.finish();
+    }
+    drop(daemon);
+    let _ = zenoh.close().wait();
+    iox::remove_namespace(&opts.namespace)?;
+    result
+}
+
+/// The default log directory of host `host`'s agents.
+pub fn default_logs(host: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("swarm-bridge-{host}-{}", std::process::id()))
+}

@@ -1,0 +1,65 @@
+//! The bridge's Zenoh session: peer mode, explicit endpoints only (no multicast or gossip
+//! scouting, so a bridge talks to exactly the hosts of its config), and frames sent reliably
+//! with blocking congestion control (lockstep must never lose a message) and no batching.
+
+use anyhow::{anyhow, Result};
+use zenoh::qos::CongestionControl;
+use zenoh::{Session, Wait};
+
+/// Opens a peer session listening on `listen` and connecting to `connect` (retried in the
+/// background until the peer is there, and again whenever the link drops).
+pub fn open(listen: &[String], connect: &[String]) -> Result<Session> {
+    let mut config = zenoh::Config::default();
+    let json = |v: &[String]| serde_json::to_string(v).expect("strings serialise");
+    for (key, value) in [
+        ("mode", "\"peer\"".to_string()),
+        ("listen/endpoints", json(listen)),
+        ("connect/endpoints", json(connect)),
+        ("scouting/multicast/enabled", "false".into()),
+        ("scouting/gossip/enabled", "false".into()),
+        // Retry a lost or absent peer quickly: a host that comes back is served again
+        // within a fraction of a second, not the default's up to 4 s.
+        (
+            "connect/retry",
+            r#"{"period_init_ms": 50, "period_max_ms": 500, "period_increase_factor": 2}"#.into(),
+        ),
+    ] {
+        config
+            .insert_json5(key, &value)
+            .map_err(|e| anyhow!("zenoh config {key} = {value}: {e}"))?;
+    }
+    zenoh::open(config).wait().map_err(|e| {
+        anyhow!("open the zenoh session (listen {listen:?}, connect {connect:?}): {e}")
+    })
+}
+
+/// A publisher for the frames on `key`.
+pub fn publisher(session: &Session, key: String) -> Result<zenoh::pubsub::Publisher<'static>> {
+    session
+        .declare_publisher(key.clone())
+        .congestion_control(CongestionControl::Block)
+        .express(true)
+        .wait()
+        .map_err(|e| anyhow!("declare zenoh publisher {key}: {e}"))
+}
+
+/// A subscriber whose frames wait in a bounded channel.
+pub type FrameSubscriber =
+    zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
+
+/// A subscriber queuing the frames on `key` (a bounded channel: when the bridge falls
+/// behind, Zenoh's receive blocks, pushing back to the sender, rather than dropping).
+pub fn subscriber(session: &Session, key: String) -> Result<FrameSubscriber> {
+    session
+        .declare_subscriber(key.clone())
+        .wait()
+        .map_err(|e| anyhow!("declare zenoh subscriber {key}: {e}"))
+}
+
+/// Sends one frame.
+pub fn send(publisher: &zenoh::pubsub::Publisher<'static>, frame: &[u8]) -> Result<()> {
+    publisher
+        .put(frame)
+        .wait()
+        .map_err(|e| anyhow!("zenoh put on {}: {e}", publisher.key_expr()))
+}
