@@ -161,7 +161,11 @@ fn grid16_forms_without_collision() {
 #[test]
 fn every_shipped_config_is_covered_here() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    let source = include_str!("shipped_configs.rs");
+    let source = [
+        include_str!("shipped_configs.rs"),
+        include_str!("hosts_runs.rs"),
+    ]
+    .concat();
     for entry in std::fs::read_dir(dir).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
         if name.ends_with(".toml") {
