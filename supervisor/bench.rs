@@ -7,11 +7,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use swarm::iox::Namespace;
-use swarm::link::{Transport, WaitMode};
+use swarm::link::WaitMode;
 use swarm::plot_bench::{write_cdf_svg, write_scaling_svg, Series};
 use swarm::report::write_json;
 use swarm::scenario::Scenario;
 
+use crate::bench_hosts::{self, BenchTransport};
 use crate::run::{run_costed, RunOptions};
 
 /// What the user asked for.
@@ -21,7 +22,7 @@ pub struct BenchOptions {
     /// Lockstep ticks per case.
     pub ticks: u64,
     /// Transports to compare.
-    pub transports: Vec<Transport>,
+    pub transports: Vec<BenchTransport>,
     /// Wait modes; spin only runs where a core is free for each spinning process.
     pub waits: Vec<WaitMode>,
     /// Output directory.
@@ -75,7 +76,7 @@ impl Machine {
 /// One measured case.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRow {
-    transport: Transport,
+    transport: BenchTransport,
     wait: WaitMode,
     /// 0 in lockstep; the world's tick rate in real-time mode.
     rate_hz: f64,
@@ -146,11 +147,8 @@ fn workload(n: usize, ticks: u64) -> String {
     s
 }
 
-fn name(t: Transport, w: WaitMode) -> String {
-    let t = match t {
-        Transport::Iceoryx2 => "iceoryx2",
-        Transport::Uds => "uds",
-    };
+fn name(t: BenchTransport, w: WaitMode) -> String {
+    let t = t.label();
     let w = match w {
         WaitMode::Event => "event",
         WaitMode::Spin => "spin",
@@ -199,7 +197,11 @@ fn payload_sweep(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow
         let config = opts.out.join("configs").join(format!("payload-{k}.toml"));
         std::fs::write(&config, payload_workload(k, opts.ticks))?;
         let scn = Scenario::load(&config)?;
-        for &transport in &opts.transports {
+        for &transport in opts
+            .transports
+            .iter()
+            .filter(|&&t| t != BenchTransport::Zenoh)
+        {
             eprintln!(
                 "  {} payload {k} entries, {} ticks…",
                 name(transport, wait),
@@ -232,9 +234,16 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     for &n in &opts.agents {
         let config = opts.out.join("configs").join(format!("ring-{n}.toml"));
         std::fs::write(&config, workload(n, opts.ticks))?;
-        let scn = Scenario::load(&config)?;
+        let local = Scenario::load(&config)?;
         for &transport in &opts.transports {
+            let (scn, config) = match transport {
+                BenchTransport::Zenoh => bench_hosts::split(&config, &local)?,
+                _ => (local.clone(), config.clone()),
+            };
             for &wait in &opts.waits {
+                if wait != WaitMode::Event && transport == BenchTransport::Zenoh {
+                    continue; // the far host's agents block; spinning is a one-host case
+                }
                 if wait != WaitMode::Event && n + 1 > machine.cores {
                     eprintln!(
                         "  skip {} with {n} agents: spinning needs a core per process ({} cores)",
@@ -290,7 +299,7 @@ fn case(
     scn: &Scenario,
     config: &Path,
     n: usize,
-    (transport, wait, rate): (Transport, WaitMode, Option<f64>),
+    (transport, wait, rate): (BenchTransport, WaitMode, Option<f64>),
     namespace: Namespace,
     opts: &BenchOptions,
     machine: &Machine,
@@ -308,9 +317,9 @@ fn case(
     let run_opts = RunOptions {
         config: config.to_path_buf(),
         out: dir.clone(),
-        namespace,
+        namespace: namespace.clone(),
         record_observations: false,
-        transport,
+        transport: transport.local(),
         wait,
         measure: Some(measure.clone()),
         // Spinning processes each get a core of their own (bench skips the cases where the
@@ -319,6 +328,10 @@ fn case(
         realtime: rate.map(|r| (r, None)),
         agent_delays: Vec::new(),
         bad_agents: Vec::new(),
+    };
+    let _far_host = match transport {
+        BenchTransport::Zenoh => Some(bench_hosts::Daemon::start(config, &namespace, &dir)?),
+        _ => None,
     };
     let (report, cost) = run_costed(scn, &run_opts)?;
     let text = std::fs::read_to_string(&measure)
@@ -561,11 +574,11 @@ fn print_payloads(rows: &[BenchRow]) {
         "entries", "bytes", "iceoryx2 tick", "uds tick", "iceoryx2 hop", "uds hop", "uds/iox2"
     );
     for k in sizes {
-        let of = |t: Transport| {
+        let of = |t: BenchTransport| {
             rows.iter()
                 .find(|r| r.payload_entries == k && r.transport == t)
         };
-        let (Some(i), Some(u)) = (of(Transport::Iceoryx2), of(Transport::Uds)) else {
+        let (Some(i), Some(u)) = (of(BenchTransport::Iceoryx2), of(BenchTransport::Uds)) else {
             continue;
         };
         println!(

@@ -5,6 +5,8 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 use swarm::link::{Transport, WaitMode};
 
+use crate::bench_hosts::BenchTransport;
+
 /// Launch and judge robot swarms as real processes over iceoryx2 shared memory.
 #[derive(Debug, Parser)]
 #[command(version, about)]
@@ -135,9 +137,10 @@ pub struct BenchArgs {
     /// Lockstep ticks per case.
     #[arg(long, default_value_t = 2000)]
     pub ticks: u64,
-    /// Transports, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![Transport::Iceoryx2, Transport::Uds])]
-    pub transport: Vec<Transport>,
+    /// Transports, comma-separated (`zenoh`: every robot on a second host, over loopback
+    /// TCP; needs the `zenoh` feature).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![BenchTransport::Iceoryx2, BenchTransport::Uds])]
+    pub transport: Vec<BenchTransport>,
     /// Wait modes, comma-separated (spin runs only where every process has a core).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![WaitMode::Event, WaitMode::Adaptive, WaitMode::Spin])]
     pub wait: Vec<WaitMode>,

@@ -6,6 +6,7 @@
 //! usage, 3 runtime failure (a process died, the run was interrupted).
 
 mod bench;
+mod bench_hosts;
 mod bridge;
 mod check;
 mod children;

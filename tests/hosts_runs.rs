@@ -289,3 +289,35 @@ fn a_host_silent_past_its_timeout_fails_the_run_naming_it() {
         "the report does not name the host: {summary}"
     );
 }
+
+/// `bench --transport zenoh` runs its cases across two hosts and writes them like the
+/// others (correctness only: no timing is asserted).
+#[test]
+fn the_bench_measures_the_tick_across_hosts() {
+    let mut sb = Sandbox::new("bench-zenoh");
+    let out = sb.out.to_str().unwrap().to_string();
+    let mut args: Vec<&str> =
+        "bench --transport zenoh --agents 1,3 --ticks 40 --wait event,spin --rate 2000 --payload 4"
+            .split(' ')
+            .collect();
+    args.extend(["--out", &out]);
+    let done = sb.run(&args);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sb.out.join("bench.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    // 2 agent counts × (lockstep, 2 kHz); no spin case across hosts, no payload sweep.
+    assert_eq!(rows.len(), 4, "{rows:?}");
+    for r in rows {
+        assert_eq!(r["transport"], "zenoh", "{r}");
+        assert_eq!(r["wait"], "event", "{r}");
+        assert_eq!(r["ticks"], 40, "{r}");
+        if r["rate_hz"] == 0.0 {
+            assert_eq!(r["deadline_misses"], 0, "{r}");
+            let agents = r["agents"].as_u64().unwrap();
+            assert_eq!(r["to_agent_us"]["samples"].as_u64().unwrap(), 40 * agents);
+        }
+    }
+    assert!(done.stdout.contains("zenoh-event"), "{}", done.stdout);
+    sb.assert_clean();
+}

@@ -1,0 +1,122 @@
+//! `supervisor bench --transport zenoh`: the bench's workloads with every robot on a
+//! second "host" — a `bridge serve` daemon in a namespace of its own on this machine — so
+//! that each observation and command crosses Zenoh over loopback TCP between two bridges,
+//! and iceoryx2 on each side. The cross-host tick is measured by the world like any other.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use swarm::iox::Namespace;
+use swarm::link::Transport;
+use swarm::scenario::Scenario;
+
+use crate::children::{sibling_binary, stop_all, RunChild};
+
+/// What carries the control loop in a bench case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BenchTransport {
+    /// iceoryx2 shared memory (one host).
+    Iceoryx2,
+    /// Unix datagram sockets (one host).
+    Uds,
+    /// Two hosts: iceoryx2 on each, Zenoh (loopback TCP) between the bridges.
+    Zenoh,
+}
+
+impl BenchTransport {
+    /// The transport world and agents use on their own host.
+    pub fn local(self) -> Transport {
+        match self {
+            Self::Uds => Transport::Uds,
+            Self::Iceoryx2 | Self::Zenoh => Transport::Iceoryx2,
+        }
+    }
+
+    /// The name in tables and file names.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Iceoryx2 => "iceoryx2",
+            Self::Uds => "uds",
+            Self::Zenoh => "zenoh",
+        }
+    }
+}
+
+/// A free TCP port on 127.0.0.1 (bound, read, released).
+fn free_port() -> Result<u16> {
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .context("find a free loopback port")?
+        .port())
+}
+
+/// `config` with a `[hosts]` table putting the world alone on host `a` and every robot
+/// on host `b`, both on free loopback ports: written beside it as `<stem>-zenoh.toml`.
+pub fn split(config: &Path, scn: &Scenario) -> Result<(Scenario, PathBuf)> {
+    let (a, mut b) = (free_port()?, free_port()?);
+    while b == a {
+        b = free_port()?;
+    }
+    let ids: Vec<String> = scn.robots.iter().map(|r| r.id.to_string()).collect();
+    let text = std::fs::read_to_string(config)?
+        + &format!(
+            "[hosts.a]\nendpoint = \"tcp/127.0.0.1:{a}\"\nworld = true\n[hosts.b]\nendpoint = \"tcp/127.0.0.1:{b}\"\nrobots = [{}]\n",
+            ids.join(", ")
+        );
+    let stem = config
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let path = config.with_file_name(format!("{stem}-zenoh.toml"));
+    std::fs::write(&path, text)?;
+    Ok((Scenario::load(&path)?, path))
+}
+
+/// Host b's daemon for one case, stopped (and its namespace removed) on drop.
+pub struct Daemon {
+    children: Vec<RunChild>,
+}
+
+impl Daemon {
+    /// Starts `bridge serve --once` for host b of `config`, in a namespace derived from the
+    /// case's, with its agents' logs in `dir`.
+    pub fn start(config: &Path, ns: &Namespace, dir: &Path) -> Result<Self> {
+        let logs = dir.join("host-b");
+        std::fs::create_dir_all(&logs)?;
+        let mut args = vec![
+            "serve".to_string(),
+            "--config".into(),
+            config.display().to_string(),
+            "--host".into(),
+            "b".into(),
+            "--once".into(),
+            "--logs".into(),
+            logs.display().to_string(),
+        ];
+        args.extend(
+            Namespace {
+                prefix: format!("{}h_", ns.prefix),
+                root: PathBuf::from(format!("{}-h", ns.root.display())),
+            }
+            .to_args(),
+        );
+        let child = RunChild::spawn(
+            "bridge serve".into(),
+            &sibling_binary("bridge")?,
+            &args,
+            logs.join("bridge.log"),
+            None,
+        )?;
+        Ok(Self {
+            children: vec![child],
+        })
+    }
+}
+
+impl Drop for Daemon {
+    fn drop(&mut self) {
+        stop_all(&mut self.children, Duration::from_secs(5));
+    }
+}
