@@ -24,7 +24,7 @@ pub struct ServeOptions {
     pub config: PathBuf,
     /// This host's name in `[hosts]`.
     pub host: String,
-    /// Base namespace; run k uses `<prefix>r<k>_` and `<root>-r<k>`.
+    /// Base namespace; each run derives its own from it (see [`run_namespace`]).
     pub namespace: Namespace,
     /// Where the agents' logs go.
     pub logs: PathBuf,
@@ -109,13 +109,7 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
                             old.finish();
                         }
                         runs += 1;
-                        let ns = Namespace {
-                            prefix: format!("{}r{runs}_", opts.namespace.prefix),
-                            root: PathBuf::from(format!(
-                                "{}-r{runs}",
-                                opts.namespace.root.display()
-                            )),
-                        };
+                        let ns = run_namespace(&opts.namespace, runs);
                         tracing::info!(run = format!("{:x}", beat.run), "starting the agents");
                         current = Some(HostRun::start(
                             &scn,
@@ -200,4 +194,14 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
 /// The default log directory of host `host`'s agents.
 pub fn default_logs(host: &str) -> PathBuf {
     std::env::temp_dir().join(format!("swarm-bridge-{host}-{}", std::process::id()))
+}
+
+/// Run `k`'s namespace: `<prefix>r<pid><k>_` and `<root>-r<pid><k>`. The pid keeps a
+/// restarted daemon given the same base off the files a killed one left.
+fn run_namespace(base: &Namespace, k: usize) -> Namespace {
+    let k = format!("{}{k:03}", std::process::id());
+    Namespace {
+        prefix: format!("{}r{k}_", base.prefix),
+        root: PathBuf::from(format!("{}-r{k}", base.root.display())),
+    }
 }

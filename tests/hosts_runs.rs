@@ -77,8 +77,9 @@ struct Daemon {
 }
 
 impl Daemon {
-    fn start(sb: &Sandbox, config: &Path, host: &str) -> Self {
-        let logs = PathBuf::from(format!("{}-{host}-logs", sb.out.display()));
+    /// Starts host `host`'s daemon; `tag` tells apart daemons of one test.
+    fn start(sb: &Sandbox, config: &Path, host: &str, tag: u32) -> Self {
+        let logs = PathBuf::from(format!("{}-{host}{tag}-logs", sb.out.display()));
         let _ = std::fs::remove_dir_all(&logs);
         std::fs::create_dir_all(&logs).unwrap();
         let log = logs.join("bridge.log");
@@ -87,9 +88,9 @@ impl Daemon {
             .args(["serve", "--config"])
             .arg(config)
             .args(["--host", host, "--iox-prefix"])
-            .arg(format!("{}h{host}_", sb.prefix))
+            .arg(format!("{}h{tag}_", sb.prefix))
             .arg("--iox-root")
-            .arg(format!("{}-h{host}", sb.root.display()))
+            .arg(format!("{}-h{tag}", sb.root.display()))
             .arg("--logs")
             .arg(&logs)
             .stdin(Stdio::null())
@@ -180,7 +181,7 @@ impl Drop for Daemon {
 fn split_matches_one_host(split: &str, single: &str) {
     let path = copy_config(split, &[]);
     let mut sb = Sandbox::new("split");
-    let mut daemon = Daemon::start(&sb, path.path(), "b");
+    let mut daemon = Daemon::start(&sb, path.path(), "b", 1);
     let done = sb.run(&["run", path.arg()]);
     assert_eq!(done.code, 0, "{split}\n{}\n{}", done.stdout, done.stderr);
     let report = sb.report();
@@ -230,7 +231,7 @@ fn grid16_split_over_two_hosts_gives_the_one_host_trajectory() {
 fn a_silent_host_holds_its_robots_still_and_resumes() {
     let path = copy_config("paper-fig2-two-hosts.toml", &[]);
     let mut sb = Sandbox::new("silent");
-    let daemon = Daemon::start(&sb, path.path(), "b");
+    let daemon = Daemon::start(&sb, path.path(), "b", 1);
     sb.spawn(&["run", path.arg(), "--rate", "200"]);
     daemon.wait_for_log("starting the agents", Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(1500));
@@ -273,7 +274,7 @@ fn a_host_silent_past_its_timeout_fails_the_run_naming_it() {
         )],
     );
     let mut sb = Sandbox::new("lost");
-    let mut daemon = Daemon::start(&sb, path.path(), "b");
+    let mut daemon = Daemon::start(&sb, path.path(), "b", 1);
     sb.spawn(&["run", path.arg(), "--rate", "200"]);
     daemon.wait_for_log("starting the agents", Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(1000));
@@ -320,4 +321,29 @@ fn the_bench_measures_the_tick_across_hosts() {
     }
     assert!(done.stdout.contains("zenoh-event"), "{}", done.stdout);
     sb.assert_clean();
+}
+
+/// Host b's bridge killed and started again two seconds later (a reboot, a crashed
+/// daemon): the new daemon starts fresh agents for the same run, which resume to the end.
+#[test]
+fn a_host_restarted_mid_run_serves_its_robots_again() {
+    let path = copy_config("paper-fig2-two-hosts.toml", &[]);
+    let mut sb = Sandbox::new("restart");
+    let first = Daemon::start(&sb, path.path(), "b", 1);
+    sb.spawn(&["run", path.arg(), "--rate", "200"]);
+    first.wait_for_log("starting the agents", Duration::from_secs(30));
+    std::thread::sleep(Duration::from_millis(1500));
+    first.signal(libc::SIGKILL);
+    std::thread::sleep(Duration::from_millis(2000));
+    let second = Daemon::start(&sb, path.path(), "b", 2);
+    let done = sb.wait(Duration::from_secs(120));
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    assert_eq!(sb.report()["outcome"]["verdict"], "converged");
+    assert!(second.log_text().contains("starting the agents"));
+    let hosts: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sb.out.join("hosts.json")).unwrap()).unwrap();
+    let silences = hosts["hosts"][0]["silences"].as_array().unwrap();
+    assert_eq!(silences.len(), 1, "{hosts}");
+    assert!(silences[0]["to_s"].is_number(), "{hosts}");
+    drop(first);
 }
