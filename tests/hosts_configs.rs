@@ -18,6 +18,7 @@ robots = [3, 4]
 "#;
 
 /// (what, replace this in HOSTS, with this, words the message must contain)
+#[cfg(feature = "zenoh")]
 const CASES: &[(&str, &str, &str, &[&str])] = &[
     (
         "robot on two hosts",

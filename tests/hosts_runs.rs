@@ -225,6 +225,14 @@ fn grid16_split_over_two_hosts_gives_the_one_host_trajectory() {
     split_matches_one_host("grid16-two-hosts.toml", "grid16.toml");
 }
 
+/// Starts a real-time run (200 Hz, so that it lasts about seven seconds) of `path` and
+/// returns `ms` milliseconds after host b's daemon started its agents.
+fn start_paced_run(sb: &mut Sandbox, path: &ConfigCopy, daemon: &Daemon, ms: u64) {
+    sb.spawn(&["run", path.arg(), "--rate", "200"]);
+    daemon.wait_for_log("starting the agents", Duration::from_secs(30));
+    std::thread::sleep(Duration::from_millis(ms));
+}
+
 /// Host b stopped (SIGSTOP) for two seconds in the middle of a real-time run, then let go:
 /// its robots hold still, the silence is reported, and its agents resume to convergence.
 #[test]
@@ -232,9 +240,7 @@ fn a_silent_host_holds_its_robots_still_and_resumes() {
     let path = copy_config("paper-fig2-two-hosts.toml", &[]);
     let mut sb = Sandbox::new("silent");
     let daemon = Daemon::start(&sb, path.path(), "b", 1);
-    sb.spawn(&["run", path.arg(), "--rate", "200"]);
-    daemon.wait_for_log("starting the agents", Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(1500));
+    start_paced_run(&mut sb, &path, &daemon, 1500);
     daemon.signal(libc::SIGSTOP);
     std::thread::sleep(Duration::from_millis(2000));
     daemon.signal(libc::SIGCONT);
@@ -275,9 +281,7 @@ fn a_host_silent_past_its_timeout_fails_the_run_naming_it() {
     );
     let mut sb = Sandbox::new("lost");
     let mut daemon = Daemon::start(&sb, path.path(), "b", 1);
-    sb.spawn(&["run", path.arg(), "--rate", "200"]);
-    daemon.wait_for_log("starting the agents", Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(1000));
+    start_paced_run(&mut sb, &path, &daemon, 1000);
     daemon.signal(libc::SIGKILL);
     let done = sb.wait(Duration::from_secs(60));
     daemon.stop();
@@ -330,9 +334,7 @@ fn a_host_restarted_mid_run_serves_its_robots_again() {
     let path = copy_config("paper-fig2-two-hosts.toml", &[]);
     let mut sb = Sandbox::new("restart");
     let first = Daemon::start(&sb, path.path(), "b", 1);
-    sb.spawn(&["run", path.arg(), "--rate", "200"]);
-    first.wait_for_log("starting the agents", Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(1500));
+    start_paced_run(&mut sb, &path, &first, 1500);
     first.signal(libc::SIGKILL);
     std::thread::sleep(Duration::from_millis(2000));
     let second = Daemon::start(&sb, path.path(), "b", 2);
