@@ -247,7 +247,7 @@ fn up_loop(
                     sent += 1;
                 }
             }
-            if notified == 0 && sent == 0 {
+            if (notified == 0 && sent == 0) || stop.load(Ordering::SeqCst) {
                 break;
             }
         }

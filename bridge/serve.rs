@@ -108,8 +108,7 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
                             );
                             old.finish();
                         }
-                        runs += 1;
-                        let ns = run_namespace(&opts.namespace, runs);
+                        let ns = run_namespace(&opts.namespace, &mut runs);
                         tracing::info!(run = format!("{:x}", beat.run), "starting the agents");
                         current = Some(HostRun::start(
                             &scn,
@@ -196,12 +195,18 @@ pub fn default_logs(host: &str) -> PathBuf {
     std::env::temp_dir().join(format!("swarm-bridge-{host}-{}", std::process::id()))
 }
 
-/// Run `k`'s namespace: `<prefix>r<pid><k>_` and `<root>-r<pid><k>`. The pid keeps a
-/// restarted daemon given the same base off the files a killed one left.
-fn run_namespace(base: &Namespace, k: usize) -> Namespace {
-    let k = format!("{}{k:03}", std::process::id());
-    Namespace {
-        prefix: format!("{}r{k}_", base.prefix),
-        root: PathBuf::from(format!("{}-r{k}", base.root.display())),
+/// The next run's namespace: `<prefix>r<k>_` and `<root>-r<k>` for the next `k` whose
+/// files do not exist (a daemon restarted with the same base skips what a killed one left).
+/// Short on purpose: root and prefix together must fit [`iox::MAX_NAMESPACE_LEN`].
+fn run_namespace(base: &Namespace, runs: &mut usize) -> Namespace {
+    loop {
+        *runs += 1;
+        let ns = Namespace {
+            prefix: format!("{}r{runs}_", base.prefix),
+            root: PathBuf::from(format!("{}-r{runs}", base.root.display())),
+        };
+        if ns.shm_files().is_empty() && !ns.root.exists() {
+            return ns;
+        }
     }
 }

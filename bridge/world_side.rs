@@ -202,7 +202,9 @@ fn down_loop(
                     sent += 1;
                 }
             }
-            if notified == 0 && sent == 0 {
+            // A world ticking faster than the far host answers would keep this loop busy
+            // for ever: look at the stop request on every pass.
+            if (notified == 0 && sent == 0) || stop.load(Ordering::SeqCst) {
                 break;
             }
         }
