@@ -72,115 +72,118 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
     let mut refused = RefusalCounts::default();
     let mut warned_config = false;
     let mut buf = Vec::new();
-    let result = loop {
-        if daemon.wait(Duration::ZERO).is_err() {
-            break Ok(());
-        }
-        let sample = subscriber
-            .recv_timeout(Duration::from_millis(10))
-            .map_err(|e| anyhow!("zenoh receive: {e}"))?;
-        let now = Instant::now();
-        let mut ended = false;
-        if let Some(sample) = sample {
-            let bytes = sample.payload().to_bytes();
-            match bridge_wire::decode(&bytes) {
-                Err(refusal) => {
-                    refused.record(&refusal);
-                    tracing::warn!(%refusal, total = refused.total(), "frame refused");
-                }
-                Ok(Message::WorldBeat(beat)) if beat.config != fingerprint => {
-                    if !warned_config {
-                        tracing::error!(
-                            world = format!("{:x}", beat.config),
-                            here = format!("{fingerprint:x}"),
-                            "the world side reads another config file: give both the same one"
-                        );
-                        warned_config = true;
+    // Whatever ends the loop (a stop, an error), the agents and files go below.
+    let result = (|| -> Result<()> {
+        loop {
+            if daemon.wait(Duration::ZERO).is_err() {
+                return Ok(());
+            }
+            let sample = subscriber
+                .recv_timeout(Duration::from_millis(10))
+                .map_err(|e| anyhow!("zenoh receive: {e}"))?;
+            let now = Instant::now();
+            let mut ended = false;
+            if let Some(sample) = sample {
+                let bytes = sample.payload().to_bytes();
+                match bridge_wire::decode(&bytes) {
+                    Err(refusal) => {
+                        refused.record(&refusal);
+                        tracing::warn!(%refusal, total = refused.total(), "frame refused");
                     }
-                }
-                Ok(Message::WorldBeat(beat)) => {
-                    last_world = now;
-                    if current.as_ref().map(|r| r.run) != Some(beat.run) {
-                        if let Some(mut old) = current.take() {
+                    Ok(Message::WorldBeat(beat)) if beat.config != fingerprint => {
+                        if !warned_config {
+                            tracing::error!(
+                                world = format!("{:x}", beat.config),
+                                here = format!("{fingerprint:x}"),
+                                "the world side reads another config file: give both the same one"
+                            );
+                            warned_config = true;
+                        }
+                    }
+                    Ok(Message::WorldBeat(beat)) => {
+                        last_world = now;
+                        if current.as_ref().map(|r| r.run) != Some(beat.run) {
+                            if let Some(mut old) = current.take() {
+                                tracing::info!(
+                                    run = format!("{:x}", old.run),
+                                    "a new run replaces this one"
+                                );
+                                old.finish();
+                            }
+                            let ns = run_namespace(&opts.namespace, &mut runs);
+                            tracing::info!(run = format!("{:x}", beat.run), "starting the agents");
+                            current = Some(HostRun::start(
+                                &scn,
+                                &host.robots,
+                                beat.run,
+                                ns,
+                                (&zenoh, key_up.clone()),
+                                &opts.logs,
+                                &host.name,
+                            )?);
+                        }
+                    }
+                    Ok(Message::Observation {
+                        robot,
+                        header,
+                        entries,
+                    }) => {
+                        if let Some(run) = &current {
+                            if !run.deliver(robot, &header, &entries)? {
+                                tracing::warn!(
+                                    robot,
+                                    "observation for a robot not on this host dropped"
+                                );
+                            }
+                        }
+                    }
+                    Ok(Message::Stop(stop)) => {
+                        if let Some(mut run) = current.take_if(|r| r.run == stop.run) {
                             tracing::info!(
-                                run = format!("{:x}", old.run),
-                                "a new run replaces this one"
+                                run = format!("{:x}", run.run),
+                                "run over; stopping the agents"
                             );
-                            old.finish();
-                        }
-                        let ns = run_namespace(&opts.namespace, &mut runs);
-                        tracing::info!(run = format!("{:x}", beat.run), "starting the agents");
-                        current = Some(HostRun::start(
-                            &scn,
-                            &host.robots,
-                            beat.run,
-                            ns,
-                            (&zenoh, key_up.clone()),
-                            &opts.logs,
-                            &host.name,
-                        )?);
-                    }
-                }
-                Ok(Message::Observation {
-                    robot,
-                    header,
-                    entries,
-                }) => {
-                    if let Some(run) = &current {
-                        if !run.deliver(robot, &header, &entries)? {
-                            tracing::warn!(
-                                robot,
-                                "observation for a robot not on this host dropped"
-                            );
+                            run.finish();
+                            ended = true;
                         }
                     }
+                    Ok(other) => tracing::warn!(message = ?other, "unexpected frame dropped"),
                 }
-                Ok(Message::Stop(stop)) => {
-                    if let Some(mut run) = current.take_if(|r| r.run == stop.run) {
-                        tracing::info!(
-                            run = format!("{:x}", run.run),
-                            "run over; stopping the agents"
-                        );
-                        run.finish();
-                        ended = true;
-                    }
+            }
+            if current.is_some() && now.duration_since(last_world) > host.silence_timeout {
+                tracing::warn!(
+                    silent_s = now.duration_since(last_world).as_secs_f64(),
+                    "the world side is silent past silence_timeout_s; stopping the agents"
+                );
+                if let Some(mut run) = current.take() {
+                    run.finish();
                 }
-                Ok(other) => tracing::warn!(message = ?other, "unexpected frame dropped"),
+                ended = true;
+            }
+            if ended && opts.once {
+                return Ok(());
+            }
+            if now >= next_beat {
+                next_beat = now + HEARTBEAT;
+                let beat = match current.as_mut() {
+                    Some(run) => HostBeat {
+                        run: run.run,
+                        config: fingerprint,
+                        ready: run.ready() as u32,
+                        agents_lost: run.lost(),
+                    },
+                    None => HostBeat {
+                        run: 0,
+                        config: fingerprint,
+                        ready: 0,
+                        agents_lost: 0,
+                    },
+                };
+                bridge_wire::encode_host_message(&mut buf, Kind::HostBeat, &beat);
+                session::send(&publisher, &buf)?;
             }
         }
-        if current.is_some() && now.duration_since(last_world) > host.silence_timeout {
-            tracing::warn!(
-                silent_s = now.duration_since(last_world).as_secs_f64(),
-                "the world side is silent past silence_timeout_s; stopping the agents"
-            );
-            if let Some(mut run) = current.take() {
-                run.finish();
-            }
-            ended = true;
-        }
-        if ended && opts.once {
-            break Ok(());
-        }
-        if now >= next_beat {
-            next_beat = now + HEARTBEAT;
-            let beat = match current.as_mut() {
-                Some(run) => HostBeat {
-                    run: run.run,
-                    config: fingerprint,
-                    ready: run.ready() as u32,
-                    agents_lost: run.lost(),
-                },
-                None => HostBeat {
-                    run: 0,
-                    config: fingerprint,
-                    ready: 0,
-                    agents_lost: 0,
-                },
-            };
-            bridge_wire::encode_host_message(&mut buf, Kind::HostBeat, &beat);
-            session::send(&publisher, &buf)?;
-        }
-    };
+    })();
     if let Some(mut run) = current.take() {
         run.finish();
     }
