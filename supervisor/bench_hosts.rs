@@ -95,10 +95,12 @@ impl Daemon {
             "--logs".into(),
             logs.display().to_string(),
         ];
+        // Not `<prefix>…`: the case's own clean-up removes every file starting with its
+        // prefix, and would take the live daemon's with it.
         args.extend(
             Namespace {
-                prefix: format!("{}h_", ns.prefix),
-                root: PathBuf::from(format!("{}-h", ns.root.display())),
+                prefix: format!("{}h_", ns.prefix.trim_end_matches('_')),
+                root: PathBuf::from(format!("{}h", ns.root.display())),
             }
             .to_args(),
         );

@@ -68,12 +68,15 @@ fn copy_config(name: &str, edits: &[(&str, &str)]) -> ConfigCopy {
     ConfigCopy(path)
 }
 
-/// Host b's `bridge serve`, in a namespace derived from the world's sandbox (so the
-/// sandbox's clean-up covers it); killed on drop, its agents' logs printed on failure.
+/// Host b's `bridge serve`, in a namespace named after the world's sandbox but not
+/// starting with its prefix (the run's clean-up removes every file that does, and would
+/// take the live daemon's); killed and cleaned on drop, its logs printed on failure.
 struct Daemon {
     child: Option<Child>,
     logs: PathBuf,
     log: PathBuf,
+    prefix: String,
+    root: PathBuf,
 }
 
 impl Daemon {
@@ -84,13 +87,15 @@ impl Daemon {
         std::fs::create_dir_all(&logs).unwrap();
         let log = logs.join("bridge.log");
         let out = std::fs::File::create(&log).unwrap();
+        let prefix = format!("{}h{tag}_", sb.prefix.trim_end_matches('_'));
+        let root = PathBuf::from(format!("{}h{tag}", sb.root.display()));
         let child = Command::new(env!("CARGO_BIN_EXE_bridge"))
             .args(["serve", "--config"])
             .arg(config)
             .args(["--host", host, "--iox-prefix"])
-            .arg(format!("{}h{tag}_", sb.prefix))
+            .arg(&prefix)
             .arg("--iox-root")
-            .arg(format!("{}-h{tag}", sb.root.display()))
+            .arg(&root)
             .arg("--logs")
             .arg(&logs)
             .stdin(Stdio::null())
@@ -102,6 +107,8 @@ impl Daemon {
             child: Some(child),
             logs,
             log,
+            prefix,
+            root,
         }
     }
 
@@ -160,6 +167,25 @@ impl Drop for Daemon {
         if let Some(mut child) = self.child.take() {
             let _ = child.kill();
             let _ = child.wait();
+            std::thread::sleep(Duration::from_millis(200)); // its agents die with it
+        }
+        let root = self
+            .root
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        for entry in std::fs::read_dir("/dev/shm")
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name.starts_with(&self.prefix) {
+                let _ = std::fs::remove_file(entry.path());
+            } else if name == root || name.starts_with(&format!("{root}-")) {
+                let _ = std::fs::remove_dir_all(entry.path());
+            }
         }
         if std::thread::panicking() {
             for entry in std::fs::read_dir(&self.logs)
