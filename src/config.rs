@@ -47,6 +47,10 @@ pub struct ConfigFile {
     /// Faults to inject at random, from a seed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub random_faults: Option<RandomFaultsSection>,
+    /// Placement of the robots on machines (default: one machine, no Zenoh); see
+    /// [`crate::hosts`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hosts: Option<crate::hosts::HostsSection>,
 }
 
 /// `[run]`: how the world integrates and how long a run may last.

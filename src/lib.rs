@@ -4,14 +4,18 @@
 //! control laws), the config and its validation, the sensing rule, the world's stepper, the
 //! verdict, the wire types and the iceoryx2 setup. The binaries only wire these together.
 
+pub mod agent_args;
 pub mod analysis;
 pub mod bounds;
+pub mod bridge_wire;
 pub mod cleanup;
 pub mod clock;
 pub mod config;
 mod config_recovery;
 pub mod control;
 pub mod dynamics;
+pub mod host_watch;
+pub mod hosts;
 pub mod iox;
 pub mod limits;
 pub mod link;

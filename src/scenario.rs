@@ -169,6 +169,8 @@ pub struct Scenario {
     pub recovery: crate::recovery::Recovery,
     /// Faults to inject, by tick.
     pub faults: Vec<crate::recovery::Fault>,
+    /// Which robots run on which machine; `None` for one machine (see [`crate::hosts`]).
+    pub hosts: Option<crate::hosts::Placement>,
 }
 
 impl Scenario {

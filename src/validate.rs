@@ -112,6 +112,8 @@ pub fn scenario(file: &Path, name: String, cfg: ConfigFile) -> Result<Scenario, 
         }
     };
     let (recovery, faults) = crate::recovery::resolve(&ck, &cfg, &robots, cfg.run.max_ticks)?;
+    let hosts =
+        crate::hosts::placement(file, cfg.hosts.as_ref(), &robots, cfg!(feature = "zenoh"))?;
     Ok(Scenario {
         name,
         description: cfg.description,
@@ -125,6 +127,7 @@ pub fn scenario(file: &Path, name: String, cfg: ConfigFile) -> Result<Scenario, 
         task,
         recovery,
         faults,
+        hosts,
     })
 }
 

@@ -4,7 +4,6 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
-use swarm::control::{Controller, Law};
 use swarm::scenario::Scenario;
 
 use crate::children::{sibling_binary, RunChild};
@@ -66,11 +65,6 @@ impl AgentSpawner {
 
 fn agent_args(scn: &Scenario, opts: &RunOptions, index: usize) -> Vec<String> {
     let robot = &scn.robots[index];
-    let ctl = Controller::for_robot(scn, index);
-    let law = match ctl.law {
-        Law::Navigation => "navigation",
-        Law::Formation => "formation",
-    };
     let mut args = opts.namespace.to_args();
     args.extend(link_args(opts));
     if let Some((_, us)) = opts.agent_delays.iter().find(|(id, _)| *id == robot.id) {
@@ -85,18 +79,6 @@ fn agent_args(scn: &Scenario, opts: &RunOptions, index: usize) -> Vec<String> {
             args.extend(["--bad-commands".into(), window]);
         }
     }
-    for (flag, value) in [
-        ("--id", robot.id.to_string()),
-        ("--index", index.to_string()),
-        ("--law", law.to_string()),
-        ("--gain", format!("{:?}", ctl.gain)),
-        ("--k-r", format!("{:?}", ctl.repulsive.k_r())),
-        ("--c", format!("{:?}", ctl.repulsive.c())),
-        ("--d", format!("{:?}", ctl.repulsive.d())),
-        ("--robot-radius", format!("{:?}", ctl.robot_radius)),
-    ] {
-        args.push(flag.into());
-        args.push(value);
-    }
+    args.extend(swarm::agent_args::controller_args(scn, index));
     args
 }

@@ -7,6 +7,8 @@
 
 mod agents;
 mod bench;
+mod bench_hosts;
+mod bridge;
 mod check;
 mod children;
 mod clean;

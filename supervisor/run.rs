@@ -153,9 +153,13 @@ fn drive(
         spawner,
         started,
         opts.realtime.map(|(rate, _)| rate),
-        &|_| true,
+        &|index| {
+            let id = scn.robots[index].id;
+            scn.hosts.as_ref().is_none_or(|p| p.is_local(id))
+        },
         children,
     )?;
+    crate::bridge::spawn(scn, opts, logs, children)?;
     tracing::info!(
         agents = scn.robots.len(),
         elapsed_ms = started.elapsed().as_millis() as u64,
@@ -168,6 +172,7 @@ fn drive(
     let _guard = waitset
         .attach_notification(&wake)
         .map_err(|e| anyhow!("attach: {e:?}"))?;
+    let agent_slots = supervision.agent_positions();
     let mut progress = Progress::new(scn);
     let mut expected_tick = 0u64;
     let mut counts = (0u64, 0u64);
@@ -215,7 +220,7 @@ fn drive(
         }
         if last_health_check.elapsed() >= HEALTH_PERIOD {
             last_health_check = Instant::now();
-            if let Some(reason) = dead_world(&mut children[0]) {
+            if let Some(reason) = dead_helper(children, &agent_slots) {
                 break Outcome::Failed { reason };
             }
             if let Some(reason) = supervision.poll(children)? {
@@ -292,13 +297,21 @@ pub fn link_args(opts: &RunOptions) -> Vec<String> {
     ]
 }
 
-/// The world's death, described.
-fn dead_world(world: &mut RunChild) -> Option<String> {
-    let status = world.exited()?;
-    Some(format!(
-        "{} exited early ({status}); log {}:\n{}",
-        world.name,
-        world.log.display(),
-        world.log_tail(10)
-    ))
+/// The first of the run's processes that are not agents (the world, the bridge) found
+/// dead, described: without them the run cannot go on.
+fn dead_helper(children: &mut [RunChild], agents: &[Option<usize>]) -> Option<String> {
+    for (k, c) in children.iter_mut().enumerate() {
+        if agents.contains(&Some(k)) {
+            continue;
+        }
+        if let Some(status) = c.exited() {
+            return Some(format!(
+                "{} exited early ({status}); log {}:\n{}",
+                c.name,
+                c.log.display(),
+                c.log_tail(10)
+            ));
+        }
+    }
+    None
 }

@@ -161,10 +161,12 @@ fn grid16_forms_without_collision() {
 #[test]
 fn every_shipped_config_is_covered_here() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-    // The fault-injection configs are run by tests/recovery.rs.
+    // The fault-injection configs are run by tests/recovery.rs, the two-host ones by
+    // tests/hosts_runs.rs.
     let source = [
         include_str!("shipped_configs.rs"),
         include_str!("recovery.rs"),
+        include_str!("hosts_runs.rs"),
     ]
     .concat();
     for entry in std::fs::read_dir(dir).unwrap() {
