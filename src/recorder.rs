@@ -32,6 +32,8 @@ pub struct RunFacts {
     pub world_exit: Option<String>,
     /// Restarts and injected faults (empty in-process).
     pub recovery: crate::recovery_log::RecoveryLog,
+    /// What the bridge wrote of the remote hosts (`hosts.json`), for a split run.
+    pub hosts: Option<serde_json::Value>,
 }
 
 /// A run in progress: the judge, the trajectory file and what the picture needs.
@@ -136,6 +138,7 @@ impl Recorder {
             agents,
             restarts: facts.recovery.restarts.clone(),
             faults: facts.recovery.faults.clone(),
+            hosts: facts.hosts.clone(),
         };
         write_json(&self.out_dir.join("report.json"), &report)?;
         self.write_svg(&report)?;

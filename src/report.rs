@@ -86,6 +86,10 @@ pub struct Report {
     pub restarts: Vec<crate::recovery_log::RestartRecord>,
     /// Every injected fault: when, detected when, recovered when.
     pub faults: Vec<crate::recovery_log::FaultRecord>,
+    /// A split run's remote hosts: state, silences (seconds since the bridge started) and
+    /// refused frames, as the bridge recorded them in `hosts.json`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hosts: Option<serde_json::Value>,
 }
 
 /// The report's plain reading of bound (6)/(11) next to what the run measured.

@@ -46,6 +46,56 @@ pub fn print(scn: &Scenario) {
         b.margin()
     );
     println!("  this is the paper's sufficient condition for a positive Laplacian: it excludes local maxima, not traps");
+    print_placement(scn);
+    print_recovery(scn);
+}
+
+/// Which robots run on which host, when the run is split.
+fn print_placement(scn: &Scenario) {
+    let Some(placement) = &scn.hosts else {
+        return;
+    };
+    for (k, h) in placement.hosts.iter().enumerate() {
+        let role = if k == placement.world {
+            "world and supervisor, "
+        } else {
+            ""
+        };
+        println!(
+            "  host {} ({role}{}): robots {:?}, silent for {} s = failed",
+            h.name,
+            h.endpoint,
+            h.robots,
+            h.silence_timeout.as_secs_f64()
+        );
+    }
+}
+
+/// The restart policy and the faults to inject, when there are any.
+fn print_recovery(scn: &Scenario) {
+    let policies = &scn.recovery.policies;
+    let Some(first) = policies.first() else {
+        return;
+    };
+    let uniform = policies.iter().all(|p| p == first);
+    if first.mode != swarm::config::RestartMode::Never || !uniform {
+        println!(
+            "  restart {}{}: at most {} per {} s window, backoff {:.0} ms ×{} up to {:.0} ms; hung after {} missed deadlines of {} ms",
+            first.mode.name(),
+            if uniform { "" } else { " (some robots differ)" },
+            first.max_restarts,
+            first.reset_after.as_secs_f64(),
+            first.backoff.initial.as_secs_f64() * 1e3,
+            first.backoff.factor,
+            first.backoff.cap.as_secs_f64() * 1e3,
+            scn.recovery.hang_ticks,
+            scn.deadline.as_millis()
+        );
+    }
+    if !scn.faults.is_empty() {
+        let labels: Vec<String> = scn.faults.iter().map(|f| f.label(&scn.robots)).collect();
+        println!("  faults to inject: {}", labels.join(", "));
+    }
 }
 
 /// Computes and prints the certificate; returns it for callers that save it.

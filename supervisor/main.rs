@@ -276,6 +276,22 @@ fn print_recovery(report: &Report) {
             r.robot, r.cause, r.detected_by, r.detected_at_tick
         );
     }
+    for h in report
+        .hosts
+        .as_ref()
+        .and_then(|h| h["hosts"].as_array())
+        .into_iter()
+        .flatten()
+    {
+        let silences = h["silences"].as_array().map_or(0, Vec::len);
+        println!(
+            "  host {} ({}): {}, silent {silences} times, {} frames refused",
+            h["name"].as_str().unwrap_or("?"),
+            h["endpoint"].as_str().unwrap_or("?"),
+            h["state"].as_str().unwrap_or("?"),
+            h["refused_frames"]
+        );
+    }
     for f in &report.faults {
         println!(
             "  fault {}: {}; detected in {}, recovered in {}",

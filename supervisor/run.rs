@@ -109,6 +109,7 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         world_exit: children.first_mut().and_then(exit),
         agent_exits,
         recovery: followed.recovery,
+        hosts: scn.hosts.as_ref().and_then(|_| read_hosts_json(&opts.out)),
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),
@@ -295,6 +296,12 @@ pub fn link_args(opts: &RunOptions) -> Vec<String> {
         "--wait".into(),
         wait.into(),
     ]
+}
+
+/// The bridge's `hosts.json` of a split run (written when it stops), if it is there.
+fn read_hosts_json(out: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(out.join("hosts.json")).ok()?;
+    serde_json::from_str(&text).ok()
 }
 
 /// The first of the run's processes that are not agents (the world, the bridge) found

@@ -276,14 +276,21 @@ fn a_silent_host_holds_its_robots_still_and_resumes() {
     assert_eq!(report["outcome"]["verdict"], "converged");
     let agents = report["agents"].as_array().unwrap();
     let held = |id: u64| {
-        agents.iter().find(|a| a["id"] == id).unwrap()["deadline_misses"]
-            .as_u64()
-            .unwrap()
+        let agent = agents.iter().find(|a| a["id"] == id).unwrap();
+        let count = |field: &str| agent[field].as_u64().unwrap();
+        (
+            count("deadline_misses") + count("absent_ticks"),
+            count("absent_ticks"),
+        )
     };
-    // Two seconds at 200 Hz: hundreds of ticks without a command from b's robots.
-    assert!(held(3) > 100 && held(4) > 100, "{agents:?}");
-    let hosts: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(sb.out.join("hosts.json")).unwrap()).unwrap();
+    // Two seconds at 200 Hz: hundreds of ticks without a command from b's robots; once b
+    // is silent the bridge drops their command ports and the world counts them absent.
+    for id in [3, 4] {
+        let (without, absent) = held(id);
+        assert!(without > 100 && absent > 0, "robot {id}: {agents:?}");
+    }
+    // The report carries the bridge's record of the hosts.
+    let hosts = &report["hosts"];
     let silences = hosts["hosts"][0]["silences"].as_array().unwrap();
     assert_eq!(silences.len(), 1, "{hosts}");
     let (from, to) = (
