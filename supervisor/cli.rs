@@ -164,9 +164,15 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_values_t = vec![1000.0, 5000.0])]
     pub rate: Vec<f64>,
     /// Payload sweep: entries per observation (48 bytes each), comma-separated; 85 entries
-    /// are ~4 KB, 1365 ~64 KB. Empty to skip.
+    /// are ~4 KB, 1365 ~64 KB.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 16, 85, 256, 1365])]
     pub payload: Vec<usize>,
+    /// Skip the real-time cases (lockstep only).
+    #[arg(long)]
+    pub no_realtime: bool,
+    /// Skip the payload sweep.
+    #[arg(long)]
+    pub no_payload: bool,
     /// iceoryx2 prefix base for the cases (each adds `b<k>_`; default: unique ones).
     #[arg(long, requires = "iox_root")]
     pub iox_prefix: Option<String>,

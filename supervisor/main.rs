@@ -198,8 +198,16 @@ fn bench_command(args: BenchArgs) -> ExitCode {
             .out
             .unwrap_or_else(|| outdir::default_for("bench", "run")),
         namespace: namespace(args.iox_prefix, args.iox_root),
-        rates: args.rate,
-        payloads: args.payload,
+        rates: if args.no_realtime {
+            Vec::new()
+        } else {
+            args.rate
+        },
+        payloads: if args.no_payload {
+            Vec::new()
+        } else {
+            args.payload
+        },
     };
     let most = opts.agents.iter().max().copied().unwrap_or(1) as u64;
     if let Err(e) = swarm::limits::raise_open_files(8 * most + 256) {
