@@ -13,7 +13,6 @@ use swarm::host_watch::HEARTBEAT;
 use swarm::hosts;
 use swarm::iox::{self, Namespace};
 use swarm::scenario::Scenario;
-use zenoh::Wait;
 
 use crate::host_run::HostRun;
 use crate::session;
@@ -188,7 +187,7 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
         run.finish();
     }
     drop(daemon);
-    let _ = zenoh.close().wait();
+    crate::session::close(zenoh, Duration::from_secs(1));
     iox::remove_namespace(&opts.namespace)?;
     result
 }

@@ -63,3 +63,20 @@ pub fn send(publisher: &zenoh::pubsub::Publisher<'static>, frame: &[u8]) -> Resu
         .wait()
         .map_err(|e| anyhow!("zenoh put on {}: {e}", publisher.key_expr()))
 }
+
+/// Closes the session, waiting at most `limit`: zenoh's close waits out its own 10 s timeout
+/// when a peer cannot be reached (a cut link), and zenoh 1.10 offers a shorter one only behind
+/// its unstable features. The process ends right after, which ends a close still pending.
+pub fn close(session: Session, limit: std::time::Duration) {
+    let (done, closed) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = session.close().wait();
+        let _ = done.send(());
+    });
+    if closed.recv_timeout(limit).is_err() {
+        tracing::warn!(
+            limit_ms = limit.as_millis() as u64,
+            "zenoh session did not close in time (an unreachable peer); leaving it"
+        );
+    }
+}

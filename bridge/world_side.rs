@@ -27,7 +27,6 @@ use swarm::hosts::{self, Placement};
 use swarm::iox::{self, CommandService, Namespace};
 use swarm::scenario::Scenario;
 use swarm::wire::{service, Command};
-use zenoh::Wait;
 
 use crate::session;
 
@@ -132,7 +131,7 @@ pub fn run(config_path: &Path, ns: &Namespace, out: &Path) -> Result<End> {
     write_hosts_json(&out.join("hosts.json"), &plan, &up)?;
     let end = end?;
     down_result?;
-    let _ = zenoh.close().wait();
+    crate::session::close(zenoh, Duration::from_secs(1));
     Ok(end)
 }
 
@@ -294,7 +293,7 @@ impl Up {
                 let key = sample.key_expr().as_str();
                 if let Some(k) = self.keys.iter().position(|h| h == key) {
                     let bytes = sample.payload().to_bytes();
-                    changes.extend(self.frame(plan, k, &bytes)?);
+                    changes.extend(self.frame(plan, k, &bytes, forward)?);
                 }
             }
             let now = Instant::now();
@@ -311,7 +310,13 @@ impl Up {
     }
 
     /// Handles one frame from host `k`; returns the host changes it causes.
-    fn frame(&mut self, plan: &Plan, k: usize, bytes: &[u8]) -> Result<Vec<Change>> {
+    fn frame(
+        &mut self,
+        plan: &Plan,
+        k: usize,
+        bytes: &[u8],
+        forward: &[AtomicBool],
+    ) -> Result<Vec<Change>> {
         let now = Instant::now();
         let message = match bridge_wire::decode(bytes) {
             Ok(m) => m,
@@ -360,9 +365,12 @@ impl Up {
                     tracing::warn!(host = %plan.hosts[k].name, robot, "command for a robot not on this host dropped");
                     return Ok(Vec::new());
                 };
+                // A command can be the first frame after a silence (a cut link delivers what
+                // waited in the host's TCP queue before its heartbeat): bringing the host
+                // back must resume its observations too, not only its command ports.
                 let changes: Vec<Change> = self.watch.heard(k, now, true).into_iter().collect();
                 for change in &changes {
-                    self.apply(plan, *change, &[])?;
+                    self.apply(plan, *change, forward)?;
                 }
                 if let Some(publisher) = &self.commands[slot].1 {
                     publisher

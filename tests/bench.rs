@@ -129,6 +129,8 @@ fn real_time_mode_counts_a_slow_agents_commands_as_stale() {
     );
     let report = sb.report();
     assert_eq!(report["outcome"]["verdict"], "timeout");
+    // The real-time world stops on the supervisor's SIGTERM like the lockstep one.
+    assert_eq!(report["world_exit"], "exit status: 0");
     let agents = report["agents"].as_array().unwrap();
     let misses: Vec<u64> = agents
         .iter()

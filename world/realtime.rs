@@ -46,6 +46,12 @@ pub fn realtime(
     let first = now_ns();
     let period_ns = period.as_nanos() as u64;
     while stepper.tick() < scn.max_ticks {
+        // Above ~200 Hz no wait below blocks (the coarse one is skipped, the fine ones end at
+        // once), so none of them would see a termination request: look once per tick.
+        if stop() {
+            measure.run_ns = now_ns() - first;
+            return Ok(());
+        }
         let tick = stepper.tick();
         let scheduled = origin + period * tick as u32;
         let late = Instant::now().saturating_duration_since(scheduled);
@@ -90,7 +96,12 @@ pub fn realtime(
             return Ok(());
         }
         loop {
-            link.receive_commands(Instant::now(), stop, &mut take)?;
+            // iceoryx2 clears a termination request once it has been read: a Terminate seen
+            // here must end the run, or the world would miss its SIGTERM for good.
+            if link.receive_commands(Instant::now(), stop, &mut take)? == Flow::Terminate {
+                measure.run_ns = now_ns() - first;
+                return Ok(());
+            }
             let now = Instant::now();
             if now >= boundary {
                 break;
