@@ -188,6 +188,26 @@ impl Drop for Sandbox {
     }
 }
 
+/// SIGTERMs `child` and waits for its exit code; SIGKILLs it after `grace` (then `None`).
+pub fn terminate(mut child: Child, grace: Duration) -> Option<i32> {
+    // SAFETY: kill(2) on our own unreaped child.
+    unsafe {
+        libc::kill(child.id() as libc::pid_t, libc::SIGTERM);
+    }
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code();
+        }
+        if start.elapsed() > grace {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 /// Whether `name` is the root `root` itself or a root a sweep derived from it (`<root>-r<k>`).
 fn is_derived(name: &str, root: &str) -> bool {
     name == root || name.starts_with(&format!("{root}-"))
