@@ -175,6 +175,24 @@ impl RunChild {
     }
 }
 
+/// Whether any child of this process has exited and waits to be reaped: one `waitid` call
+/// (WNOWAIT leaves it for [`RunChild::exited`]), instead of one `wait4` per child on every
+/// health check of a run with hundreds of agents.
+pub fn any_exited() -> bool {
+    // SAFETY: a zeroed siginfo_t is valid for waitid to fill; P_ALL with WNOHANG|WNOWAIT
+    // neither blocks nor reaps.
+    unsafe {
+        let mut info: libc::siginfo_t = std::mem::zeroed();
+        let rc = libc::waitid(
+            libc::P_ALL,
+            0,
+            &mut info,
+            libc::WEXITED | libc::WNOHANG | libc::WNOWAIT,
+        );
+        rc == 0 && info.si_pid() != 0
+    }
+}
+
 /// Stops every child: SIGTERM, up to `grace` to exit, then SIGKILL; reaps them all.
 pub fn stop_all(children: &mut [RunChild], grace: Duration) {
     for c in children.iter_mut() {

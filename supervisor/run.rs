@@ -221,10 +221,11 @@ fn drive(
         }
         if last_health_check.elapsed() >= HEALTH_PERIOD {
             last_health_check = Instant::now();
-            if let Some(reason) = dead_helper(children, &agent_slots) {
+            let exits = crate::children::any_exited();
+            if let Some(reason) = exits.then(|| dead_helper(children, &agent_slots)).flatten() {
                 break Outcome::Failed { reason };
             }
-            if let Some(reason) = supervision.poll(children)? {
+            if let Some(reason) = supervision.poll(children, exits)? {
                 break Outcome::Failed { reason };
             }
         }

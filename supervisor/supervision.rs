@@ -200,9 +200,9 @@ impl<'a> Supervision<'a> {
         Ok(None)
     }
 
-    /// Notices agents that exited and restarts those whose backoff is over. Returns a reason
-    /// when the run must end.
-    pub fn poll(&mut self, children: &mut [RunChild]) -> Result<Option<String>> {
+    /// Notices agents that exited (looked for only when `exits` says a child did) and
+    /// restarts those whose backoff is over. Returns a reason when the run must end.
+    pub fn poll(&mut self, children: &mut [RunChild], exits: bool) -> Result<Option<String>> {
         let now = Instant::now();
         for i in 0..self.watches.len() {
             let Some(c) = self.watches[i].child else {
@@ -210,7 +210,7 @@ impl<'a> Supervision<'a> {
             };
             let agent = &mut children[c];
             match self.watches[i].slot {
-                Slot::Running { .. } => {
+                Slot::Running { .. } if exits => {
                     if let Some(status) = agent.exited() {
                         let cause = describe_exit(status);
                         if let Some(reason) = self.down(i, cause, "exit", !status.success(), now)? {
@@ -235,7 +235,7 @@ impl<'a> Supervision<'a> {
                         "agent restarted"
                     );
                 }
-                Slot::Backoff { .. } => {}
+                Slot::Running { .. } | Slot::Backoff { .. } => {}
             }
         }
         Ok(None)
