@@ -1,18 +1,17 @@
 //! `supervisor bench`: the real world → agent → world control loop through real processes,
 //! over iceoryx2 and over Unix datagram sockets in the same run, from 1 to 256 agents.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use serde::Serialize;
 use swarm::iox::Namespace;
 use swarm::link::WaitMode;
-use swarm::plot_bench::{write_cdf_svg, write_scaling_svg, Series};
 use swarm::report::write_json;
 use swarm::scenario::Scenario;
 
 use crate::bench_hosts::{self, BenchTransport};
+use crate::bench_output;
 use crate::run::{run_costed, RunOptions};
 
 /// What the user asked for.
@@ -39,10 +38,14 @@ pub struct BenchOptions {
 /// The machine, recorded in every row.
 #[derive(Debug, Clone, Serialize)]
 pub struct Machine {
-    cpu: String,
-    cores: usize,
-    kernel: String,
-    profile: &'static str,
+    /// CPU model name.
+    pub(crate) cpu: String,
+    /// Cores available to us.
+    pub(crate) cores: usize,
+    /// Kernel release.
+    pub(crate) kernel: String,
+    /// Build profile of the binaries.
+    pub(crate) profile: &'static str,
 }
 
 impl Machine {
@@ -76,34 +79,50 @@ impl Machine {
 /// One measured case.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRow {
-    transport: BenchTransport,
-    wait: WaitMode,
+    /// Transport of the control loop.
+    pub(crate) transport: BenchTransport,
+    /// How processes waited.
+    pub(crate) wait: WaitMode,
     /// 0 in lockstep; the world's tick rate in real-time mode.
-    rate_hz: f64,
+    pub(crate) rate_hz: f64,
     /// Entries per observation in the payload sweep (0 for the formation workload).
-    payload_entries: usize,
+    pub(crate) payload_entries: usize,
     /// Bytes per observation in the payload sweep (header + entries).
-    payload_bytes: usize,
-    agents: usize,
-    ticks: u64,
+    pub(crate) payload_bytes: usize,
+    /// Number of agents.
+    pub(crate) agents: usize,
+    /// Ticks measured.
+    pub(crate) ticks: u64,
     /// Commands missed or stale, over commands expected.
-    miss_fraction: f64,
+    pub(crate) miss_fraction: f64,
     /// Real-time mode: how late ticks started.
-    jitter_us: serde_json::Value,
-    ticks_per_second: f64,
-    tick_us: serde_json::Value,
-    to_agent_us: serde_json::Value,
-    compute_us: serde_json::Value,
-    to_world_us: serde_json::Value,
-    deadline_misses: u64,
-    spawn_to_connected_ms: f64,
-    world_cpu_s: f64,
-    world_max_rss_kb: u64,
-    agent_cpu_s_mean: f64,
-    agent_max_rss_kb: u64,
+    pub(crate) jitter_us: serde_json::Value,
+    /// Lockstep ticks per wall-clock second.
+    pub(crate) ticks_per_second: f64,
+    /// Tick latency summary (µs).
+    pub(crate) tick_us: serde_json::Value,
+    /// World publish to agent receive (µs).
+    pub(crate) to_agent_us: serde_json::Value,
+    /// Agent compute (µs).
+    pub(crate) compute_us: serde_json::Value,
+    /// Agent publish to world receive (µs).
+    pub(crate) to_world_us: serde_json::Value,
+    /// Commands that missed the deadline.
+    pub(crate) deadline_misses: u64,
+    /// Spawn to every agent connected (ms).
+    pub(crate) spawn_to_connected_ms: f64,
+    /// World CPU seconds.
+    pub(crate) world_cpu_s: f64,
+    /// World peak RSS (kB).
+    pub(crate) world_max_rss_kb: u64,
+    /// Mean agent CPU seconds.
+    pub(crate) agent_cpu_s_mean: f64,
+    /// Largest agent peak RSS (kB).
+    pub(crate) agent_max_rss_kb: u64,
     #[serde(skip)]
-    tick_cdf: Vec<(f64, f64)>,
-    machine: Machine,
+    pub(crate) tick_cdf: Vec<(f64, f64)>,
+    /// Where it was measured.
+    pub(crate) machine: Machine,
 }
 
 /// A config with `n` robots that never converges within `ticks`: a ring formation (or, for
@@ -147,7 +166,8 @@ fn workload(n: usize, ticks: u64) -> String {
     s
 }
 
-fn name(t: BenchTransport, w: WaitMode) -> String {
+/// A case's label, e.g. `iceoryx2-event`.
+pub fn name(t: BenchTransport, w: WaitMode) -> String {
     let t = t.label();
     let w = match w {
         WaitMode::Event => "event",
@@ -289,9 +309,9 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     }
     payload_sweep(opts, &machine, &mut rows)?;
     write_json(&opts.out.join("bench.json"), &rows)?;
-    write_csv(&opts.out.join("bench.csv"), &rows)?;
-    plots(&opts.out, &rows)?;
-    print_table(&rows, &machine);
+    bench_output::write_csv(&opts.out.join("bench.csv"), &rows)?;
+    bench_output::plots(&opts.out, &rows)?;
+    bench_output::print_table(&rows, &machine);
     Ok(rows)
 }
 
@@ -371,225 +391,4 @@ fn case(
         tick_cdf: cdf,
         machine: machine.clone(),
     })
-}
-
-fn q(v: &serde_json::Value, key: &str) -> f64 {
-    v[key].as_f64().unwrap_or(f64::NAN)
-}
-
-fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let stats = ["min", "p50", "p90", "p99", "p999", "max"];
-    let mut header = String::from("transport,wait,agents,ticks,ticks_per_second");
-    for what in ["tick_us", "to_agent_us", "compute_us", "to_world_us"] {
-        for s in stats {
-            header += &format!(",{what}_{s}");
-        }
-    }
-    header += ",deadline_misses,spawn_to_connected_ms,world_cpu_s,world_max_rss_kb,agent_cpu_s_mean,agent_max_rss_kb,cpu,cores,kernel,profile";
-    writeln!(out, "{header}")?;
-    for r in rows {
-        let mut line = format!(
-            "{},{},{},{},{:.1}",
-            name(r.transport, r.wait).split('-').next().unwrap_or(""),
-            name(r.transport, r.wait).split('-').nth(1).unwrap_or(""),
-            r.agents,
-            r.ticks,
-            r.ticks_per_second
-        );
-        for v in [&r.tick_us, &r.to_agent_us, &r.compute_us, &r.to_world_us] {
-            for s in stats {
-                line += &format!(",{:.3}", q(v, s));
-            }
-        }
-        line += &format!(
-            ",{},{:.1},{:.3},{},{:.4},{},\"{}\",{},{},{}",
-            r.deadline_misses,
-            r.spawn_to_connected_ms,
-            r.world_cpu_s,
-            r.world_max_rss_kb,
-            r.agent_cpu_s_mean,
-            r.agent_max_rss_kb,
-            r.machine.cpu,
-            r.machine.cores,
-            r.machine.kernel,
-            r.machine.profile
-        );
-        writeln!(out, "{line}")?;
-    }
-    out.flush()?;
-    Ok(())
-}
-
-/// Whether a row belongs to the lockstep scaling runs (not real-time, not the payload sweep).
-fn is_scaling(r: &BenchRow) -> bool {
-    r.rate_hz == 0.0 && r.payload_entries == 0
-}
-
-fn plots(out: &Path, rows: &[BenchRow]) -> Result<()> {
-    let rows: Vec<BenchRow> = rows.iter().filter(|r| is_scaling(r)).cloned().collect();
-    let rows = rows.as_slice();
-    let mut names: Vec<String> = rows.iter().map(|r| name(r.transport, r.wait)).collect();
-    names.dedup();
-    names.sort();
-    names.dedup();
-    let mut scaling = Vec::new();
-    for n in &names {
-        let of: Vec<&BenchRow> = rows
-            .iter()
-            .filter(|r| &name(r.transport, r.wait) == n)
-            .collect();
-        for (stat, label) in [("p50", "p50"), ("p99", "p99")] {
-            scaling.push(Series {
-                label: format!("{n} {label}"),
-                points: of
-                    .iter()
-                    .map(|r| (r.agents as f64, q(&r.tick_us, stat)))
-                    .collect(),
-            });
-        }
-    }
-    write_scaling_svg(
-        &out.join("tick-latency-vs-agents.svg"),
-        "Lockstep tick latency vs agents",
-        &scaling,
-    )?;
-    let cdf: Vec<Series> = rows
-        .iter()
-        .map(|r| Series {
-            label: format!("{} N={}", name(r.transport, r.wait), r.agents),
-            points: r.tick_cdf.clone(),
-        })
-        .collect();
-    write_cdf_svg(&out.join("tick-latency-cdf.svg"), "Tick latency CDF", &cdf)?;
-    Ok(())
-}
-
-fn print_table(rows: &[BenchRow], m: &Machine) {
-    println!();
-    println!(
-        "machine: {} ({} cores), kernel {}, {} build",
-        m.cpu, m.cores, m.kernel, m.profile
-    );
-    println!(
-        "{:<15} {:>6} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9}",
-        "transport",
-        "agents",
-        "ticks/s",
-        "tick p50",
-        "tick p99",
-        "p99.9",
-        "hop→agt",
-        "compute",
-        "hop→wld",
-        "misses",
-        "connect ms",
-        "world MB",
-        "agent MB"
-    );
-    for r in rows.iter().filter(|r| is_scaling(r)) {
-        println!(
-            "{:<15} {:>6} {:>10.0} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>10.1} {:>9.1} {:>9.1}",
-            name(r.transport, r.wait),
-            r.agents,
-            r.ticks_per_second,
-            q(&r.tick_us, "p50"),
-            q(&r.tick_us, "p99"),
-            q(&r.tick_us, "p999"),
-            q(&r.to_agent_us, "p50"),
-            q(&r.compute_us, "p50"),
-            q(&r.to_world_us, "p50"),
-            r.deadline_misses,
-            r.spawn_to_connected_ms,
-            r.world_max_rss_kb as f64 / 1024.0,
-            r.agent_max_rss_kb as f64 / 1024.0
-        );
-    }
-    println!("lockstep, formation workload (ring of N robots; one navigating robot for N = 1):");
-    println!("(latencies in µs, medians for the hops; hop→agt: world publish to agent receive; hop→wld: agent publish to world receive)");
-    print_payloads(rows);
-    let realtime: Vec<&BenchRow> = rows.iter().filter(|r| r.rate_hz > 0.0).collect();
-    if realtime.is_empty() {
-        return;
-    }
-    println!();
-    println!("real-time mode (event waits): commands missed or stale, tick start jitter");
-    println!(
-        "{:<10} {:>6} {:>9} {:>9} {:>11} {:>11}",
-        "transport", "agents", "rate Hz", "missed %", "jitter p50", "jitter p99"
-    );
-    for r in &realtime {
-        println!(
-            "{:<10} {:>6} {:>9.0} {:>9.3} {:>11.1} {:>11.1}",
-            name(r.transport, r.wait).split('-').next().unwrap_or(""),
-            r.agents,
-            r.rate_hz,
-            100.0 * r.miss_fraction,
-            q(&r.jitter_us, "p50"),
-            q(&r.jitter_us, "p99")
-        );
-    }
-    let mut keys: Vec<(String, usize)> = realtime
-        .iter()
-        .map(|r| (name(r.transport, r.wait), r.agents))
-        .collect();
-    keys.dedup();
-    for (label, n) in keys {
-        let best = realtime
-            .iter()
-            .filter(|r| {
-                name(r.transport, r.wait) == label && r.agents == n && r.miss_fraction < 0.001
-            })
-            .map(|r| r.rate_hz)
-            .fold(None, |a: Option<f64>, b| Some(a.map_or(b, |a| a.max(b))));
-        match best {
-            Some(rate) => {
-                println!("  {label} with {n} agents sustains {rate:.0} Hz with < 0.1 % missed")
-            }
-            None => println!(
-                "  {label} with {n} agents sustains none of the rates tried with < 0.1 % missed"
-            ),
-        }
-    }
-}
-
-/// The payload sweep: round trip and hop per size and transport, and iceoryx2's speed-up.
-fn print_payloads(rows: &[BenchRow]) {
-    let sizes: Vec<usize> = {
-        let mut v: Vec<usize> = rows
-            .iter()
-            .filter(|r| r.payload_entries > 0)
-            .map(|r| r.payload_entries)
-            .collect();
-        v.dedup();
-        v
-    };
-    if sizes.is_empty() {
-        return;
-    }
-    println!();
-    println!("payload sweep (1 agent, lockstep): tick p50 µs, hop world→agent p50 µs");
-    println!(
-        "{:>8} {:>9} {:>13} {:>13} {:>12} {:>12} {:>10}",
-        "entries", "bytes", "iceoryx2 tick", "uds tick", "iceoryx2 hop", "uds hop", "uds/iox2"
-    );
-    for k in sizes {
-        let of = |t: BenchTransport| {
-            rows.iter()
-                .find(|r| r.payload_entries == k && r.transport == t)
-        };
-        let (Some(i), Some(u)) = (of(BenchTransport::Iceoryx2), of(BenchTransport::Uds)) else {
-            continue;
-        };
-        println!(
-            "{:>8} {:>9} {:>13.1} {:>13.1} {:>12.1} {:>12.1} {:>9.2}×",
-            k,
-            i.payload_bytes,
-            q(&i.tick_us, "p50"),
-            q(&u.tick_us, "p50"),
-            q(&i.to_agent_us, "p50"),
-            q(&u.to_agent_us, "p50"),
-            q(&u.tick_us, "p50") / q(&i.tick_us, "p50")
-        );
-    }
 }

@@ -8,6 +8,7 @@
 mod agents;
 mod bench;
 mod bench_hosts;
+mod bench_output;
 mod bridge;
 mod check;
 mod children;
