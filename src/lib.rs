@@ -28,6 +28,7 @@ pub mod plot_sweep;
 pub mod potential;
 pub mod recorder;
 pub mod recovery;
+pub mod recovery_flags;
 pub mod recovery_log;
 
 pub mod report;

@@ -79,11 +79,11 @@ pub struct RunArgs {
     pub bad_agent: Vec<(u32, String)>,
     /// Inject a fault: `KIND:ID@TICK` (kill, stop) or `KIND:ID@TICK+TICKS` (nan, inf, fast);
     /// repeatable, added to the config's `[[faults]]`.
-    #[arg(long, value_parser = swarm::recovery::parse_fault_flag)]
+    #[arg(long, value_parser = swarm::recovery_flags::parse_fault_flag)]
     pub fault: Vec<swarm::config::FaultSection>,
     /// Inject COUNT faults (kill or stop) on random robots at random ticks in
     /// [FIRST, LAST], drawn from SEED: `SEED:COUNT@FIRST-LAST` (replaces `[random_faults]`).
-    #[arg(long, value_parser = swarm::recovery::parse_random_faults_flag)]
+    #[arg(long, value_parser = swarm::recovery_flags::parse_random_faults_flag)]
     pub random_faults: Option<swarm::config::RandomFaultsSection>,
     /// Restart policy of every robot (replaces the config's `[restart] policy` and its
     /// per-robot policies).
