@@ -62,6 +62,23 @@ pub struct FaultRecord {
     pub recovery_ms: Option<f64>,
 }
 
+impl FaultRecord {
+    /// The fault was detected `at_s` seconds after spawn (death, hang, or rejected or
+    /// saturated commands); it now waits for its recovery.
+    pub fn detected(&mut self, at_s: f64) {
+        self.detected_s = Some(at_s);
+        self.detection_ms = self.injected_s.map(|s| (at_s - s) * 1e3);
+        self.result = "not recovered before the run ended".into();
+    }
+
+    /// The robot's command was applied again `at_s` seconds after spawn.
+    pub fn recovered(&mut self, at_s: f64) {
+        self.recovered_s = Some(at_s);
+        self.recovery_ms = self.injected_s.map(|s| (at_s - s) * 1e3);
+        self.result = "recovered".into();
+    }
+}
+
 /// Every restart and fault of a run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct RecoveryLog {

@@ -154,9 +154,7 @@ impl RunChild {
     pub fn is_stopped(&self) -> bool {
         let stat =
             std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).unwrap_or_default();
-        // The state follows the parenthesised command name, which may itself hold spaces.
-        stat.rsplit_once(") ")
-            .is_some_and(|(_, rest)| rest.starts_with('T'))
+        swarm::cleanup::parse_stat_comm_state(&stat).is_some_and(|(_, state)| state == 'T')
     }
 
     /// SIGKILLs the process (stopped or not) and waits for it.

@@ -171,10 +171,8 @@ impl<'a> Supervision<'a> {
                         watch.unrecovered.push(k);
                         continue;
                     }
-                    let recovered = now.duration_since(self.started).as_secs_f64();
-                    p.record.recovered_s = Some(recovered);
-                    p.record.recovery_ms = p.record.injected_s.map(|s| (recovered - s) * 1e3);
-                    p.record.result = "recovered".into();
+                    p.record
+                        .recovered(now.duration_since(self.started).as_secs_f64());
                 }
             }
             watch.missed_in_row = if r.status == STATUS_MISSED {
@@ -273,10 +271,8 @@ impl<'a> Supervision<'a> {
         let k = self.restarts.len();
         for f in std::mem::take(&mut watch.undetected) {
             let p = &mut self.planned[f];
-            p.record.detected_s = Some(record.detected_s);
-            p.record.detection_ms = p.record.injected_s.map(|s| (record.detected_s - s) * 1e3);
+            p.record.detected(record.detected_s);
             p.record.restart = Some(k);
-            p.record.result = "not recovered before the run ended".into();
             watch.unrecovered.push(f);
         }
         tracing::warn!(robot = id, %cause, "agent down");
@@ -349,10 +345,7 @@ impl<'a> Supervision<'a> {
             if !p.fault.kind.is_bad_commands() || tick < p.fault.at_tick {
                 return true;
             }
-            let detected = now.duration_since(started).as_secs_f64();
-            p.record.detected_s = Some(detected);
-            p.record.detection_ms = p.record.injected_s.map(|s| (detected - s) * 1e3);
-            p.record.result = "not recovered before the run ended".into();
+            p.record.detected(now.duration_since(started).as_secs_f64());
             watch.unrecovered.push(k);
             false
         });

@@ -163,6 +163,18 @@ fn wait_until_ticking(sb: &Sandbox, sup: &mut Supervisor) {
     }
 }
 
+/// Waits for `sup` and asserts exit 0, `converged`, and nothing of the run left.
+fn finish_converged(sup: &mut Supervisor, sb: &Sandbox) {
+    let done = sup.finish(Duration::from_secs(120));
+    assert_eq!(
+        done.code, 0,
+        "stdout:\n{}\nstderr:\n{}",
+        done.stdout, done.stderr
+    );
+    assert_eq!(sb.report()["outcome"]["verdict"], "converged");
+    sb.assert_clean();
+}
+
 /// `supervisor clean <args…>`.
 fn clean(args: &[&str]) -> Finished {
     let out = Command::new(env!("CARGO_BIN_EXE_supervisor"))
@@ -340,14 +352,7 @@ fn clean_leaves_a_live_run_alone() {
             "clean removed files of a live run: {missing:?}"
         );
     }
-    let done = sup.finish(Duration::from_secs(120));
-    assert_eq!(
-        done.code, 0,
-        "stdout:\n{}\nstderr:\n{}",
-        done.stdout, done.stderr
-    );
-    assert_eq!(sb.report()["outcome"]["verdict"], "converged");
-    sb.assert_clean();
+    finish_converged(&mut sup, &sb);
 }
 
 #[test]
@@ -426,14 +431,7 @@ fn nobody_else_can_publish_a_robots_commands() {
             "the run ended before the impostor was done; make it longer"
         );
     }
-    let done = sup.finish(Duration::from_secs(120));
-    assert_eq!(
-        done.code, 0,
-        "stdout:\n{}\nstderr:\n{}",
-        done.stdout, done.stderr
-    );
-    assert_eq!(sb.report()["outcome"]["verdict"], "converged");
-    sb.assert_clean();
+    finish_converged(&mut sup, &sb);
 
     // Nothing the impostor did reached the robots: the same run in one process agrees.
     let sim = Sandbox::new("impostor-sim");

@@ -144,12 +144,15 @@ fn random_faults_from_a_seed_are_injected_and_listed() {
     );
     for f in faults {
         let result = f["result"].as_str().unwrap();
-        // A drawn fault may land while its robot's agent is down already.
+        // A fault may land while its robot's agent is down already (from an earlier one).
         assert!(
             result == "recovered" || result.starts_with("skipped"),
             "{f:#}"
         );
     }
+    // A skip needs an earlier fault on that robot that was injected: some were recovered.
+    let recovered = faults.iter().filter(|f| f["result"] == "recovered").count();
+    assert!(recovered >= 2, "{faults:#?}");
 }
 
 #[test]
