@@ -3,19 +3,17 @@
 //! velocity. Started by the supervisor.
 
 mod recording;
-mod shm_link;
-mod uds_link;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Parser;
-use swarm::math::control::{Controller, Law};
+use swarm::agent::{AgentOptions, Observation};
+use swarm::math::control::{Law, PaperLaw};
 use swarm::math::potential::Repulsive;
-use swarm::transport::link::{AgentLink, Transport, WaitMode};
+use swarm::transport::link::{Transport, WaitMode};
 use swarm::transport::namespace::Namespace;
-use swarm::wire::messages::Command;
 
 /// Command line of an agent process.
 #[derive(Debug, Parser)]
@@ -51,6 +49,9 @@ struct Args {
     /// Robot body radius r0 (formation).
     #[arg(long, default_value_t = 0.0)]
     robot_radius: f64,
+    /// Seconds of simulated time per tick (only for the observations' time).
+    #[arg(long, default_value_t = 0.0)]
+    dt: f64,
     /// Transport of the control loop (must match the world's).
     #[arg(long, value_enum, default_value_t = Transport::Iceoryx2)]
     transport: Transport,
@@ -134,8 +135,7 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> Result<()> {
-    let setup = std::time::Instant::now();
-    let controller = Controller {
+    let law = PaperLaw {
         law: args.law,
         gain: args.gain,
         repulsive: Repulsive::new(args.k_r, args.c, args.d)?,
@@ -146,46 +146,29 @@ fn run(args: &Args) -> Result<()> {
         .as_deref()
         .map(recording::ObservationLog::create)
         .transpose()?;
-    let mut link: Box<dyn AgentLink<Error = anyhow::Error>> = match args.transport {
-        Transport::Iceoryx2 | Transport::Iceoryx2Events => Box::new(shm_link::ShmAgent::open(
-            &args.namespace,
-            args.id,
-            args.index,
-            args.transport == Transport::Iceoryx2Events,
-            args.wait,
-        )?),
-        Transport::Uds => Box::new(uds_link::UdsAgent::open(
-            &args.namespace.root,
-            args.index,
-            args.wait,
-        )?),
+    let options = AgentOptions {
+        namespace: args.namespace.clone(),
+        id: args.id,
+        index: args.index,
+        transport: args.transport,
+        wait: args.wait,
+        dt: args.dt,
     };
-    tracing::debug!(
-        id = args.id,
-        setup_ms = setup.elapsed().as_secs_f64() * 1e3,
-        "connected"
-    );
-    link.serve(&mut |header, entries| {
-        let received = swarm::ops::clock::now_ns();
+    swarm::agent::serve(&options, &mut |obs: &Observation<'_>| {
         if args.delay_us > 0 {
             std::thread::sleep(std::time::Duration::from_micros(args.delay_us));
         }
-        let mut velocity = controller.velocity(header, entries);
-        match args.bad_commands.iter().find(|w| w.covers(header.tick)) {
+        let mut velocity = law.velocity(obs.header(), obs.entries());
+        match args.bad_commands.iter().find(|w| w.covers(obs.tick())) {
             Some(w) if w.kind == BadCommand::Nan => velocity.x = f64::NAN,
             Some(w) if w.kind == BadCommand::Inf => velocity.y = f64::INFINITY,
             Some(_) => velocity *= 1e6,
             None => {}
         }
         if let Some(log) = recorder.as_mut() {
-            log.write(args.id, header, entries)?;
+            log.write(args.id, obs.header(), obs.entries())?;
         }
-        Ok(Command {
-            tick: header.tick,
-            velocity: [velocity.x, velocity.y],
-            observation_received_ns: received,
-            sent_ns: swarm::ops::clock::now_ns(),
-        })
+        Ok(velocity)
     })?;
     if let Some(log) = recorder {
         log.finish()?;

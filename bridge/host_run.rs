@@ -26,6 +26,8 @@ use swarm::wire::names::service;
 
 use crate::children::{sibling_binary, stop_all, RunChild};
 use crate::session;
+use swarm::run::agent_args::{self, RunPlace};
+use swarm::transport::link::{Transport, WaitMode};
 
 /// One local robot's world-side ports.
 struct RobotPorts {
@@ -59,7 +61,7 @@ impl HostRun {
         run: u64,
         ns: Namespace,
         (zenoh, key_up): (&zenoh::Session, String),
-        logs: &Path,
+        (config, logs): (&Path, &Path),
         host: &str,
     ) -> Result<Self> {
         let node = iox::node(&ns, "bridge-host")?;
@@ -119,15 +121,23 @@ impl HostRun {
             let index = scn
                 .index_of(id)
                 .ok_or_else(|| anyhow!("robot {id} is not in the config"))?;
-            let mut args = me.ns.to_args();
             // The host's bridge plays the world with the event path's wake events.
-            args.extend(["--transport", "iceoryx2-events", "--wait", "event"].map(String::from));
-            args.extend(swarm::run::agent_args::controller_args(scn, index));
+            let place = RunPlace {
+                namespace: &me.ns,
+                transport: Transport::Iceoryx2Events,
+                wait: WaitMode::Event,
+                config,
+            };
+            let launch = agent_args::launch(scn, index, place, &agent);
+            let mut command = std::process::Command::new(&launch.program);
+            command.args(&launch.args).envs(launch.env.iter().cloned());
+            if let Some(dir) = &launch.dir {
+                command.current_dir(dir);
+            }
             let log = logs.join(format!("{host}-agent-{id}.log"));
-            me.children.push(RunChild::spawn(
+            me.children.push(RunChild::spawn_with(
                 format!("agent {id}"),
-                &agent,
-                &args,
+                &mut command,
                 log,
                 None,
             )?);

@@ -121,7 +121,7 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
                                 beat.run,
                                 ns,
                                 (&zenoh, key_up.clone()),
-                                &opts.logs,
+                                (&opts.config, &opts.logs),
                                 &host.name,
                             )?);
                         }

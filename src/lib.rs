@@ -10,6 +10,8 @@
 //! - [`config`]: a config file from TOML to a validated [`config::model::Scenario`].
 //! - [`transport`]: iceoryx2 namespaces, nodes and services, the tick-sync futex words, the
 //!   one waiter, the world/agent link interface, and the lockstep tick protocol.
+//! - [`agent`]: the agent API: the [`agent::Controller`] trait, what it observes, and the
+//!   function that joins a controller to a run.
 //! - [`plot`]: the pictures.
 //! - [`run`]: what a run does with those: step the world, judge it, record and report it,
 //!   decide restarts.
@@ -21,6 +23,7 @@
 
 #![warn(missing_docs)]
 
+pub mod agent;
 pub mod analysis;
 pub mod config;
 pub mod math;

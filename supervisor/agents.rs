@@ -1,18 +1,20 @@
 //! Spawning one robot's agent, the first time and after each restart, with the same
-//! arguments every time (only the log file changes, so a crashed agent's log is kept).
+//! command line and environment every time (only the log file changes, so a crashed agent's
+//! log is kept). A robot runs the built-in `agent` or the config's program for it.
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use swarm::config::model::Scenario;
+use swarm::run::agent_args::{launch, AgentLaunch, RunPlace};
 
 use crate::children::{sibling_binary, RunChild};
-use crate::run::{link_args, RunOptions};
+use crate::run::RunOptions;
 
 /// Everything needed to (re)start any agent of the run.
 pub struct AgentSpawner {
-    program: PathBuf,
-    args: Vec<Vec<String>>,
+    launches: Vec<AgentLaunch>,
     ids: Vec<u32>,
     logs: PathBuf,
     records: Option<PathBuf>,
@@ -20,18 +22,37 @@ pub struct AgentSpawner {
 }
 
 impl AgentSpawner {
-    /// Prepares the command line of every robot's agent.
+    /// Prepares the command line of every robot's agent; refuses test options (delays, bad
+    /// commands, recordings) for robots that run a user's program, which cannot obey them.
     pub fn new(scn: &Scenario, opts: &RunOptions, logs: &Path) -> Result<Self> {
         let record_dir = opts.out.join("observations");
         if opts.record_observations {
             std::fs::create_dir_all(&record_dir)?;
         }
-        let args = (0..scn.robots.len())
-            .map(|index| agent_args(scn, opts, index))
-            .collect();
+        let built_in = sibling_binary("agent")?;
+        let place = RunPlace {
+            namespace: &opts.namespace,
+            transport: opts.transport,
+            wait: opts.wait,
+            config: &opts.config,
+        };
+        let mut launches = Vec::with_capacity(scn.robots.len());
+        for index in 0..scn.robots.len() {
+            let mut agent = launch(scn, index, place, &built_in);
+            let test_args = test_args(scn, opts, index);
+            if !agent.built_in && !test_args.is_empty() {
+                bail!(
+                    "robot {} runs a program of the config's ({}); only the built-in agent takes {}",
+                    scn.robots[index].id,
+                    agent.program.display(),
+                    test_args.join(" ")
+                );
+            }
+            agent.args.extend(test_args);
+            launches.push(agent);
+        }
         Ok(Self {
-            program: sibling_binary("agent")?,
-            args,
+            launches,
             ids: scn.robots.iter().map(|r| r.id).collect(),
             logs: logs.to_path_buf(),
             records: opts.record_observations.then_some(record_dir),
@@ -48,25 +69,28 @@ impl AgentSpawner {
         } else {
             format!("agent-{id}.restart{generation}")
         };
-        let mut args = self.args[index].clone();
-        if let Some(dir) = &self.records {
-            args.push("--record".into());
-            args.push(dir.join(format!("{stem}.csv")).display().to_string());
+        let agent = &self.launches[index];
+        let mut command = Command::new(&agent.program);
+        command.args(&agent.args).envs(agent.env.iter().cloned());
+        if let Some(dir) = &agent.dir {
+            command.current_dir(dir);
         }
-        RunChild::spawn(
+        if let (Some(dir), true) = (&self.records, agent.built_in) {
+            command.arg("--record").arg(dir.join(format!("{stem}.csv")));
+        }
+        RunChild::spawn_with(
             format!("agent {id}"),
-            &self.program,
-            &args,
+            &mut command,
             self.logs.join(format!("{stem}.log")),
             self.pin.then_some(index + 1),
         )
     }
 }
 
-fn agent_args(scn: &Scenario, opts: &RunOptions, index: usize) -> Vec<String> {
+/// The built-in agent's test options for the robot at `index`: delays and bad commands.
+fn test_args(scn: &Scenario, opts: &RunOptions, index: usize) -> Vec<String> {
     let robot = &scn.robots[index];
-    let mut args = opts.namespace.to_args();
-    args.extend(link_args(opts));
+    let mut args = Vec::new();
     if let Some((_, us)) = opts.agent_delays.iter().find(|(id, _)| *id == robot.id) {
         args.extend(["--delay-us".into(), us.to_string()]);
     }
@@ -79,6 +103,5 @@ fn agent_args(scn: &Scenario, opts: &RunOptions, index: usize) -> Vec<String> {
             args.extend(["--bad-commands".into(), window]);
         }
     }
-    args.extend(swarm::run::agent_args::controller_args(scn, index));
     args
 }

@@ -52,15 +52,21 @@ impl RunChild {
         log: PathBuf,
         cpu: Option<usize>,
     ) -> Result<Self> {
+        Self::spawn_with(name, Command::new(program).args(args), log, cpu)
+    }
+
+    /// [`Self::spawn`] of a command prepared by the caller (environment, directory).
+    pub fn spawn_with(
+        name: String,
+        command: &mut Command,
+        log: PathBuf,
+        cpu: Option<usize>,
+    ) -> Result<Self> {
+        let program = PathBuf::from(command.get_program());
         let out = File::create(&log).with_context(|| format!("create log {}", log.display()))?;
         let err = out.try_clone()?;
         let parent = std::process::id() as libc::pid_t;
-        let mut command = Command::new(program);
-        command
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(out)
-            .stderr(err);
+        command.stdin(Stdio::null()).stdout(out).stderr(err);
         // SAFETY: only async-signal-safe calls (prctl, getppid, _exit) between fork and exec.
         unsafe {
             command.pre_exec(move || {

@@ -60,9 +60,10 @@ pub struct RunArgs {
     /// Make every agent log each observation it receives (out/observations/agent-<id>.csv).
     #[arg(long)]
     pub record_observations: bool,
-    /// Transport of the control loop.
-    #[arg(long, value_enum, default_value_t = Transport::Iceoryx2)]
-    pub transport: Transport,
+    /// Transport of the control loop (default: iceoryx2, or the first of the config's
+    /// `agent.transports`; a run split over hosts takes iceoryx2-events).
+    #[arg(long, value_enum)]
+    pub transport: Option<Transport>,
     /// How the world and agents wait for messages (spin burns a core per process).
     #[arg(long, value_enum, default_value_t = WaitMode::Event)]
     pub wait: WaitMode,

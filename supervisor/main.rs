@@ -24,6 +24,7 @@ mod supervision;
 mod sweep;
 mod sweep_output;
 mod sweep_plots;
+mod transport_choice;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -32,7 +33,6 @@ use clap::Parser;
 use cli::{BenchArgs, CheckArgs, Cli, Cmd, RunArgs, SimulateArgs, SweepArgs};
 use swarm::config::model::Scenario;
 use swarm::run::report::Report;
-use swarm::transport::link::Transport;
 use swarm::transport::namespace::Namespace;
 
 fn main() -> ExitCode {
@@ -92,6 +92,13 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let transport = match transport_choice::choose(&scn, args.transport) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let out = args
         .out
         .unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
@@ -104,7 +111,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         out,
         namespace,
         record_observations: args.record_observations,
-        transport: split_run_transport(&scn, args.transport),
+        transport,
         wait: args.wait,
         measure: None,
         pin: false,
@@ -313,15 +320,5 @@ fn print_recovery(report: &Report) {
             ms(f.detection_ms),
             ms(f.recovery_ms)
         );
-    }
-}
-
-/// A run split over machines takes the iceoryx2 event path: the bridges play world and
-/// agents with wake events (the trajectory is the same either way).
-fn split_run_transport(scn: &swarm::config::model::Scenario, asked: Transport) -> Transport {
-    if scn.hosts.is_some() && asked == Transport::Iceoryx2 {
-        Transport::Iceoryx2Events
-    } else {
-        asked
     }
 }

@@ -4,7 +4,7 @@
 use nalgebra::{Point2, Vector2};
 use proptest::prelude::*;
 use swarm::math::bounds::{m1, m2, maximize};
-use swarm::math::control::{Controller, Law};
+use swarm::math::control::{Law, PaperLaw};
 use swarm::math::potential::{attractive, beta_obstacle, Repulsive};
 use swarm::wire::messages::{
     Neighbour, ObservationHeader, FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SENSED,
@@ -147,7 +147,7 @@ proptest! {
         prop_assume!(obstacles.iter().all(|&(c, ro)| beta_obstacle(q, c, ro) > 0.05));
         let goal = Point2::new(0.0, 5.0);
         let entries: Vec<_> = obstacles.iter().enumerate().map(|(k, &(c, ro))| obstacle_entry(k as u32, c, ro)).collect();
-        let ctl = Controller { law: Law::Navigation, gain: k_a, repulsive: r, robot_radius: 0.0 };
+        let ctl = PaperLaw { law: Law::Navigation, gain: k_a, repulsive: r, robot_radius: 0.0 };
         let u = ctl.velocity(&header(q, goal, entries.len()), &entries);
         let h = 1e-6;
         let phi = |p: Point2<f64>| navigation_potential(k_a, &r, p, goal, &obstacles);
@@ -165,7 +165,7 @@ proptest! {
         let qi = Point2::new(0.1, 0.2);
         let qj = qi + Vector2::new(dx, dy);
         prop_assume!((qi - qj).norm() > 2.0 * r0 + 1e-4);
-        let ctl = Controller { law: Law::Formation, gain: 1.0, repulsive: r, robot_radius: r0 };
+        let ctl = PaperLaw { law: Law::Formation, gain: 1.0, repulsive: r, robot_radius: r0 };
         let entry = |p: Point2<f64>| Neighbour { id: 0, flags: FLAG_SENSED, position: [p.x, p.y], radius: r0, offset: [0.0; 2] };
         let hdr = |p: Point2<f64>| ObservationHeader { tick: 0, position: [p.x, p.y], goal: [0.0; 2], has_goal: 0, entries: 1, sent_ns: 0 };
         let ui = ctl.velocity(&hdr(qi), &[entry(qj)]);
@@ -194,7 +194,7 @@ fn equal_gain_formation_commands_sum_to_zero() {
         shape[i] - shape[j]
     };
     let neighbours = [[1, 3], [0, 2], [1, 3], [0, 2]];
-    let ctl = Controller {
+    let ctl = PaperLaw {
         law: Law::Formation,
         gain: 0.7,
         repulsive: r,

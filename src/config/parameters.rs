@@ -4,10 +4,10 @@
 
 use crate::config::model::{Scenario, Task};
 use crate::math::bounds::{m1, m2, GainBound};
-use crate::math::control::{Controller, Law};
+use crate::math::control::{Law, PaperLaw};
 use crate::math::sensing::Sensing;
 
-impl Controller {
+impl PaperLaw {
     /// The controller of robot index `i` of `scn`.
     pub fn for_robot(scn: &Scenario, i: usize) -> Self {
         let law = match scn.task {

@@ -19,7 +19,7 @@ pub enum Law {
 
 /// Everything one robot's controller knows besides its observations.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Controller {
+pub struct PaperLaw {
     /// The law.
     pub law: Law,
     /// k_a (navigation) or k_i (formation).
@@ -30,7 +30,7 @@ pub struct Controller {
     pub robot_radius: f64,
 }
 
-impl Controller {
+impl PaperLaw {
     /// The velocity command for one observation.
     pub fn velocity(&self, header: &ObservationHeader, entries: &[Neighbour]) -> Vector2<f64> {
         match self.law {

@@ -1,28 +1,143 @@
-//! The command line that starts robot i's `agent`: the same on every machine, whether the
-//! supervisor starts it or a host's bridge does.
+//! How robot i's agent is started: the same on every machine, whether the supervisor starts
+//! it or a host's bridge does. Every agent gets the `SWARM_*` environment variables of
+//! [`crate::agent::AgentOptions`] and of the paper's controller parameters; the built-in
+//! `agent` also gets them as arguments, a user's program gets its own arguments and runs in
+//! the config file's directory.
 
+use std::path::{Path, PathBuf};
+
+use crate::agent::{enum_name, AgentOptions, ENV_CONFIG};
+use crate::config::model::agent::AgentProgram;
 use crate::config::model::Scenario;
-use crate::math::control::{Controller, Law};
+use crate::math::control::{Law, PaperLaw};
+use crate::transport::link::{Transport, WaitMode};
+use crate::transport::namespace::Namespace;
 
-/// `--id`, `--index`, the control law and its parameters for the robot at `index`: everything
-/// the agent knows besides its namespace, transport and test options.
-pub fn controller_args(scn: &Scenario, index: usize) -> Vec<String> {
-    let ctl = Controller::for_robot(scn, index);
+/// The paper's law for this robot: `navigation` or `formation`.
+pub const ENV_LAW: &str = "SWARM_LAW";
+/// The robot's attractive gain (k_a or k_i).
+pub const ENV_GAIN: &str = "SWARM_GAIN";
+/// The repulsive gain k_r.
+pub const ENV_K_R: &str = "SWARM_K_R";
+/// The join point c of r(β).
+pub const ENV_C: &str = "SWARM_C";
+/// The sensing threshold d of r(β).
+pub const ENV_D: &str = "SWARM_D";
+/// Every robot's body radius r0 (0 for the navigation robot).
+pub const ENV_ROBOT_RADIUS: &str = "SWARM_ROBOT_RADIUS";
+
+/// One agent process to start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentLaunch {
+    /// The program.
+    pub program: PathBuf,
+    /// Its arguments.
+    pub args: Vec<String>,
+    /// Environment variables added to the parent's.
+    pub env: Vec<(&'static str, String)>,
+    /// Its working directory (`None`: the parent's).
+    pub dir: Option<PathBuf>,
+    /// Whether it is the built-in agent (which alone takes the test options: delays, bad
+    /// commands, observation recording).
+    pub built_in: bool,
+}
+
+/// Where a run's agents connect to, as the process starting them knows it.
+#[derive(Debug, Clone, Copy)]
+pub struct RunPlace<'a> {
+    /// The run's namespace.
+    pub namespace: &'a Namespace,
+    /// The control loop's transport.
+    pub transport: Transport,
+    /// How the agents wait.
+    pub wait: WaitMode,
+    /// The config file of the run.
+    pub config: &'a Path,
+}
+
+/// How to start the agent of the robot at `index`; `built_in` is the `agent` binary.
+pub fn launch(scn: &Scenario, index: usize, place: RunPlace<'_>, built_in: &Path) -> AgentLaunch {
+    let options = AgentOptions {
+        namespace: place.namespace.clone(),
+        id: scn.robots[index].id,
+        index,
+        transport: place.transport,
+        wait: place.wait,
+        dt: scn.dt,
+    };
+    let mut env = options.to_env();
+    let config = std::fs::canonicalize(place.config).unwrap_or(place.config.to_path_buf());
+    env.push((ENV_CONFIG, config.display().to_string()));
+    env.extend(controller_env(scn, index));
+    match &scn.robots[index].agent {
+        AgentProgram::BuiltIn => {
+            let mut args = place.namespace.to_args();
+            args.extend([
+                "--transport".into(),
+                enum_name(place.transport),
+                "--wait".into(),
+                enum_name(place.wait),
+                "--dt".into(),
+                format!("{:?}", scn.dt),
+            ]);
+            args.extend(controller_args(scn, index));
+            AgentLaunch {
+                program: built_in.to_path_buf(),
+                args,
+                env,
+                dir: None,
+                built_in: true,
+            }
+        }
+        AgentProgram::Command(user) => AgentLaunch {
+            program: user.program.clone(),
+            args: user.args.clone(),
+            env,
+            dir: Some(user.dir.clone()),
+            built_in: false,
+        },
+    }
+}
+
+/// The paper's controller parameters of the robot at `index`, as name-value pairs; floats
+/// are written so that they read back exactly.
+fn controller_values(scn: &Scenario, index: usize) -> [(&'static str, &'static str, String); 6] {
+    let ctl = PaperLaw::for_robot(scn, index);
     let law = match ctl.law {
         Law::Navigation => "navigation",
         Law::Formation => "formation",
     };
-    let mut args = Vec::with_capacity(16);
-    for (flag, value) in [
-        ("--id", scn.robots[index].id.to_string()),
-        ("--index", index.to_string()),
-        ("--law", law.to_string()),
-        ("--gain", format!("{:?}", ctl.gain)),
-        ("--k-r", format!("{:?}", ctl.repulsive.k_r())),
-        ("--c", format!("{:?}", ctl.repulsive.c())),
-        ("--d", format!("{:?}", ctl.repulsive.d())),
-        ("--robot-radius", format!("{:?}", ctl.robot_radius)),
-    ] {
+    [
+        ("--law", ENV_LAW, law.to_string()),
+        ("--gain", ENV_GAIN, format!("{:?}", ctl.gain)),
+        ("--k-r", ENV_K_R, format!("{:?}", ctl.repulsive.k_r())),
+        ("--c", ENV_C, format!("{:?}", ctl.repulsive.c())),
+        ("--d", ENV_D, format!("{:?}", ctl.repulsive.d())),
+        (
+            "--robot-radius",
+            ENV_ROBOT_RADIUS,
+            format!("{:?}", ctl.robot_radius),
+        ),
+    ]
+}
+
+fn controller_env(scn: &Scenario, index: usize) -> Vec<(&'static str, String)> {
+    controller_values(scn, index)
+        .into_iter()
+        .map(|(_, name, value)| (name, value))
+        .collect()
+}
+
+/// `--id`, `--index`, the control law and its parameters for the robot at `index`: everything
+/// the built-in agent knows besides its namespace, transport and test options.
+pub fn controller_args(scn: &Scenario, index: usize) -> Vec<String> {
+    let mut args = vec![
+        "--id".into(),
+        scn.robots[index].id.to_string(),
+        "--index".into(),
+        index.to_string(),
+    ];
+    for (flag, _, value) in controller_values(scn, index) {
         args.push(flag.into());
         args.push(value);
     }

@@ -5,14 +5,14 @@
 //! last bit), and the fast path for sweeps.
 
 use crate::config::model::Scenario;
-use crate::math::control::Controller;
+use crate::math::control::PaperLaw;
 use crate::run::stepper::{Input, Stepper};
 use crate::run::verdict::{Judge, Measures, Outcome};
 use crate::wire::messages::{Neighbour, RobotState};
 
 /// The whole swarm stepping in one process.
 pub struct InProcess {
-    controllers: Vec<Controller>,
+    controllers: Vec<PaperLaw>,
     stepper: Stepper,
     entries: Vec<Neighbour>,
     commands: Vec<Input>,
@@ -24,7 +24,7 @@ impl InProcess {
     pub fn new(scn: &Scenario) -> Self {
         let n = scn.robots.len();
         Self {
-            controllers: (0..n).map(|i| Controller::for_robot(scn, i)).collect(),
+            controllers: (0..n).map(|i| PaperLaw::for_robot(scn, i)).collect(),
             stepper: Stepper::new(scn),
             entries: Vec::new(),
             commands: vec![Input::Missed; n],

@@ -55,6 +55,31 @@ impl Neighbour {
     pub(crate) fn has(&self, flag: u32) -> bool {
         self.flags & flag == flag
     }
+
+    /// The robot's position, or the obstacle's centre.
+    pub fn point(&self) -> Point2<f64> {
+        point(self.position)
+    }
+
+    /// The desired q_i − q_j (c_ij) for a communication neighbour, else zero.
+    pub fn desired_offset(&self) -> Vector2<f64> {
+        vector(self.offset)
+    }
+
+    /// Whether the entry is a robot of the communication set N_i.
+    pub fn is_communication(&self) -> bool {
+        self.flags & FLAG_COMMUNICATION != 0
+    }
+
+    /// Whether the entry is inside the sensing threshold (β < d).
+    pub fn is_sensed(&self) -> bool {
+        self.flags & FLAG_SENSED != 0
+    }
+
+    /// Whether the entry is an obstacle (else a robot).
+    pub fn is_obstacle(&self) -> bool {
+        self.flags & FLAG_OBSTACLE != 0
+    }
 }
 
 /// An agent's velocity command for one tick.
@@ -123,7 +148,7 @@ pub struct RobotState {
 }
 
 /// Converts a wire position to a nalgebra point.
-pub(crate) fn point(p: [f64; 2]) -> Point2<f64> {
+pub fn point(p: [f64; 2]) -> Point2<f64> {
     Point2::new(p[0], p[1])
 }
 

@@ -9,6 +9,7 @@ use nalgebra::{Point2, Vector2};
 
 use crate::math::potential::Repulsive;
 
+pub mod agent;
 pub mod placement;
 pub mod recovery;
 
@@ -30,6 +31,8 @@ pub struct Robot {
     pub start: Point2<f64>,
     /// Attractive gain: k_a for navigation, k_i for formation.
     pub gain: f64,
+    /// The program its agent runs.
+    pub agent: crate::config::model::agent::AgentProgram,
 }
 
 /// A formation edge between robot indices `i < j` (indices into [`Scenario::robots`]).
@@ -102,6 +105,9 @@ pub struct Scenario {
     pub recovery: crate::config::model::recovery::Recovery,
     /// Faults to inject, by tick.
     pub faults: Vec<crate::config::model::recovery::Fault>,
+    /// The transports the config's user agent programs speak (`None`: any; see
+    /// [`crate::config::schema::agent::AgentSection::transports`]).
+    pub agent_transports: Option<Vec<String>>,
     /// Which robots run on which machine; `None` for one machine (see [`crate::config::model::placement`]).
     pub hosts: Option<crate::config::model::placement::Placement>,
 }
@@ -160,6 +166,14 @@ impl Scenario {
             Task::Navigation { .. } => 0.0,
             Task::Formation { robot_radius, .. } => *robot_radius,
         }
+    }
+
+    /// Whether any robot runs a user's program as its agent (the in-process simulation
+    /// cannot run those: it runs the paper's law).
+    pub fn has_user_agents(&self) -> bool {
+        self.robots
+            .iter()
+            .any(|r| r.agent != crate::config::model::agent::AgentProgram::BuiltIn)
     }
 
     /// The obstacles (empty for formations).

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use recovery::{FaultSection, RandomFaultsSection, RestartSection};
 
+pub mod agent;
 pub mod hosts;
 pub mod recovery;
 
@@ -47,6 +48,9 @@ pub struct ConfigFile {
     /// Faults to inject at random, from a seed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub random_faults: Option<RandomFaultsSection>,
+    /// A program of the user's own as the robots' agent (default: the built-in agent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) agent: Option<crate::config::schema::agent::AgentSection>,
     /// Placement of the robots on machines (default: one machine, no Zenoh); see
     /// [`crate::config::model::placement`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -145,6 +149,10 @@ pub(crate) struct RobotSection {
     /// This robot's gain k_i (default: `formation.gain`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) gain: Option<f64>,
+    /// This robot's agent program and arguments (default: `[agent] command`, else the
+    /// built-in agent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) agent: Option<Vec<String>>,
 }
 
 /// `[[formation.edges]]`: robots i and j communicate and want `q_i − q_j = offset`.

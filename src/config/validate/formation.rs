@@ -8,11 +8,13 @@ use nalgebra::Vector2;
 use super::MAX_ROBOTS;
 use crate::config::error::{Checker, ConfigError};
 use crate::config::model::{Edge, Robot, Task};
+use crate::config::schema::agent::AgentSection;
 use crate::config::schema::FormationSection;
 
 pub(super) fn formation_task(
     ck: &Checker,
     f: &FormationSection,
+    agent_section: Option<&AgentSection>,
 ) -> Result<(Vec<Robot>, Task), ConfigError> {
     let robot_radius = ck.positive("formation.robot_radius", f.robot_radius)?;
     let default_gain = ck.positive("formation.gain", f.gain)?;
@@ -48,10 +50,12 @@ pub(super) fn formation_task(
             Some(g) => ck.positive(&format!("formation.robots[{k}].gain"), g)?,
             None => default_gain,
         };
+        let field = format!("formation.robots[{k}].agent");
         robots.push(Robot {
             id: r.id,
             start,
             gain,
+            agent: super::agent::program(ck, agent_section, r.agent.as_ref(), &field, r.id)?,
         });
     }
     let edges = edges(ck, f, &index)?;

@@ -11,9 +11,11 @@ use std::time::Duration;
 
 use crate::config::error::{Checker, ConfigError};
 use crate::config::model::{Obstacle, Robot, Scenario, Task, Tolerances};
+use crate::config::schema::agent::AgentSection;
 use crate::config::schema::{ConfigFile, NavigationSection, ObstacleSection};
 use crate::math::potential::{Repulsive, RepulsiveError};
 
+pub mod agent;
 pub mod formation;
 pub mod hosts;
 pub mod recovery;
@@ -50,7 +52,7 @@ pub(crate) fn scenario(
         hold_time: ck.non_negative("convergence.hold_time", cfg.convergence.hold_time)?,
     };
     let (robots, task) = match (&cfg.navigation, &cfg.formation) {
-        (Some(nav), None) => navigation(&ck, nav, &cfg.obstacles)?,
+        (Some(nav), None) => navigation(&ck, nav, &cfg.obstacles, cfg.agent.as_ref())?,
         (None, Some(formation)) => {
             if !cfg.obstacles.is_empty() {
                 return Err(ck.fail(
@@ -59,7 +61,7 @@ pub(crate) fn scenario(
                     "obstacles are supported for navigation only; law (8) has no obstacle term",
                 ));
             }
-            formation::formation_task(&ck, formation)?
+            formation::formation_task(&ck, formation, cfg.agent.as_ref())?
         }
         (Some(_), Some(_)) => {
             return Err(ck.fail(
@@ -76,6 +78,7 @@ pub(crate) fn scenario(
             ))
         }
     };
+    let agent_transports = agent::transports(&ck, cfg.agent.as_ref())?;
     let (recovery, faults) =
         crate::config::validate::recovery::resolve(&ck, &cfg, &robots, cfg.run.max_ticks)?;
     let hosts = crate::config::validate::hosts::placement(
@@ -97,6 +100,7 @@ pub(crate) fn scenario(
         task,
         recovery,
         faults,
+        agent_transports,
         hosts,
     })
 }
@@ -117,6 +121,7 @@ fn navigation(
     ck: &Checker,
     nav: &NavigationSection,
     raw_obstacles: &[ObstacleSection],
+    agent_section: Option<&AgentSection>,
 ) -> Result<(Vec<Robot>, Task), ConfigError> {
     let gain = ck.positive("navigation.k_a", nav.k_a)?;
     let start = ck.point("navigation.start", nav.start)?;
@@ -149,6 +154,11 @@ fn navigation(
             ));
         }
     }
-    let robot = Robot { id: 1, start, gain };
+    let robot = Robot {
+        id: 1,
+        start,
+        gain,
+        agent: agent::program(ck, agent_section, None, "agent.command", 1)?,
+    };
     Ok((vec![robot], Task::Navigation { goal, obstacles }))
 }

@@ -1,23 +1,23 @@
 //! The agent's end of the control loop over iceoryx2: it opens the services the world
 //! created and answers each observation, woken through the run's futex words
-//! ([`swarm::transport::ticksync`]) or, on the event path, through its wake event.
+//! ([`crate::transport::ticksync`]) or, on the event path, through its wake event.
 
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, Result};
+use crate::agent::error::AgentError;
+use crate::transport::iox;
+use crate::transport::link::{AgentLink, WaitMode, SPIN_BUDGET};
+use crate::transport::namespace::Namespace;
+use crate::transport::protocol::world_wake_event;
+use crate::transport::services::{CommandService, EventService, ObservationService};
+use crate::transport::ticksync::{self, TickSync};
+use crate::transport::waiter::{self, Pass, Waiter, Wake};
+use crate::wire::messages::{Command, Neighbour, ObservationHeader};
+use crate::wire::names::service;
 use iceoryx2::port::{
     listener::Listener, notifier::Notifier, publisher::Publisher, subscriber::Subscriber,
 };
 use iceoryx2::prelude::*;
-use swarm::transport::iox;
-use swarm::transport::link::{AgentLink, WaitMode, SPIN_BUDGET};
-use swarm::transport::namespace::Namespace;
-use swarm::transport::protocol::world_wake_event;
-use swarm::transport::services::{CommandService, EventService, ObservationService};
-use swarm::transport::ticksync::{self, TickSync};
-use swarm::transport::waiter::{self, Pass, Waiter, Wake};
-use swarm::wire::messages::{Command, Neighbour, ObservationHeader};
-use swarm::wire::names::service;
 
 /// How long a futex wait lasts before the agent looks for a stop request anyway.
 const STOP_CHECK: Duration = Duration::from_millis(100);
@@ -38,68 +38,89 @@ struct EventPorts {
 }
 
 /// The agent's node (kept alive: it owns the ports) and ports.
-pub struct ShmAgent {
+pub(crate) struct ShmAgent {
     _node: Node<ipc::Service>,
     observations: Subscriber<ipc::Service, [Neighbour], ObservationHeader>,
     commands: Publisher<ipc::Service, Command, ()>,
     wakeup: Wakeup,
     mode: WaitMode,
     _services: (ObservationService, CommandService),
+    robot: u32,
 }
 
-fn err(what: &str, e: impl std::fmt::Debug) -> anyhow::Error {
-    anyhow!("{what}: {e:?}")
+type Result<T> = std::result::Result<T, AgentError>;
+
+/// Turns iceoryx2's error of port or operation `what` into robot `robot`'s [`AgentError`].
+fn port<E: std::error::Error + Send + Sync + 'static>(
+    robot: u32,
+    what: &'static str,
+) -> impl FnOnce(E) -> AgentError {
+    move |e| AgentError::Port {
+        robot,
+        what,
+        source: Box::new(e),
+    }
 }
 
 impl ShmAgent {
     /// Opens robot `id`'s services in the order of
-    /// [`swarm::transport::protocol::AGENT_OPEN_ORDER`] (on the futex path the tick-sync
+    /// [`crate::transport::protocol::AGENT_OPEN_ORDER`] (on the futex path the tick-sync
     /// file takes the place of the two events): the command publisher comes last, as the
     /// world takes it for the sign that this agent is ready.
-    pub fn open(
+    pub(crate) fn open(
         ns: &Namespace,
         id: u32,
         index: usize,
         events: bool,
         mode: WaitMode,
     ) -> Result<Self> {
-        let node = iox::node(ns, &format!("agent-{id}"))?;
+        let node = iox::node(ns, &format!("agent-{id}"))
+            .map_err(|source| AgentError::Node { robot: id, source })?;
+        let service_error = |source| AgentError::Service { robot: id, source };
         let wake = if events {
-            let service = swarm::transport::services::open_event(&node, &service::agent_wake(id))?;
+            let service = crate::transport::services::open_event(&node, &service::agent_wake(id))
+                .map_err(service_error)?;
             let listener = service
                 .listener_builder()
                 .create()
-                .map_err(|e| err("wake listener", e))?;
+                .map_err(port(id, "wake listener"))?;
             Some((listener, service))
         } else {
             None
         };
-        let observation_service = swarm::transport::services::open_observation(&node, id)?;
+        let observation_service =
+            crate::transport::services::open_observation(&node, id).map_err(service_error)?;
         let observations = observation_service
             .subscriber_builder()
             .create()
-            .map_err(|e| err("observation subscriber", e))?;
+            .map_err(port(id, "observation subscriber"))?;
         let wakeup = match wake {
             Some((wake, wake_service)) => {
                 let world_service =
-                    swarm::transport::services::open_event(&node, service::WORLD_WAKE)?;
+                    crate::transport::services::open_event(&node, service::WORLD_WAKE)
+                        .map_err(service_error)?;
                 let world_wake = world_service
                     .notifier_builder()
                     .default_event_id(world_wake_event(index))
                     .create()
-                    .map_err(|e| err("world wake notifier", e))?;
+                    .map_err(port(id, "world wake notifier"))?;
                 Wakeup::Events(Box::new(EventPorts {
                     wake,
                     world_wake,
                     _services: (wake_service, world_service),
                 }))
             }
-            None => Wakeup::Futex(TickSync::open(&ticksync::path(ns))?),
+            None => Wakeup::Futex(
+                TickSync::open(&ticksync::path(ns))
+                    .map_err(|source| AgentError::TickSync { robot: id, source })?,
+            ),
         };
-        let command_service = swarm::transport::services::open_command(&node, id)?;
-        let commands = command_service.publisher_builder().create().map_err(|e| {
-            anyhow!("command publisher (is another process publishing as robot {id}?): {e:?}")
-        })?;
+        let command_service =
+            crate::transport::services::open_command(&node, id).map_err(service_error)?;
+        let commands = command_service.publisher_builder().create().map_err(port(
+            id,
+            "command publisher (is another process publishing as this robot?)",
+        ))?;
         Ok(Self {
             _node: node,
             observations,
@@ -107,6 +128,7 @@ impl ShmAgent {
             wakeup,
             mode,
             _services: (observation_service, command_service),
+            robot: id,
         })
     }
 
@@ -116,11 +138,15 @@ impl ShmAgent {
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<usize> {
         let mut served = 0;
-        while let Some(sample) = self.observations.receive().map_err(|e| err("receive", e))? {
+        while let Some(sample) = self
+            .observations
+            .receive()
+            .map_err(port(self.robot, "receive"))?
+        {
             let command = respond(sample.user_header(), sample.payload())?;
             self.commands
                 .send_copy(command)
-                .map_err(|e| err("send command", e))?;
+                .map_err(port(self.robot, "send command"))?;
             match &self.wakeup {
                 Wakeup::Futex(sync) => {
                     sync.answered(command.tick);
@@ -129,7 +155,7 @@ impl ShmAgent {
                     ports
                         .world_wake
                         .notify()
-                        .map_err(|e| err("wake world", e))?;
+                        .map_err(port(self.robot, "wake world"))?;
                 }
                 Wakeup::Events(_) => {}
             }
@@ -140,7 +166,7 @@ impl ShmAgent {
 
     /// Whether the process was asked to stop (a latched flag: cheap enough for every pass).
     fn stopped(&self) -> bool {
-        swarm::transport::iox::stop_requested()
+        crate::transport::iox::stop_requested()
     }
 
     /// Polls until `ready()` or the spin budget runs out; true if `ready()` came first.
@@ -222,7 +248,7 @@ impl ShmAgent {
 }
 
 impl AgentLink for ShmAgent {
-    type Error = anyhow::Error;
+    type Error = AgentError;
 
     fn serve(
         &mut self,

@@ -1,0 +1,107 @@
+//! What an agent process is told when it starts: its robot, the run's namespace and the
+//! transport, as environment variables that every agent process gets (the built-in agent and
+//! any program a config names), so that a program in any language can read them.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use crate::agent::error::AgentError;
+use crate::transport::link::{Transport, WaitMode};
+use crate::transport::namespace::Namespace;
+
+/// The robot's id as written in the config.
+pub const ENV_ROBOT_ID: &str = "SWARM_ROBOT_ID";
+/// The robot's index in the config's order, from 0 (its event id towards the world).
+pub const ENV_ROBOT_INDEX: &str = "SWARM_ROBOT_INDEX";
+/// The run's iceoryx2 file prefix.
+pub const ENV_IOX_PREFIX: &str = "SWARM_IOX_PREFIX";
+/// The run's iceoryx2 root directory.
+pub const ENV_IOX_ROOT: &str = "SWARM_IOX_ROOT";
+/// The control loop's transport: `iceoryx2`, `iceoryx2-events` or `uds`.
+pub const ENV_TRANSPORT: &str = "SWARM_TRANSPORT";
+/// How to wait for observations: `event`, `spin` or `adaptive`.
+pub const ENV_WAIT: &str = "SWARM_WAIT";
+/// Seconds of simulated time per tick.
+pub const ENV_DT: &str = "SWARM_DT";
+/// Absolute path of the run's config file (for programs that read their own parameters).
+pub const ENV_CONFIG: &str = "SWARM_CONFIG";
+
+/// Where and how one agent joins its run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentOptions {
+    /// The run's iceoryx2 namespace.
+    pub namespace: Namespace,
+    /// The robot's id, as in the config.
+    pub id: u32,
+    /// The robot's index in the world's order.
+    pub index: usize,
+    /// The control loop's transport (must be the world's).
+    pub transport: Transport,
+    /// How to wait for observations.
+    pub wait: WaitMode,
+    /// Seconds of simulated time per tick (gives [`crate::agent::Observation::time`]).
+    pub dt: f64,
+}
+
+impl AgentOptions {
+    /// Reads the options from the `SWARM_*` environment variables the supervisor sets for
+    /// every agent process.
+    pub fn from_env() -> Result<Self, AgentError> {
+        Self::from_lookup(|name| std::env::var(name).ok())
+    }
+
+    /// Reads the options through `get` (an environment, or a map in tests).
+    pub fn from_lookup(get: impl Fn(&str) -> Option<String>) -> Result<Self, AgentError> {
+        let text = |name: &'static str| get(name).ok_or(AgentError::MissingEnv { name });
+        Ok(Self {
+            namespace: Namespace {
+                prefix: text(ENV_IOX_PREFIX)?,
+                root: PathBuf::from(text(ENV_IOX_ROOT)?),
+            },
+            id: parse(ENV_ROBOT_ID, &text(ENV_ROBOT_ID)?)?,
+            index: parse(ENV_ROBOT_INDEX, &text(ENV_ROBOT_INDEX)?)?,
+            transport: parse_enum(ENV_TRANSPORT, &text(ENV_TRANSPORT)?)?,
+            wait: match get(ENV_WAIT) {
+                Some(w) => parse_enum(ENV_WAIT, &w)?,
+                None => WaitMode::Event,
+            },
+            dt: parse(ENV_DT, &text(ENV_DT)?)?,
+        })
+    }
+
+    /// The environment variables that hand these options to a child process (plus
+    /// [`ENV_CONFIG`], which the supervisor adds).
+    pub fn to_env(&self) -> Vec<(&'static str, String)> {
+        vec![
+            (ENV_ROBOT_ID, self.id.to_string()),
+            (ENV_ROBOT_INDEX, self.index.to_string()),
+            (ENV_IOX_PREFIX, self.namespace.prefix.clone()),
+            (ENV_IOX_ROOT, self.namespace.root.display().to_string()),
+            (ENV_TRANSPORT, enum_name(self.transport)),
+            (ENV_WAIT, enum_name(self.wait)),
+            (ENV_DT, format!("{:?}", self.dt)),
+        ]
+    }
+}
+
+fn parse<T: FromStr>(name: &'static str, value: &str) -> Result<T, AgentError> {
+    value.parse().map_err(|_| AgentError::BadEnv {
+        name,
+        value: value.to_string(),
+    })
+}
+
+fn parse_enum<T: clap::ValueEnum>(name: &'static str, value: &str) -> Result<T, AgentError> {
+    T::from_str(value, false).map_err(|_| AgentError::BadEnv {
+        name,
+        value: value.to_string(),
+    })
+}
+
+/// The command-line name of a value of a clap enum (`iceoryx2-events`, `adaptive`, …).
+pub fn enum_name<T: clap::ValueEnum>(value: T) -> String {
+    value
+        .to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default()
+}

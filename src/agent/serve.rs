@@ -1,0 +1,64 @@
+//! Joining a run and serving it: connect over the run's transport, answer every observation
+//! with the controller's velocity, return when the world stops or the process is asked to.
+
+use nalgebra::Vector2;
+
+use crate::agent::error::{AgentError, BoxError};
+use crate::agent::options::AgentOptions;
+use crate::agent::{shm::ShmAgent, uds::UdsAgent, Controller, Observation};
+use crate::ops::clock::now_ns;
+use crate::transport::link::{AgentLink, Transport};
+use crate::wire::messages::Command;
+
+/// Connects robot `opts.id` to its run and answers every observation with `controller`'s
+/// velocity until the world stops (or SIGINT/SIGTERM arrives); see [`serve`] for the errors.
+pub fn run(opts: &AgentOptions, controller: &mut impl Controller) -> Result<(), AgentError> {
+    serve(opts, &mut |obs: &Observation<'_>| -> Result<_, BoxError> {
+        Ok(controller.velocity(obs))
+    })
+}
+
+/// [`run`] with a fallible answer: `respond` may fail (a recording that cannot be written,
+/// a policy that cannot be evaluated), and its first error ends the serving as
+/// [`AgentError::Controller`] naming the robot and the tick.
+///
+/// Errors: the run's services are missing or of another type or size (the world is not
+/// running, or speaks another protocol version), another process already publishes as this
+/// robot, the transport fails, or `respond` fails. A world that stops is not an error.
+pub fn serve(
+    opts: &AgentOptions,
+    respond: &mut dyn FnMut(&Observation<'_>) -> Result<Vector2<f64>, BoxError>,
+) -> Result<(), AgentError> {
+    let robot = opts.id;
+    let mut link: Box<dyn AgentLink<Error = AgentError>> = match opts.transport {
+        Transport::Iceoryx2 | Transport::Iceoryx2Events => Box::new(ShmAgent::open(
+            &opts.namespace,
+            robot,
+            opts.index,
+            opts.transport == Transport::Iceoryx2Events,
+            opts.wait,
+        )?),
+        Transport::Uds => Box::new(UdsAgent::open(
+            &opts.namespace.root,
+            robot,
+            opts.index,
+            opts.wait,
+        )?),
+    };
+    tracing::debug!(robot, "connected");
+    link.serve(&mut |header, entries| {
+        let received = now_ns();
+        let obs = Observation::new(robot, opts.dt, header, entries);
+        let velocity = respond(&obs).map_err(|source| AgentError::Controller {
+            robot,
+            tick: header.tick,
+            source,
+        })?;
+        Ok(Command {
+            tick: header.tick,
+            velocity: [velocity.x, velocity.y],
+            observation_received_ns: received,
+            sent_ns: now_ns(),
+        })
+    })
+}

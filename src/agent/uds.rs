@@ -1,0 +1,117 @@
+//! The agent's end of the control loop over Unix datagram sockets (the benchmark's baseline).
+
+use std::os::unix::net::UnixDatagram;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use crate::agent::error::AgentError;
+use crate::transport::link::{self, AgentLink, WaitMode};
+use crate::wire::messages::{Command, Neighbour, ObservationHeader};
+
+type Result<T> = std::result::Result<T, AgentError>;
+
+/// The agent's socket and the world's address.
+pub(crate) struct UdsAgent {
+    socket: UnixDatagram,
+    world: PathBuf,
+    index: u32,
+    robot: u32,
+    mode: WaitMode,
+}
+
+impl UdsAgent {
+    /// Binds robot `robot`'s socket (at `index`) and says hello to the world.
+    pub(crate) fn open(root: &Path, robot: u32, index: usize, mode: WaitMode) -> Result<Self> {
+        crate::ops::signals::install();
+        let socket_error = |what: String| {
+            move |source| AgentError::Socket {
+                robot,
+                what,
+                source,
+            }
+        };
+        let path = crate::wire::names::uds_agent(root, index);
+        let _ = std::fs::remove_file(&path);
+        let socket =
+            UnixDatagram::bind(&path).map_err(socket_error(format!("bind {}", path.display())))?;
+        match mode {
+            WaitMode::Spin => socket.set_nonblocking(true),
+            // Bounded waits, so that SIGTERM is seen promptly.
+            WaitMode::Event | WaitMode::Adaptive => {
+                socket.set_read_timeout(Some(Duration::from_millis(50)))
+            }
+        }
+        .map_err(socket_error(format!("set up {}", path.display())))?;
+        let world = crate::wire::names::uds_world(root);
+        socket
+            .send_to(&crate::wire::uds::encode_hello(index as u32), &world)
+            .map_err(socket_error(format!("hello to {}", world.display())))?;
+        Ok(Self {
+            socket,
+            world,
+            index: index as u32,
+            robot,
+            mode,
+        })
+    }
+}
+
+impl AgentLink for UdsAgent {
+    type Error = AgentError;
+
+    fn serve(
+        &mut self,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<()> {
+        let robot = self.robot;
+        let mut buf = vec![0u8; 1 << 18];
+        let mut out = Vec::with_capacity(64);
+        let mut entries = Vec::new();
+        while !crate::ops::signals::stop_requested() {
+            let received = match self.mode {
+                WaitMode::Adaptive => spin_recv(&self.socket, &mut buf),
+                _ => self.socket.recv(&mut buf),
+            };
+            match received {
+                Ok(n) => {
+                    let header = crate::wire::uds::decode_observation(&buf[..n], &mut entries)
+                        .map_err(|source| AgentError::Decode { robot, source })?;
+                    let command = respond(&header, &entries)?;
+                    crate::wire::uds::encode_command(&mut out, self.index, &command);
+                    self.socket.send_to(&out, &self.world).map_err(|source| {
+                        AgentError::Socket {
+                            robot,
+                            what: "send command".into(),
+                            source,
+                        }
+                    })?;
+                }
+                Err(e) if crate::transport::socket::is_idle(&e) => {
+                    if self.mode == WaitMode::Spin {
+                        std::hint::spin_loop();
+                    }
+                }
+                Err(source) => {
+                    return Err(AgentError::Socket {
+                        robot,
+                        what: "receive observation".into(),
+                        source,
+                    })
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Polls for up to the spin budget, then blocks (with the socket's read timeout).
+fn spin_recv(socket: &UnixDatagram, buf: &mut [u8]) -> std::io::Result<usize> {
+    let until = std::time::Instant::now() + link::SPIN_BUDGET;
+    while std::time::Instant::now() < until {
+        if let Some(n) = crate::transport::socket::try_recv(socket, buf)? {
+            return Ok(n);
+        }
+        std::hint::spin_loop();
+    }
+    socket.recv(buf)
+}

@@ -1,0 +1,26 @@
+//! The TOML schema of `[agent]`: a program of the user's own as every robot's agent (a robot
+//! entry's `agent = [...]` overrides it for that robot). Meaning is checked in
+//! [`crate::config::validate::agent`].
+//!
+//! ```toml
+//! [agent]
+//! command = ["../target/release/examples/rendezvous", "--gain", "1.0"]
+//! transports = ["iceoryx2", "iceoryx2-events", "uds"]   # what the program speaks (default: all)
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// `[agent]`: the program every robot runs as its agent, instead of the built-in one.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSection {
+    /// Program and arguments. A program with a `/` is a path, relative to the config file's
+    /// directory; a bare name is looked up on `PATH`. The program runs in the config's
+    /// directory.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub command: Option<Vec<String>>,
+    /// The control-loop transports the programs speak (default: all three, as every program
+    /// built on the Rust agent API does); a run refuses a transport outside this list.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transports: Option<Vec<String>>,
+}

@@ -1,0 +1,99 @@
+//! `[agent]` and the robots' `agent = [...]`: every user program is found (a path relative to
+//! the config file, or a name on `PATH`) and executable when the config is loaded, so that
+//! `supervisor check` refuses a run whose agents could never start.
+
+use std::os::unix::fs::PermissionsExt;
+use std::path::{Path, PathBuf};
+
+use crate::config::error::{Checker, ConfigError};
+use crate::config::model::agent::{AgentProgram, UserCommand, TRANSPORT_NAMES};
+use crate::config::schema::agent::AgentSection;
+
+/// The transports a config's user programs speak (`None`: any), checked by name.
+pub(crate) fn transports(
+    ck: &Checker,
+    section: Option<&AgentSection>,
+) -> Result<Option<Vec<String>>, ConfigError> {
+    let Some(list) = section.and_then(|s| s.transports.as_ref()) else {
+        return Ok(None);
+    };
+    if list.is_empty() {
+        return Err(ck.fail("agent.transports", list, "name at least one transport"));
+    }
+    for (k, name) in list.iter().enumerate() {
+        if !TRANSPORT_NAMES.contains(&name.as_str()) {
+            return Err(ck.fail(
+                format!("agent.transports[{k}]"),
+                name,
+                format!("not a transport; the transports are {TRANSPORT_NAMES:?}"),
+            ));
+        }
+    }
+    Ok(Some(list.clone()))
+}
+
+/// Robot `robot`'s agent: its own `agent = [...]` (field `field`) if it has one, else
+/// `[agent] command`, else the built-in agent.
+pub(crate) fn program(
+    ck: &Checker,
+    section: Option<&AgentSection>,
+    own: Option<&Vec<String>>,
+    field: &str,
+    robot: u32,
+) -> Result<AgentProgram, ConfigError> {
+    let (field, argv) = match (own, section.and_then(|s| s.command.as_ref())) {
+        (Some(argv), _) => (field.to_string(), argv),
+        (None, Some(argv)) => ("agent.command".to_string(), argv),
+        (None, None) => return Ok(AgentProgram::BuiltIn),
+    };
+    let Some((written, args)) = argv.split_first() else {
+        return Err(ck.fail(
+            field,
+            argv,
+            format!("robot {robot}: give the program and its arguments"),
+        ));
+    };
+    let dir = config_dir(ck.file);
+    let program = find(written, &dir).map_err(|looked| {
+        ck.fail(
+            &field,
+            written,
+            format!("robot {robot}: agent program not found or not executable ({looked})"),
+        )
+    })?;
+    Ok(AgentProgram::Command(UserCommand {
+        written: written.clone(),
+        program,
+        args: args.to_vec(),
+        dir,
+    }))
+}
+
+/// The directory of the config file, absolute (user programs run there).
+fn config_dir(file: &Path) -> PathBuf {
+    let dir = file.parent().filter(|d| !d.as_os_str().is_empty());
+    let dir = dir.unwrap_or(Path::new("."));
+    std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf())
+}
+
+/// Finds `program`: a path (relative to `dir`) if it has a `/`, else on `PATH`. The error
+/// says where it looked.
+fn find(program: &str, dir: &Path) -> Result<PathBuf, String> {
+    if program.contains('/') {
+        let path = dir.join(program);
+        return if is_executable(&path) {
+            Ok(path)
+        } else {
+            Err(format!("looked for {}", path.display()))
+        };
+    }
+    let search = std::env::var_os("PATH").unwrap_or_default();
+    std::env::split_paths(&search)
+        .map(|d| d.join(program))
+        .find(|p| is_executable(p))
+        .ok_or_else(|| format!("looked on PATH={}", search.to_string_lossy()))
+}
+
+fn is_executable(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+}
