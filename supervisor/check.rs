@@ -3,6 +3,7 @@
 
 use swarm::analysis::certificate::{certify, Certificate};
 use swarm::analysis::sweep::{default_threads, SampleError};
+use swarm::config::model::agent::AgentProgram;
 use swarm::config::model::{Scenario, Task};
 use swarm::math::bounds::GainBound;
 
@@ -46,8 +47,24 @@ pub fn print(scn: &Scenario) {
         b.margin()
     );
     println!("  this is the paper's sufficient condition for a positive Laplacian: it excludes local maxima, not traps");
+    print_agents(scn);
     print_placement(scn);
     print_recovery(scn);
+}
+
+/// The robots that run a program of the config's instead of the built-in agent.
+fn print_agents(scn: &Scenario) {
+    for r in &scn.robots {
+        if let AgentProgram::Command(user) = &r.agent {
+            println!(
+                "  robot {} runs {} {} (in {}); the bound above concerns the paper's law, not this program's",
+                r.id,
+                user.program.display(),
+                user.args.join(" "),
+                user.dir.display()
+            );
+        }
+    }
 }
 
 /// Which robots run on which host, when the run is split.

@@ -145,7 +145,24 @@ fn with_fault_flags(
     })
 }
 
+/// Refuses (exit 2) a command that runs the paper's law in-process on a config whose
+/// robots run programs of their own.
+fn in_process_only(scn: &Scenario, command: &str) -> Result<(), ExitCode> {
+    if scn.has_user_agents() {
+        eprintln!(
+            "error: config {:?} runs agent programs of its own ([agent] or a robot's agent); \
+             `{command}` runs the paper's law in-process and cannot run them: use `supervisor run`",
+            scn.name
+        );
+        return Err(ExitCode::from(2));
+    }
+    Ok(())
+}
+
 fn simulate_command(scn: Scenario, args: SimulateArgs) -> ExitCode {
+    if let Err(code) = in_process_only(&scn, "simulate") {
+        return code;
+    }
     let out = args
         .out
         .unwrap_or_else(|| outdir::default_for(&scn.name, "sim"));
@@ -158,6 +175,10 @@ fn simulate_command(scn: Scenario, args: SimulateArgs) -> ExitCode {
 
 fn check_command(scn: Scenario, _args: CheckArgs) -> ExitCode {
     check::print(&scn);
+    if scn.has_user_agents() {
+        println!("  no certificate: it concerns the paper's law, and this config's robots run their own programs");
+        return ExitCode::SUCCESS;
+    }
     match check::print_certificate(&scn) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => failure(anyhow::Error::msg(e)),
@@ -165,6 +186,9 @@ fn check_command(scn: Scenario, _args: CheckArgs) -> ExitCode {
 }
 
 fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
+    if let Err(code) = in_process_only(&scn, "sweep") {
+        return code;
+    }
     let gains = match args.gains {
         Some(text) => match sweep::parse_gains(&text, args.log_gains) {
             Ok(g) => g,

@@ -214,7 +214,18 @@ impl<'a> Supervision<'a> {
             match self.watches[i].slot {
                 Slot::Running { .. } if exits => {
                     if let Some(status) = agent.exited() {
-                        let cause = describe_exit(status);
+                        let mut cause = describe_exit(status);
+                        if !status.success() {
+                            let tail = agent.log_tail(3);
+                            let tail = tail.trim();
+                            if !tail.is_empty() {
+                                cause.push_str(&format!(
+                                    "; its log ({}) ends: {}",
+                                    agent.log.display(),
+                                    tail.lines().collect::<Vec<_>>().join(" | ")
+                                ));
+                            }
+                        }
                         if let Some(reason) = self.down(i, cause, "exit", !status.success(), now)? {
                             return Ok(Some(reason));
                         }

@@ -50,9 +50,10 @@ struct Args {
     /// Write latency measurements (JSON) here when the world stops.
     #[arg(long)]
     measure: Option<PathBuf>,
-    /// Seconds to wait for every agent and the supervisor to connect.
-    #[arg(long, default_value_t = 30.0)]
-    connect_timeout: f64,
+    /// Seconds to wait for every agent and the supervisor to connect (default: the config's
+    /// `run.connect_timeout_s`, 30 s unless it says otherwise).
+    #[arg(long)]
+    connect_timeout: Option<f64>,
 }
 
 fn main() -> ExitCode {
@@ -73,7 +74,10 @@ fn run(args: &Args) -> anyhow::Result<()> {
     swarm::ops::rlimit::raise_open_files(4 * scn.robots.len() as u64 + 64)?;
     let node = swarm::transport::iox::node(&args.namespace, "world")?;
     let stop = swarm::transport::iox::stop_requested;
-    let timeout = Duration::from_secs_f64(args.connect_timeout);
+    let timeout = args
+        .connect_timeout
+        .map(Duration::from_secs_f64)
+        .unwrap_or(scn.connect_timeout);
     let mut measure = measure::Measurements::default();
     // Every control-loop service or socket first, the state service last: its existence
     // tells the supervisor that the world is ready for agents.

@@ -32,6 +32,8 @@ struct AgentPorts {
 /// The world's iceoryx2 ports for every agent.
 pub struct ShmPorts {
     agents: Vec<AgentPorts>,
+    /// The robots' ids, in index order (for messages).
+    ids: Vec<u32>,
     /// Event path only: the world's wake event.
     world_wake: Option<(Listener<ipc::Service>, EventService)>,
 }
@@ -102,7 +104,11 @@ impl ShmPorts {
         } else {
             None
         };
-        Ok(Self { agents, world_wake })
+        Ok(Self {
+            agents,
+            ids: scn.robots.iter().map(|r| r.id).collect(),
+            world_wake,
+        })
     }
 }
 
@@ -213,7 +219,7 @@ impl WorldLink for ShmLink<'_> {
                 return Ok(true);
             }
             if start.elapsed() > timeout {
-                let missing: Vec<usize> = (0..self.ports.agents.len())
+                let missing: Vec<u32> = (0..self.ports.agents.len())
                     .filter(|&i| {
                         self.ports.agents[i]
                             .command_service
@@ -221,8 +227,9 @@ impl WorldLink for ShmLink<'_> {
                             .number_of_publishers()
                             == 0
                     })
+                    .map(|i| self.ports.ids[i])
                     .collect();
-                bail!("agents did not connect within {timeout:?}; without a command publisher (indices): {missing:?}");
+                bail!("agents did not connect within {timeout:?}: robots {missing:?} never opened their command publisher");
             }
             if stop() {
                 return Ok(false);

@@ -114,7 +114,8 @@ impl WorldLink for UdsLink {
         let mut missing = seen.len();
         while missing > 0 {
             if start.elapsed() > timeout {
-                bail!("{missing} agents did not say hello within {timeout:?}");
+                let silent: Vec<usize> = (0..seen.len()).filter(|&i| !seen[i]).collect();
+                bail!("{missing} agents did not say hello within {timeout:?} (robot indices {silent:?})");
             }
             if stop() {
                 return Ok(false);

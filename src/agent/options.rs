@@ -26,6 +26,19 @@ pub const ENV_DT: &str = "SWARM_DT";
 /// Absolute path of the run's config file (for programs that read their own parameters).
 pub const ENV_CONFIG: &str = "SWARM_CONFIG";
 
+/// The paper's law for this robot: `navigation` or `formation`.
+pub const ENV_LAW: &str = "SWARM_LAW";
+/// The robot's attractive gain (k_a or k_i).
+pub const ENV_GAIN: &str = "SWARM_GAIN";
+/// The repulsive gain k_r.
+pub const ENV_K_R: &str = "SWARM_K_R";
+/// The join point c of r(β).
+pub const ENV_C: &str = "SWARM_C";
+/// The sensing threshold d of r(β).
+pub const ENV_D: &str = "SWARM_D";
+/// Every robot's body radius r0 (0 for the navigation robot).
+pub const ENV_ROBOT_RADIUS: &str = "SWARM_ROBOT_RADIUS";
+
 /// Where and how one agent joins its run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AgentOptions {
@@ -82,6 +95,12 @@ impl AgentOptions {
             (ENV_DT, format!("{:?}", self.dt)),
         ]
     }
+}
+
+/// Reads environment variable `name` as a `T`.
+pub(crate) fn env_value<T: FromStr>(name: &'static str) -> Result<T, AgentError> {
+    let value = std::env::var(name).map_err(|_| AgentError::MissingEnv { name })?;
+    parse(name, &value)
 }
 
 fn parse<T: FromStr>(name: &'static str, value: &str) -> Result<T, AgentError> {

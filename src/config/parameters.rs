@@ -63,7 +63,6 @@ impl Sensing {
     pub(crate) fn new(scn: &Scenario) -> Self {
         let n = scn.robots.len();
         let mut offsets = vec![Vec::new(); n];
-        let mut goal = None;
         if let Task::Formation { edges, .. } = &scn.task {
             for e in edges {
                 offsets[e.i].push((e.j, e.offset));
@@ -73,15 +72,12 @@ impl Sensing {
                 list.sort_by_key(|(j, _)| *j);
             }
         }
-        if let Task::Navigation { goal: g, .. } = &scn.task {
-            goal = Some(*g);
-        }
         Self {
             ids: scn.robots.iter().map(|r| r.id).collect(),
             offsets,
             d: scn.repulsive.d(),
             robot_radius: scn.robot_radius(),
-            goal,
+            goals: scn.robots.iter().map(|r| r.goal).collect(),
             obstacles: scn
                 .obstacles()
                 .iter()

@@ -21,7 +21,8 @@ pub(crate) struct Sensing {
     pub(crate) offsets: Vec<Vec<(usize, Vector2<f64>)>>,
     pub(crate) d: f64,
     pub(crate) robot_radius: f64,
-    pub(crate) goal: Option<Point2<f64>>,
+    /// Each robot's goal, if it has one (sent in its header).
+    pub(crate) goals: Vec<Option<Point2<f64>>>,
     pub(crate) obstacles: Vec<(Point2<f64>, f64)>,
 }
 
@@ -121,12 +122,12 @@ impl Sensing {
                 offset: [c.x, c.y],
             });
         }
-        let goal = self.goal.unwrap_or_else(Point2::origin);
+        let goal = self.goals[i].unwrap_or_else(Point2::origin);
         ObservationHeader {
             tick,
             position: [q.x, q.y],
             goal: [goal.x, goal.y],
-            has_goal: u32::from(self.goal.is_some()),
+            has_goal: u32::from(self.goals[i].is_some()),
             entries: out.len() as u32,
             sent_ns: 0,
         }

@@ -119,7 +119,7 @@ mod tests {
             offsets,
             d: 0.3,
             robot_radius: 0.05,
-            goal: None,
+            goals: vec![None; n],
             obstacles: Vec::new(),
         };
         let mut grid = SensingGrid::new(sensing.reach());

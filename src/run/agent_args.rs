@@ -6,25 +6,14 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::agent::{enum_name, AgentOptions, ENV_CONFIG};
+use crate::agent::{
+    enum_name, AgentOptions, ENV_C, ENV_CONFIG, ENV_D, ENV_GAIN, ENV_K_R, ENV_LAW, ENV_ROBOT_RADIUS,
+};
 use crate::config::model::agent::AgentProgram;
 use crate::config::model::Scenario;
 use crate::math::control::{Law, PaperLaw};
 use crate::transport::link::{Transport, WaitMode};
 use crate::transport::namespace::Namespace;
-
-/// The paper's law for this robot: `navigation` or `formation`.
-pub const ENV_LAW: &str = "SWARM_LAW";
-/// The robot's attractive gain (k_a or k_i).
-pub const ENV_GAIN: &str = "SWARM_GAIN";
-/// The repulsive gain k_r.
-pub const ENV_K_R: &str = "SWARM_K_R";
-/// The join point c of r(β).
-pub const ENV_C: &str = "SWARM_C";
-/// The sensing threshold d of r(β).
-pub const ENV_D: &str = "SWARM_D";
-/// Every robot's body radius r0 (0 for the navigation robot).
-pub const ENV_ROBOT_RADIUS: &str = "SWARM_ROBOT_RADIUS";
 
 /// One agent process to start.
 #[derive(Debug, Clone, PartialEq)]

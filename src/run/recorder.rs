@@ -181,10 +181,11 @@ impl Recorder {
             })
             .collect();
         let labels: Vec<String> = self.scn.robots.iter().map(|r| r.id.to_string()).collect();
-        let goal = match &self.scn.task {
-            Task::Navigation { goal, .. } => Some([goal.x, goal.y]),
-            Task::Formation { .. } => None,
-        };
+        let goal = self
+            .scn
+            .robots
+            .iter()
+            .find_map(|r| r.goal.map(|g| [g.x, g.y]));
         let targets: Vec<[f64; 2]> = self
             .scn
             .formation_targets()

@@ -97,6 +97,8 @@ pub(crate) struct Judge {
     hold_ticks: u64,
     max_ticks: u64,
     ids: Vec<u32>,
+    /// Each robot's goal, if it has one.
+    goals: Vec<Option<Point2<f64>>>,
     reached_for: u64,
     still_for: u64,
     measures: Measures,
@@ -114,6 +116,7 @@ impl Judge {
             hold_ticks: scn.hold_ticks(),
             max_ticks: scn.max_ticks,
             ids: scn.robots.iter().map(|r| r.id).collect(),
+            goals: scn.robots.iter().map(|r| r.goal).collect(),
             reached_for: 0,
             still_for: 0,
             measures: Measures {
@@ -163,14 +166,22 @@ impl Judge {
         }
     }
 
-    /// Distance to goal, or the largest formation error ‖q_i − q_j − c_ij‖.
+    /// Distance to goal, or the largest formation error ‖q_i − q_j − c_ij‖ (and a leader's
+    /// distance to its goal, when a formation robot has one).
     fn error(&self) -> f64 {
         match &self.task {
             Task::Navigation { goal, .. } => (self.positions[0] - goal).norm(),
-            Task::Formation { edges, .. } => edges
-                .iter()
-                .map(|e| (self.positions[e.i] - self.positions[e.j] - e.offset).norm())
-                .fold(0.0, f64::max),
+            Task::Formation { edges, .. } => {
+                let formation = edges
+                    .iter()
+                    .map(|e| (self.positions[e.i] - self.positions[e.j] - e.offset).norm())
+                    .fold(0.0, f64::max);
+                self.goals
+                    .iter()
+                    .zip(&self.positions)
+                    .filter_map(|(goal, q)| goal.map(|g| (q - g).norm()))
+                    .fold(formation, f64::max)
+            }
         }
     }
 
@@ -188,8 +199,22 @@ impl Judge {
                 }
                 None
             }
-            Task::Formation { robot_radius, .. } => {
+            Task::Formation {
+                robot_radius,
+                obstacles,
+                ..
+            } => {
                 let mut hit = None;
+                for (i, q) in self.positions.iter().enumerate() {
+                    for (k, o) in obstacles.iter().enumerate() {
+                        // A body touching an obstacle (min_separation stays the robots'
+                        // centre distance, as for every formation).
+                        let clearance = (q - o.center).norm() - o.radius - robot_radius;
+                        if clearance <= 0.0 && hit.is_none() {
+                            hit = Some(format!("robot {} and obstacle {k}", self.ids[i]));
+                        }
+                    }
+                }
                 for j in 0..self.positions.len() {
                     for i in 0..j {
                         let dist: f64 = (self.positions[i] - self.positions[j]).norm();

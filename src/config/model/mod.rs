@@ -31,6 +31,8 @@ pub struct Robot {
     pub start: Point2<f64>,
     /// Attractive gain: k_a for navigation, k_i for formation.
     pub gain: f64,
+    /// Its goal: the navigation goal, or a formation leader's (sent in its observations).
+    pub goal: Option<Point2<f64>>,
     /// The program its agent runs.
     pub agent: crate::config::model::agent::AgentProgram,
 }
@@ -64,6 +66,9 @@ pub enum Task {
         edges: Vec<Edge>,
         /// A position per robot realising every offset, centroid at the origin.
         shape: Vec<Vector2<f64>>,
+        /// Obstacles (only when every robot runs a program of its own: law (8) has no
+        /// obstacle term).
+        obstacles: Vec<Obstacle>,
     },
 }
 
@@ -91,6 +96,8 @@ pub struct Scenario {
     pub max_ticks: u64,
     /// Lockstep deadline per tick.
     pub deadline: Duration,
+    /// How long the world waits for every agent to connect.
+    pub connect_timeout: Duration,
     /// Saturation speed (infinite when unlimited).
     pub(crate) speed_limit: f64,
     /// r(β).
@@ -128,11 +135,20 @@ impl Scenario {
         ((self.tolerances.hold_time / self.dt).ceil() as u64).max(1)
     }
 
-    /// The formation's target positions: start centroid plus shape (exact for equal gains).
+    /// The formation's target positions: start centroid plus shape (exact for equal gains
+    /// under law (8)), or, when a robot has a goal (a leader), the shape placed on it.
     pub(crate) fn formation_targets(&self) -> Option<Vec<Point2<f64>>> {
         let Task::Formation { shape, .. } = &self.task else {
             return None;
         };
+        if let Some((k, goal)) = self
+            .robots
+            .iter()
+            .enumerate()
+            .find_map(|(k, r)| r.goal.map(|g| (k, g)))
+        {
+            return Some(shape.iter().map(|s| goal + (s - shape[k])).collect());
+        }
         let n = self.robots.len() as f64;
         let centroid = self
             .robots
@@ -176,11 +192,10 @@ impl Scenario {
             .any(|r| r.agent != crate::config::model::agent::AgentProgram::BuiltIn)
     }
 
-    /// The obstacles (empty for formations).
+    /// The obstacles.
     pub fn obstacles(&self) -> &[Obstacle] {
         match &self.task {
-            Task::Navigation { obstacles, .. } => obstacles,
-            Task::Formation { .. } => &[],
+            Task::Navigation { obstacles, .. } | Task::Formation { obstacles, .. } => obstacles,
         }
     }
 }

@@ -33,7 +33,7 @@ pub struct ConfigFile {
     /// A single robot navigating to a goal (exclusive with `formation`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) navigation: Option<NavigationSection>,
-    /// Circular obstacles (navigation only).
+    /// Circular obstacles (in a formation only when its robots run programs of their own).
     #[serde(default)]
     pub(crate) obstacles: Vec<ObstacleSection>,
     /// N robots stabilising a formation (exclusive with `navigation`).
@@ -68,6 +68,9 @@ pub(crate) struct RunSection {
     /// Lockstep deadline for each tick's commands, in milliseconds (default: 2000).
     #[serde(default = "default_deadline_ms")]
     pub(crate) deadline_ms: u64,
+    /// Seconds the world waits for every agent to connect before the run fails (default 30).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) connect_timeout_s: Option<f64>,
     /// Speeds above this are saturated by the world (default: no limit).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) speed_limit: Option<f64>,
@@ -149,6 +152,10 @@ pub(crate) struct RobotSection {
     /// This robot's gain k_i (default: `formation.gain`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) gain: Option<f64>,
+    /// A goal for this robot (a leader), besides its offsets; only for a robot that runs a
+    /// program of the config's (law (8) has no goal term).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) goal: Option<[f64; 2]>,
     /// This robot's agent program and arguments (default: `[agent] command`, else the
     /// built-in agent).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -7,13 +7,15 @@ use nalgebra::Vector2;
 
 use super::MAX_ROBOTS;
 use crate::config::error::{Checker, ConfigError};
-use crate::config::model::{Edge, Robot, Task};
+use crate::config::model::agent::AgentProgram;
+use crate::config::model::{Edge, Obstacle, Robot, Task};
 use crate::config::schema::agent::AgentSection;
 use crate::config::schema::FormationSection;
 
 pub(super) fn formation_task(
     ck: &Checker,
     f: &FormationSection,
+    obstacles: Vec<Obstacle>,
     agent_section: Option<&AgentSection>,
 ) -> Result<(Vec<Robot>, Task), ConfigError> {
     let robot_radius = ck.positive("formation.robot_radius", f.robot_radius)?;
@@ -51,13 +53,19 @@ pub(super) fn formation_task(
             None => default_gain,
         };
         let field = format!("formation.robots[{k}].agent");
+        let goal = match r.goal {
+            Some(g) => Some(ck.point(&format!("formation.robots[{k}].goal"), g)?),
+            None => None,
+        };
         robots.push(Robot {
             id: r.id,
             start,
             gain,
+            goal,
             agent: super::agent::program(ck, agent_section, r.agent.as_ref(), &field, r.id)?,
         });
     }
+    goals_and_obstacles(ck, f, &robots, &obstacles, robot_radius)?;
     let edges = edges(ck, f, &index)?;
     let shape = shape(ck, &robots, &edges, f)?;
     for (field, positions) in [
@@ -91,8 +99,59 @@ pub(super) fn formation_task(
             robot_radius,
             edges,
             shape,
+            obstacles,
         },
     ))
+}
+
+/// Goals and obstacles in a formation: only for robots that run programs of their own (law
+/// (8) has neither term), no body touching an obstacle at start, no goal inside one.
+fn goals_and_obstacles(
+    ck: &Checker,
+    f: &FormationSection,
+    robots: &[Robot],
+    obstacles: &[Obstacle],
+    robot_radius: f64,
+) -> Result<(), ConfigError> {
+    for (k, r) in robots.iter().enumerate() {
+        let built_in = r.agent == AgentProgram::BuiltIn;
+        if built_in && r.goal.is_some() {
+            return Err(ck.fail(
+                format!("formation.robots[{k}].goal"),
+                f.robots[k].goal,
+                "law (8) has no goal term: a robot with a goal must run a program of the config's ([agent] or agent = [...])",
+            ));
+        }
+        if built_in && !obstacles.is_empty() {
+            return Err(ck.fail(
+                "obstacles",
+                obstacles.len(),
+                format!("law (8) has no obstacle term: robot {} runs the built-in agent; obstacles in a formation need every robot to run a program of the config's", r.id),
+            ));
+        }
+        for (m, o) in obstacles.iter().enumerate() {
+            if (r.start - o.center).norm() <= o.radius + robot_radius {
+                return Err(ck.fail(
+                    format!("formation.robots[{k}].start"),
+                    f.robots[k].start,
+                    format!("robot {}'s body touches obstacles[{m}]", r.id),
+                ));
+            }
+            if r.goal
+                .is_some_and(|g| (g - o.center).norm() <= o.radius + robot_radius)
+            {
+                return Err(ck.fail(
+                    format!("formation.robots[{k}].goal"),
+                    f.robots[k].goal,
+                    format!(
+                        "robot {}'s body at its goal would touch obstacles[{m}]",
+                        r.id
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn edges(

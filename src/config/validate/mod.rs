@@ -54,14 +54,8 @@ pub(crate) fn scenario(
     let (robots, task) = match (&cfg.navigation, &cfg.formation) {
         (Some(nav), None) => navigation(&ck, nav, &cfg.obstacles, cfg.agent.as_ref())?,
         (None, Some(formation)) => {
-            if !cfg.obstacles.is_empty() {
-                return Err(ck.fail(
-                    "obstacles",
-                    cfg.obstacles.len(),
-                    "obstacles are supported for navigation only; law (8) has no obstacle term",
-                ));
-            }
-            formation::formation_task(&ck, formation, cfg.agent.as_ref())?
+            let obstacles = obstacles(&ck, &cfg.obstacles)?;
+            formation::formation_task(&ck, formation, obstacles, cfg.agent.as_ref())?
         }
         (Some(_), Some(_)) => {
             return Err(ck.fail(
@@ -93,6 +87,10 @@ pub(crate) fn scenario(
         dt,
         max_ticks: cfg.run.max_ticks,
         deadline: Duration::from_millis(cfg.run.deadline_ms),
+        connect_timeout: Duration::from_secs_f64(match cfg.run.connect_timeout_s {
+            Some(s) => ck.positive("run.connect_timeout_s", s)?.min(3600.0),
+            None => 30.0,
+        }),
         speed_limit,
         repulsive,
         tolerances,
@@ -126,22 +124,7 @@ fn navigation(
     let gain = ck.positive("navigation.k_a", nav.k_a)?;
     let start = ck.point("navigation.start", nav.start)?;
     let goal = ck.point("navigation.goal", nav.goal)?;
-    let mut obstacles = Vec::with_capacity(raw_obstacles.len());
-    for (k, o) in raw_obstacles.iter().enumerate() {
-        let center = ck.point(&format!("obstacles[{k}].center"), o.center)?;
-        let radius = ck.positive(&format!("obstacles[{k}].radius"), o.radius)?;
-        for (m, other) in obstacles.iter().enumerate() {
-            let other: &Obstacle = other;
-            if (center - other.center).norm() <= radius + other.radius {
-                return Err(ck.fail(
-                    format!("obstacles[{k}].center"),
-                    o.center,
-                    format!("touches or overlaps obstacles[{m}]; the paper's obstacles are strictly disjoint"),
-                ));
-            }
-        }
-        obstacles.push(Obstacle { center, radius });
-    }
+    let obstacles = obstacles(ck, raw_obstacles)?;
     for (field, p) in [("navigation.start", start), ("navigation.goal", goal)] {
         if let Some(k) = obstacles
             .iter()
@@ -158,7 +141,32 @@ fn navigation(
         id: 1,
         start,
         gain,
+        goal: Some(goal),
         agent: agent::program(ck, agent_section, None, "agent.command", 1)?,
     };
     Ok((vec![robot], Task::Navigation { goal, obstacles }))
+}
+
+/// `[[obstacles]]`: discs, strictly disjoint.
+fn obstacles(
+    ck: &Checker,
+    raw_obstacles: &[ObstacleSection],
+) -> Result<Vec<Obstacle>, ConfigError> {
+    let mut obstacles = Vec::with_capacity(raw_obstacles.len());
+    for (k, o) in raw_obstacles.iter().enumerate() {
+        let center = ck.point(&format!("obstacles[{k}].center"), o.center)?;
+        let radius = ck.positive(&format!("obstacles[{k}].radius"), o.radius)?;
+        for (m, other) in obstacles.iter().enumerate() {
+            let other: &Obstacle = other;
+            if (center - other.center).norm() <= radius + other.radius {
+                return Err(ck.fail(
+                    format!("obstacles[{k}].center"),
+                    o.center,
+                    format!("touches or overlaps obstacles[{m}]; the paper's obstacles are strictly disjoint"),
+                ));
+            }
+        }
+        obstacles.push(Obstacle { center, radius });
+    }
+    Ok(obstacles)
 }

@@ -165,6 +165,18 @@ fn fault(
             format!("must be below run.max_ticks = {max_ticks}"),
         ));
     }
+    if f.kind.is_bad_commands()
+        && robots[robot].agent != crate::config::model::agent::AgentProgram::BuiltIn
+    {
+        return Err(ck.fail(
+            format!("{field}.kind"),
+            f.kind.name(),
+            format!(
+                "robot {} runs a program of the config's; only the built-in agent can be made to send bad commands",
+                robots[robot].id
+            ),
+        ));
+    }
     let ticks = match (f.kind.is_bad_commands(), f.ticks) {
         (true, None) => DEFAULT_BAD_TICKS,
         (true, Some(0)) => return Err(ck.fail(format!("{field}.ticks"), 0, "must be at least 1")),
