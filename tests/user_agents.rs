@@ -198,3 +198,36 @@ fn a_program_that_never_connects_fails_within_the_connect_timeout() {
     );
     sb.assert_clean();
 }
+
+#[test]
+fn a_user_program_is_restarted_after_a_kill_and_a_hang() {
+    let cfg = copy_with_examples(
+        "rendezvous.toml",
+        &[
+            (
+                "[formation]\n",
+                "[restart]\npolicy = \"on-failure\"\nmax_restarts = 3\nhang_ticks = 4\n\
+             backoff = { initial_ms = 20, factor = 2.0, cap_ms = 500 }\n\n\
+             [[faults]]\nrobot = 2\nat_tick = 100\nkind = \"kill\"\n\
+             [[faults]]\nrobot = 5\nat_tick = 300\nkind = \"stop\"\n\n[formation]\n",
+            ),
+            ("max_ticks = 5000\n", "max_ticks = 5000\ndeadline_ms = 25\n"),
+        ],
+    );
+    let mut sb = Sandbox::new("user-restarts");
+    let done = sb.run(&["run", cfg.arg()]);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "converged");
+    let faults = report["faults"].as_array().unwrap();
+    assert_eq!(faults.len(), 2, "{faults:#?}");
+    for fault in faults {
+        assert_eq!(fault["result"], "recovered", "{fault:#}");
+    }
+    // The restarted processes are the user's program again (their logs are its own).
+    for (id, n) in [(2, 1), (5, 1)] {
+        let log = sb.out.join(format!("logs/agent-{id}.restart{n}.log"));
+        assert!(log.exists(), "{} missing", log.display());
+    }
+    sb.assert_clean();
+}

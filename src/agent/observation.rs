@@ -59,7 +59,7 @@ impl<'a> Observation<'a> {
         (self.header.has_goal == 1).then(|| point(self.header.goal))
     }
 
-    /// Every entry, in the world's order (robots by index, then obstacles).
+    /// Every entry, in the world's order (obstacles by index, then robots by index).
     pub fn entries(&self) -> &'a [Neighbour] {
         self.entries
     }
