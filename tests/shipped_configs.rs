@@ -180,12 +180,14 @@ fn grid1024_forms_through_1024_agent_processes() {
 fn every_shipped_config_is_covered_here() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
     // The fault-injection configs are run by tests/recovery.rs, the two-host ones by
-    // tests/hosts_runs.rs, the user-controller ones by tests/user_agents.rs.
+    // tests/hosts_runs.rs, the user-controller ones by tests/user_agents.rs
+    // and tests/python_agents.rs.
     let source = [
         include_str!("shipped_configs.rs"),
         include_str!("recovery.rs"),
         include_str!("hosts_runs.rs"),
         include_str!("user_agents.rs"),
+        include_str!("python_agents.rs"),
     ]
     .concat();
     for entry in std::fs::read_dir(dir).unwrap() {

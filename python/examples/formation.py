@@ -68,4 +68,7 @@ class PaperLaw:
 
 
 if __name__ == "__main__":
-    run(PaperLaw(Settings.from_env().law))
+    law = Settings.from_env().law
+    if law is None:
+        sys.exit("formation.py: SWARM_LAW is not set (the supervisor sets it for every agent)")
+    run(PaperLaw(law))

@@ -2,8 +2,8 @@
 
 The same shape as the Rust API's ``swarm::agent::Observation``: the robot's id, the tick
 and its time, its own position, its goal if it has one, and the entries in the world's
-order (robots by index, then obstacles). Values are Python floats read from the message
-exactly as the world wrote them, so a controller computing in the Rust order of
+order (obstacles by index, then robots by index). Values are Python floats read from the
+message exactly as the world wrote them, so a controller computing in the Rust order of
 operations gets the Rust agent's bits.
 """
 
@@ -77,7 +77,7 @@ class Observation:
         self.position = position
         #: The navigation goal ``(x, y)``, or None for a formation robot.
         self.goal = goal
-        #: Every entry, in the world's order (robots by index, then obstacles).
+        #: Every entry, in the world's order (obstacles by index, then robots by index).
         self.entries = entries
         #: CLOCK_MONOTONIC ns when the world sent it (latency only).
         self.sent_ns = sent_ns

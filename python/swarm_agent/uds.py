@@ -50,15 +50,15 @@ class UdsLink:
             raise ConnectError(f"robot {robot_id}: hello to {self.world}: {e}") from e
 
     def serve(self, answer: Callable, stopped: Callable[[], bool]) -> None:
-        """Answers observation datagrams until ``stopped()`` or the world's socket is gone."""
+        """Answers observation datagrams until ``stopped()`` or the world stops."""
         buf = bytearray(MAX_DATAGRAM)
         view = memoryview(buf)
         while not stopped():
             try:
                 n = self.sock.recv_into(buf)
             except (socket.timeout, InterruptedError):
-                if not os.path.exists(self.world):
-                    return  # the world stopped and its socket went with it
+                if self._world_gone():
+                    return
                 continue
             except OSError as e:
                 raise LinkError(f"robot {self.robot}: receive on {self.path}: {e}") from e
@@ -70,9 +70,24 @@ class UdsLink:
             try:
                 self.sock.sendto(encode_command(self.index, command), self.world)
             except OSError as e:
-                if e.errno in (errno.ENOENT, errno.ECONNREFUSED) and stopped():
+                gone = e.errno in (errno.ENOENT, errno.ECONNREFUSED)
+                if gone and (stopped() or self._world_gone()):
                     return
                 raise LinkError(f"robot {self.robot}: send command to {self.world}: {e}") from e
+
+    def _world_gone(self) -> bool:
+        """Whether nobody listens on the world's socket any more (it stopped): a connect
+        of a fresh datagram socket is refused, and nothing is sent to a live world."""
+        probe = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        try:
+            probe.connect(self.world)
+        except (ConnectionRefusedError, FileNotFoundError):
+            return True
+        except OSError:
+            return False
+        finally:
+            probe.close()
+        return False
 
     def close(self) -> None:
         """Closes the socket (its file stays, as the Rust agent's does: a successor's bind

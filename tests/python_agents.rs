@@ -1,0 +1,233 @@
+//! Python agents (python/swarm_agent over the iceoryx2 Python bindings) through the real
+//! world and supervisor: the paper's law in Python gives the Rust agents' trajectory byte for
+//! byte, on both transports it speaks; Python, Rust-example and built-in agents mix in one
+//! run; a Python program that opens its port with the wrong type is refused by iceoryx2's
+//! type check and named; NaN from Python is contained like NaN from Rust.
+//!
+//! Needs `python/.venv` (README: "Writing your own controller"). Without it each test says
+//! so and returns, unless `SWARM_REQUIRE_PYTHON` is set (CI sets it), where it fails.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::{config, edit, trajectory, ConfigCopy, Sandbox};
+
+/// The venv's Python, or `None` (after saying why) when it is not set up.
+fn python() -> Option<PathBuf> {
+    let python = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python/.venv/bin/python");
+    if python.exists() {
+        return Some(python);
+    }
+    let why = format!(
+        "{} is missing: python3 -m venv python/.venv && python/.venv/bin/pip install -r python/requirements.txt",
+        python.display()
+    );
+    assert!(std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(), "{why}");
+    eprintln!("skipped: {why}");
+    None
+}
+
+/// A path inside the repository, quoted for TOML.
+fn repo(path: &str) -> String {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path);
+    format!("{:?}", p.display().to_string())
+}
+
+/// Runs `cfg` with `args` and returns the sandbox (exit code checked against `code`).
+fn run(tag: &str, cfg: &str, args: &[&str], code: i32) -> Sandbox {
+    let mut sb = Sandbox::new(tag);
+    let mut all = vec!["run", cfg];
+    all.extend(args);
+    let done = sb.run(&all);
+    assert_eq!(done.code, code, "{tag}: {}\n{}", done.stdout, done.stderr);
+    sb
+}
+
+fn same_trajectory(a: &Sandbox, b: &Sandbox) -> bool {
+    std::fs::read(a.out.join("trajectory.csv")).unwrap()
+        == std::fs::read(b.out.join("trajectory.csv")).unwrap()
+}
+
+#[test]
+fn the_paper_law_in_python_gives_the_rust_trajectory_byte_for_byte() {
+    if python().is_none() {
+        return;
+    }
+    let rust = run(
+        "py-ref",
+        config("paper-fig2-d-large.toml").to_str().unwrap(),
+        &[],
+        0,
+    );
+    let shipped = config("paper-fig2-python.toml");
+    for transport in ["iceoryx2-events", "uds"] {
+        let sb = run(
+            &format!("py-{transport}"),
+            shipped.to_str().unwrap(),
+            &["--transport", transport],
+            0,
+        );
+        assert_eq!(sb.report()["outcome"]["verdict"], "converged");
+        assert!(
+            same_trajectory(&sb, &rust),
+            "{transport}: Python and Rust differ"
+        );
+        for agent in sb.report()["agents"].as_array().unwrap() {
+            assert_eq!(agent["exit"], "exit status: 0", "{agent}");
+        }
+        sb.assert_clean();
+    }
+    // The default transport is one the config's agents speak; the futex path is refused.
+    let sb = run("py-default", shipped.to_str().unwrap(), &[], 0);
+    assert!(same_trajectory(&sb, &rust));
+    let mut refused = Sandbox::new("py-futex");
+    let done = refused.run(&["run", shipped.to_str().unwrap(), "--transport", "iceoryx2"]);
+    assert_eq!(done.code, 2, "{}", done.stderr);
+    assert!(done.stderr.contains("agent.transports"), "{}", done.stderr);
+    rust.assert_clean();
+}
+
+#[test]
+fn python_rust_example_and_built_in_agents_mix_in_one_run() {
+    let Some(python) = python() else { return };
+    let python = format!("{:?}", python.display().to_string());
+    let paper_law = PathBuf::from(env!("CARGO_BIN_EXE_supervisor"))
+        .with_file_name("examples")
+        .join("paper_law");
+    let text = std::fs::read_to_string(config("paper-fig2-d-large.toml")).unwrap();
+    let text = edit(
+        &text,
+        "id = 2\n",
+        &format!(
+            "id = 2\nagent = [{python}, {}]\n",
+            repo("python/examples/formation.py")
+        ),
+    );
+    let text = edit(
+        &text,
+        "id = 3\n",
+        &format!("id = 3\nagent = [{:?}]\n", paper_law.display().to_string()),
+    );
+    let text = edit(
+        &text,
+        "[formation]\n",
+        "[agent]\ntransports = [\"iceoryx2-events\", \"uds\"]\n\n[formation]\n",
+    );
+    let mixed = ConfigCopy::write("paper-fig2-mixed.toml", &text);
+    let rust = run(
+        "mix-ref",
+        config("paper-fig2-d-large.toml").to_str().unwrap(),
+        &[],
+        0,
+    );
+    let sb = run("mix", mixed.arg(), &[], 0);
+    assert!(
+        same_trajectory(&sb, &rust),
+        "a mixed swarm must move as the built-in one"
+    );
+    sb.assert_clean();
+    rust.assert_clean();
+}
+
+#[test]
+fn a_python_port_of_the_wrong_type_is_refused_and_named() {
+    let Some(python) = python() else { return };
+    let python = format!("{:?}", python.display().to_string());
+    let cfg = ConfigCopy::edited(
+        "paper-fig2-d-large.toml",
+        &[
+            (
+                "id = 2\n",
+                &format!(
+                    "id = 2\nagent = [{python}, {}]\n",
+                    repo("tests/fixtures/wrong_command_type.py")
+                ),
+            ),
+            (
+                "[formation]\n",
+                "[agent]\ntransports = [\"iceoryx2-events\"]\n\n[formation]\n",
+            ),
+        ],
+    );
+    let sb = run("py-wrong-type", cfg.arg(), &[], 3);
+    let summary = sb.report()["summary"]
+        .as_str()
+        .unwrap_or_default()
+        .to_string();
+    assert!(
+        summary.contains("robot 2") && summary.contains("IncompatibleTypes"),
+        "{summary}"
+    );
+    sb.assert_clean();
+}
+
+#[test]
+fn nan_from_python_is_rejected_and_the_robot_holds_still() {
+    let Some(python) = python() else { return };
+    let python = format!("{:?}", python.display().to_string());
+    let program = format!(
+        "import sys; sys.path.insert(0, {}); from swarm_agent import run; run(lambda obs: (float('nan'), 0.0))",
+        repo("python")
+    );
+    let cfg = ConfigCopy::edited(
+        "paper-fig2-d-large.toml",
+        &[
+            ("max_ticks = 100000", "max_ticks = 300"),
+            (
+                "id = 2\n",
+                &format!("id = 2\nagent = [{python}, \"-c\", {program:?}]\n"),
+            ),
+            (
+                "[formation]\n",
+                "[agent]\ntransports = [\"iceoryx2-events\"]\n\n[formation]\n",
+            ),
+        ],
+    );
+    let sb = run("py-nan", cfg.arg(), &[], 1);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "timeout");
+    assert_eq!(
+        report["rejected_commands"], report["ticks"],
+        "every robot-2 command rejected"
+    );
+    let rows = trajectory(&sb.out);
+    let robot2: Vec<_> = rows.iter().filter(|r| r.id == 2).collect();
+    assert!(
+        rows.iter().all(|r| r.x.is_finite() && r.y.is_finite())
+            && robot2
+                .iter()
+                .all(|r| r.x == robot2[0].x && r.y == robot2[0].y),
+        "robot 2 must hold still and nothing may become non-finite"
+    );
+    sb.assert_clean();
+}
+
+#[test]
+fn a_twenty_line_python_rendezvous_matches_the_rust_example() {
+    if python().is_none() {
+        return;
+    }
+    let rust = run(
+        "rv-rust",
+        config("rendezvous.toml").to_str().unwrap(),
+        &["--transport", "iceoryx2-events"],
+        0,
+    );
+    let sb = run(
+        "rv-python",
+        config("rendezvous-python.toml").to_str().unwrap(),
+        &[],
+        0,
+    );
+    assert_eq!(sb.report()["outcome"]["verdict"], "converged");
+    for file in ["report.json", "trajectory.svg"] {
+        assert!(sb.out.join(file).exists(), "{file} missing");
+    }
+    assert!(
+        same_trajectory(&sb, &rust),
+        "Python and Rust rendezvous differ"
+    );
+    sb.assert_clean();
+    rust.assert_clean();
+}
