@@ -34,6 +34,8 @@ pub struct BenchOptions {
     /// Observation sizes (entries) for the payload sweep: one robot sensing that many
     /// obstacles, lockstep.
     pub payloads: Vec<usize>,
+    /// The repository's `python/` folder, when Python agent rows are asked for.
+    pub python: Option<PathBuf>,
 }
 
 /// One measured case.
@@ -51,6 +53,8 @@ pub struct BenchRow {
     pub(crate) payload_bytes: usize,
     /// Number of agents.
     pub(crate) agents: usize,
+    /// Which agent program answered: `built-in` or `python`.
+    pub(crate) agent: &'static str,
     /// Ticks measured.
     pub(crate) ticks: u64,
     /// Commands missed or stale, over commands expected.
@@ -87,9 +91,20 @@ pub struct BenchRow {
     pub(crate) machine: Machine,
 }
 
+impl BenchRow {
+    /// The row's case label, e.g. `iceoryx2-event` or `iceoryx2-events-event-python`.
+    pub fn label(&self) -> String {
+        let base = name(self.transport, self.wait);
+        match self.agent {
+            "built-in" => base,
+            agent => format!("{base}-{agent}"),
+        }
+    }
+}
+
 /// A config with `n` robots that never converges within `ticks`: a ring formation (or, for
 /// one robot, a navigation to a goal far away), so every tick carries real work.
-fn workload(n: usize, ticks: u64) -> String {
+pub(crate) fn workload(n: usize, ticks: u64) -> String {
     let head = format!(
         "version = 1\ndescription = \"bench workload, {n} robots\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\n[repulsive]\nk_r = 1e-6\nd = 0.01\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n"
     );
@@ -140,7 +155,7 @@ pub fn name(t: BenchTransport, w: WaitMode) -> String {
 }
 
 /// The namespace of case `k`: derived from the base if one was given, else unique.
-fn derived(opts: &BenchOptions, k: usize) -> Namespace {
+pub(crate) fn derived(opts: &BenchOptions, k: usize) -> Namespace {
     match &opts.namespace {
         Some(base) => Namespace {
             prefix: format!("{}b{k}_", base.prefix),
@@ -278,6 +293,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
         }
     }
     payload_sweep(opts, &machine, &mut rows)?;
+    crate::bench_python::cases(opts, &machine, &mut rows)?;
     crate::bench_floor::fractions(&mut rows);
     write_json(&opts.out.join("bench.json"), &rows)?;
     bench_output::write_csv(&opts.out.join("bench.csv"), &rows)?;
@@ -286,7 +302,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     Ok(rows)
 }
 
-fn case(
+pub(crate) fn case(
     scn: &Scenario,
     config: &Path,
     n: usize,
@@ -345,6 +361,7 @@ fn case(
         payload_entries: 0,
         payload_bytes: 0,
         agents: n,
+        agent: "built-in",
         ticks: m["ticks"].as_u64().unwrap_or(0),
         miss_fraction: m["miss_fraction"].as_f64().unwrap_or(0.0),
         jitter_us: m["jitter_us"].clone(),

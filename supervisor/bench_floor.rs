@@ -50,6 +50,7 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
         payload_entries: 0,
         payload_bytes: 0,
         agents: n,
+        agent: "built-in",
         ticks,
         miss_fraction: 0.0,
         jitter_us: serde_json::Value::Null,

@@ -12,7 +12,8 @@ use crate::bench_hosts::BenchTransport;
 pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     let stats = ["min", "p50", "p90", "p99", "p999", "max"];
-    let mut header = String::from("transport,wait,agents,ticks,ticks_per_second,floor_fraction");
+    let mut header =
+        String::from("transport,wait,agent,agents,ticks,ticks_per_second,floor_fraction");
     for what in ["tick_us", "to_agent_us", "compute_us", "to_world_us"] {
         for s in stats {
             header += &format!(",{what}_{s}");
@@ -22,9 +23,10 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     writeln!(out, "{header}")?;
     for r in rows {
         let mut line = format!(
-            "{},{},{},{},{:.1},{:.4}",
+            "{},{},{},{},{},{:.1},{:.4}",
             r.transport.label(),
             name(r.transport, r.wait).rsplit('-').next().unwrap_or(""),
+            r.agent,
             r.agents,
             r.ticks,
             r.ticks_per_second,
@@ -62,16 +64,13 @@ fn is_scaling(r: &BenchRow) -> bool {
 pub fn plots(out: &Path, rows: &[BenchRow]) -> Result<()> {
     let rows: Vec<BenchRow> = rows.iter().filter(|r| is_scaling(r)).cloned().collect();
     let rows = rows.as_slice();
-    let mut names: Vec<String> = rows.iter().map(|r| name(r.transport, r.wait)).collect();
+    let mut names: Vec<String> = rows.iter().map(|r| r.label()).collect();
     names.dedup();
     names.sort();
     names.dedup();
     let mut scaling = Vec::new();
     for n in &names {
-        let of: Vec<&BenchRow> = rows
-            .iter()
-            .filter(|r| &name(r.transport, r.wait) == n)
-            .collect();
+        let of: Vec<&BenchRow> = rows.iter().filter(|r| &r.label() == n).collect();
         for (stat, label) in [("p50", "p50"), ("p99", "p99")] {
             scaling.push(Series {
                 label: format!("{n} {label}"),
@@ -90,7 +89,7 @@ pub fn plots(out: &Path, rows: &[BenchRow]) -> Result<()> {
     let cdf: Vec<Series> = rows
         .iter()
         .map(|r| Series {
-            label: format!("{} N={}", name(r.transport, r.wait), r.agents),
+            label: format!("{} N={}", r.label(), r.agents),
             points: r.tick_cdf.clone(),
         })
         .collect();
@@ -105,7 +104,7 @@ pub fn print_table(rows: &[BenchRow], m: &Machine) {
         m.cpu, m.cores, m.kernel, m.profile
     );
     println!(
-        "{:<22} {:>6} {:>10} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9}",
+        "{:<28} {:>6} {:>10} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>9} {:>9}",
         "transport",
         "agents",
         "ticks/s",
@@ -123,8 +122,8 @@ pub fn print_table(rows: &[BenchRow], m: &Machine) {
     );
     for r in rows.iter().filter(|r| is_scaling(r)) {
         println!(
-            "{:<22} {:>6} {:>10.0} {:>5.0}% {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>10.1} {:>9.1} {:>9.1}",
-            name(r.transport, r.wait),
+            "{:<28} {:>6} {:>10.0} {:>5.0}% {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>10.1} {:>9.1} {:>9.1}",
+            r.label(),
             r.agents,
             r.ticks_per_second,
             100.0 * r.floor_fraction.unwrap_or(f64::NAN),
@@ -165,17 +164,12 @@ pub fn print_table(rows: &[BenchRow], m: &Machine) {
             q(&r.jitter_us, "p99")
         );
     }
-    let mut keys: Vec<(String, usize)> = realtime
-        .iter()
-        .map(|r| (name(r.transport, r.wait), r.agents))
-        .collect();
+    let mut keys: Vec<(String, usize)> = realtime.iter().map(|r| (r.label(), r.agents)).collect();
     keys.dedup();
     for (label, n) in keys {
         let best = realtime
             .iter()
-            .filter(|r| {
-                name(r.transport, r.wait) == label && r.agents == n && r.miss_fraction < 0.001
-            })
+            .filter(|r| r.label() == label && r.agents == n && r.miss_fraction < 0.001)
             .map(|r| r.rate_hz)
             .fold(None, |a: Option<f64>, b| Some(a.map_or(b, |a| a.max(b))));
         match best {

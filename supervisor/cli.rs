@@ -180,12 +180,29 @@ pub struct BenchArgs {
     /// Skip the payload sweep.
     #[arg(long)]
     pub no_payload: bool,
+    /// Agent programs, comma-separated: `python` adds rows of the paper's law in Python
+    /// (python/examples/formation.py) beside the built-in agent's, at 1 and 16 agents, on
+    /// iceoryx2-events.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![BenchAgent::BuiltIn])]
+    pub agent: Vec<BenchAgent>,
+    /// The repository's python/ folder (with its .venv), for `--agent python`.
+    #[arg(long, default_value = "python")]
+    pub python_dir: PathBuf,
     /// iceoryx2 prefix base for the cases (each adds `b<k>_`; default: unique ones).
     #[arg(long, requires = "iox_root")]
     pub iox_prefix: Option<String>,
     /// iceoryx2 root base for the cases (each adds `-b<k>`).
     #[arg(long, requires = "iox_prefix")]
     pub iox_root: Option<PathBuf>,
+}
+
+/// Which agent programs `bench` measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchAgent {
+    /// The built-in `agent` binary (every case).
+    BuiltIn,
+    /// The paper's law in Python, beside the built-in agent at 1 and 16 agents.
+    Python,
 }
 
 /// Remove the iceoryx2 files of dead runs (a SIGKILLed supervisor, a lost machine); live

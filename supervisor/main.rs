@@ -11,6 +11,7 @@ mod bench_floor;
 mod bench_hosts;
 mod bench_machine;
 mod bench_output;
+mod bench_python;
 mod bridge;
 mod check;
 mod children;
@@ -244,6 +245,10 @@ fn bench_command(args: BenchArgs) -> ExitCode {
         } else {
             args.payload
         },
+        python: args
+            .agent
+            .contains(&cli::BenchAgent::Python)
+            .then_some(args.python_dir),
     };
     let most = opts.agents.iter().max().copied().unwrap_or(1) as u64;
     if let Err(e) = swarm::ops::rlimit::raise_open_files(8 * most + 256) {

@@ -167,3 +167,54 @@ fn real_time_mode_counts_a_slow_agents_commands_as_stale() {
     );
     sb.assert_clean();
 }
+
+#[test]
+fn bench_adds_python_rows_beside_the_built_in_agent() {
+    let python = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("python");
+    if !python.join(".venv/bin/python").exists() {
+        assert!(
+            std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(),
+            "python/.venv is missing"
+        );
+        eprintln!("skipped: python/.venv is missing (see the README's Python set-up)");
+        return;
+    }
+    let mut sb = Sandbox::new("bench-python");
+    let out = sb.out.to_str().unwrap().to_string();
+    let done = sb.run(&[
+        "bench",
+        "--agents",
+        "1",
+        "--ticks",
+        "30",
+        "--transport",
+        "iceoryx2",
+        "--wait",
+        "event",
+        "--no-realtime",
+        "--no-payload",
+        "--agent",
+        "built-in,python",
+        "--python-dir",
+        python.to_str().unwrap(),
+        "--out",
+        &out,
+    ]);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sb.out.join("bench.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    for n in [1, 16] {
+        for agent in ["built-in", "python"] {
+            let row = rows
+                .iter()
+                .find(|r| {
+                    r["agent"] == agent && r["agents"] == n && r["transport"] == "iceoryx2-events"
+                })
+                .unwrap_or_else(|| panic!("no {agent} row at {n} agents"));
+            assert_eq!(row["ticks"], 30, "{row}");
+            assert_eq!(row["deadline_misses"], 0, "{row}");
+        }
+    }
+    sb.assert_clean();
+}
