@@ -33,7 +33,18 @@ fn copy_config(name: &str, edits: &[(&str, &str)]) -> ConfigCopy {
 /// Runs shipped config `split` over two hosts and `single` on one, and checks the verdict,
 /// the byte-identical trajectory, the report and that nothing is left behind.
 fn split_matches_one_host(split: &str, single: &str) {
-    let path = copy_config(split, &[]);
+    split_with_edits_matches_one_host(split, &[], single, |_| {});
+}
+
+/// [`split_matches_one_host`] with `edits` applied to the split config, and `check` of host
+/// b's daemon after the run.
+fn split_with_edits_matches_one_host(
+    split: &str,
+    edits: &[(&str, &str)],
+    single: &str,
+    check: impl FnOnce(&Daemon),
+) {
+    let path = copy_config(split, edits);
     let mut sb = Sandbox::new("split");
     let mut daemon = Daemon::start(&sb, path.path(), "b", 1);
     let done = sb.run(&["run", path.arg()]);
@@ -63,6 +74,7 @@ fn split_matches_one_host(split: &str, single: &str) {
         a.len(),
         b.len()
     );
+    check(&daemon);
     assert_eq!(daemon.stop(), Some(0), "{}", daemon.text());
     let left = daemon.leftovers();
     assert!(left.is_empty(), "the daemon left {left:?}");
@@ -73,6 +85,31 @@ fn split_matches_one_host(split: &str, single: &str) {
 #[test]
 fn fig2_split_over_two_hosts_gives_the_one_host_trajectory() {
     split_matches_one_host("paper-fig2-two-hosts.toml", "paper-fig2-d-large.toml");
+}
+
+/// A robot on host b runs a program of the user's own (the paper's law on the agent API):
+/// host b's bridge starts it with the same environment, and the run moves as on one host.
+#[test]
+fn a_user_program_on_the_far_host_gives_the_one_host_trajectory() {
+    let paper_law = std::path::PathBuf::from(env!("CARGO_BIN_EXE_supervisor"))
+        .with_file_name("examples")
+        .join("paper_law");
+    assert!(paper_law.exists(), "{} is not built", paper_law.display());
+    // A shell first, so that the program's own log shows it was the one started.
+    let script = format!(
+        "echo user program for robot $SWARM_ROBOT_ID >&2; exec {}",
+        paper_law.display()
+    );
+    let line = format!("id = 3\nagent = [\"/bin/sh\", \"-c\", {script:?}]\n");
+    split_with_edits_matches_one_host(
+        "paper-fig2-two-hosts.toml",
+        &[("id = 3\n", &line)],
+        "paper-fig2-d-large.toml",
+        |daemon| {
+            let log = std::fs::read_to_string(daemon.logs().join("b-agent-3.log")).unwrap();
+            assert!(log.contains("user program for robot 3"), "{log}");
+        },
+    );
 }
 
 #[test]

@@ -67,6 +67,11 @@ impl Daemon {
         }
     }
 
+    /// The directory its agents' logs go to.
+    pub fn logs(&self) -> PathBuf {
+        self.dir.join("logs")
+    }
+
     /// Its namespace's files still in /dev/shm, and its roots still there.
     pub fn leftovers(&self) -> Vec<PathBuf> {
         namespace_files(&self.prefix, &self.root)
