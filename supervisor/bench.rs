@@ -335,6 +335,7 @@ pub(crate) fn case(
         realtime: rate.map(|r| (r, None)),
         agent_delays: Vec::new(),
         bad_agents: Vec::new(),
+        record: false,
     };
     let _far_host = match transport {
         BenchTransport::Zenoh => Some(bench_hosts::Daemon::start(config, &namespace, &dir)?),

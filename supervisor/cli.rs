@@ -28,6 +28,9 @@ pub enum Cmd {
     Run(RunArgs),
     /// Run a config in-process (no processes, same maths) and write the same files.
     Simulate(SimulateArgs),
+    /// Rebuild a run from its run.mcap (report.json, trajectory.csv, trajectory.svg) and
+    /// judge its verdict again from the recorded states.
+    Replay(ReplayArgs),
     /// Many in-process runs over starts drawn from W and a range of gains: the measured
     /// fraction that converges, the traps, and pictures.
     Sweep(SweepArgs),
@@ -60,6 +63,9 @@ pub struct RunArgs {
     /// Make every agent log each observation it receives (out/observations/agent-<id>.csv).
     #[arg(long)]
     pub record_observations: bool,
+    /// Do not write run.mcap (for benchmarks).
+    #[arg(long)]
+    pub no_record: bool,
     /// Transport of the control loop (default: iceoryx2, or the first of the config's
     /// `agent.transports`; a run split over hosts takes iceoryx2-events).
     #[arg(long, value_enum)]
@@ -105,6 +111,9 @@ pub struct SimulateArgs {
     /// Run directory (default: runs/<config>-sim-<UTC time>).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Do not write run.mcap.
+    #[arg(long)]
+    pub no_record: bool,
 }
 
 /// Many in-process runs over starts drawn from W and a range of gains: the measured
@@ -194,6 +203,16 @@ pub struct BenchArgs {
     /// iceoryx2 root base for the cases (each adds `-b<k>`).
     #[arg(long, requires = "iox_prefix")]
     pub iox_root: Option<PathBuf>,
+}
+
+/// `supervisor replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The recording (a run directory's run.mcap).
+    pub recording: PathBuf,
+    /// Where the rebuilt files go (default: replay/ beside the recording).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// Which agent programs `bench` measures.

@@ -19,6 +19,7 @@ mod clean;
 mod cli;
 mod outdir;
 mod progress;
+mod replay;
 mod run;
 mod simulate;
 mod supervision;
@@ -31,7 +32,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use cli::{BenchArgs, CheckArgs, Cli, Cmd, RunArgs, SimulateArgs, SweepArgs};
+use cli::{BenchArgs, CheckArgs, Cli, Cmd, ReplayArgs, RunArgs, SimulateArgs, SweepArgs};
 use swarm::config::model::Scenario;
 use swarm::run::report::Report;
 use swarm::transport::namespace::Namespace;
@@ -46,6 +47,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(args) => with_scenario(&args.config.clone(), |scn| sweep_command(scn, args)),
         Cmd::Check(args) => with_scenario(&args.config.clone(), |scn| check_command(scn, args)),
         Cmd::Bench(args) => bench_command(args),
+        Cmd::Replay(args) => replay_command(args),
         Cmd::Clean(args) => clean::clean(args.dry_run),
     }
 }
@@ -119,6 +121,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         realtime: args.rate.map(|r| (r, args.max_age_us)),
         agent_delays: args.agent_delay,
         bad_agents: args.bad_agent,
+        record: !args.no_record,
     };
     finished(run::run(&scn, &opts), &opts.out)
 }
@@ -169,9 +172,43 @@ fn simulate_command(scn: Scenario, args: SimulateArgs) -> ExitCode {
         .unwrap_or_else(|| outdir::default_for(&scn.name, "sim"));
     check::print(&scn);
     finished(
-        simulate::simulate(&scn, &args.config, &out).map(|(report, _)| report),
+        simulate::simulate(&scn, &args.config, &out, !args.no_record).map(|(report, _)| report),
         &out,
     )
+}
+
+fn replay_command(args: ReplayArgs) -> ExitCode {
+    let out = args
+        .out
+        .unwrap_or_else(|| replay::default_out(&args.recording));
+    let done = match replay::replay(&args.recording, &out) {
+        Ok(done) => done,
+        Err(e) => return failure(e),
+    };
+    let again = done.report.outcome.name();
+    match (&done.recorded, done.judged) {
+        (Some(recorded), true) if recorded.name() != again => {
+            eprintln!(
+                "error: the run recorded verdict {}, its states give {again}",
+                recorded.name()
+            );
+            return ExitCode::from(3);
+        }
+        (Some(recorded), true) => println!(
+            "replayed {} ticks: verdict {again}, judged again from the states (the run recorded {})",
+            done.report.ticks,
+            recorded.name()
+        ),
+        (_, false) => println!(
+            "replayed {} ticks: verdict {again} as recorded (the states alone do not decide it: the run ended for another reason)",
+            done.report.ticks
+        ),
+        (None, true) => println!(
+            "replayed {} ticks: verdict {again}, judged from the states (the recording has no verdict: was it cut short?)",
+            done.report.ticks
+        ),
+    }
+    finished(Ok(done.report), &out)
 }
 
 fn check_command(scn: Scenario, _args: CheckArgs) -> ExitCode {

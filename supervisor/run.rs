@@ -45,6 +45,8 @@ pub struct RunOptions {
     pub agent_delays: Vec<(u32, u64)>,
     /// Robots whose agents send bad commands, and which kind (nan, inf, fast).
     pub bad_agents: Vec<(u32, String)>,
+    /// Record the run into `run.mcap` (off for benchmark cases unless measured).
+    pub record: bool,
 }
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
@@ -129,7 +131,10 @@ fn drive(
     started: Instant,
 ) -> Result<Followed> {
     let node = iox::node(&opts.namespace, "supervisor")?;
-    let recorder = Recorder::create(scn, &opts.config, &opts.out)?;
+    let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
+    if opts.record {
+        recorder = recorder.with_mcap()?;
+    }
     children.push(RunChild::spawn(
         "world".into(),
         &sibling_binary("world")?,

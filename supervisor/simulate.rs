@@ -9,10 +9,18 @@ use swarm::run::recorder::{Recorder, RunFacts};
 use swarm::run::report::Report;
 use swarm::run::sim::InProcess;
 
-/// Simulates `scn` in-process into `out`.
-pub fn simulate(scn: &Scenario, config: &Path, out: &Path) -> Result<(Report, PathBuf)> {
+/// Simulates `scn` in-process into `out` (with `run.mcap` when `record`).
+pub fn simulate(
+    scn: &Scenario,
+    config: &Path,
+    out: &Path,
+    record: bool,
+) -> Result<(Report, PathBuf)> {
     let started = Instant::now();
     let mut recorder = Recorder::create(scn, config, out)?;
+    if record {
+        recorder = recorder.with_mcap()?;
+    }
     let mut swarm = InProcess::new(scn);
     let outcome = loop {
         let (tick, record) = swarm.step();

@@ -111,6 +111,7 @@ pub fn replay(
             realtime: None,
             agent_delays: Vec::new(),
             bad_agents: Vec::new(),
+            record: true,
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs

@@ -43,6 +43,9 @@ pub enum ConfigError {
 pub(crate) struct Checker<'a> {
     /// The config file the refusals name.
     pub(crate) file: &'a Path,
+    /// Whether agent programs must be found now (not when replaying a recording, which
+    /// starts no agent).
+    pub(crate) find_programs: bool,
 }
 
 impl Checker<'_> {

@@ -64,6 +64,18 @@ impl Scenario {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "run".into());
-        validate::scenario(path, name, file)
+        validate::scenario(path, name, file, true)
+    }
+
+    /// Parses and validates the config text of a run's recording (`path` names it in
+    /// errors): as [`Self::from_toml`], but agent programs are taken as written and not
+    /// looked for, since a replay starts none.
+    pub fn from_recording(path: &Path, text: &str) -> Result<Self, ConfigError> {
+        let file = parse(path, text)?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run".into());
+        validate::scenario(path, name, file, false)
     }
 }

@@ -8,6 +8,7 @@ use crate::config::model::{Scenario, Task};
 use crate::math::bounds::GainBound;
 use crate::plot::trajectory::{write_trajectory_svg, DrawnObstacle, TrajectoryPlot};
 use crate::plot::PlotError;
+use crate::run::mcap::{McapLog, McapLogError};
 use crate::run::report::{
     bound_statement, write_json, AgentReport, BoundReport, Report, TrajectoryWriter, WriteError,
 };
@@ -55,6 +56,18 @@ pub enum RecordError {
     /// `trajectory.svg` could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// `run.mcap` could not be written.
+    #[error(transparent)]
+    Mcap(#[from] McapLogError),
+    /// The config file could not be read again for the recording.
+    #[error("read {} for run.mcap", path.display())]
+    ReadConfig {
+        /// The config file.
+        path: PathBuf,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// A run in progress: the judge, the trajectory file and what the picture needs.
@@ -69,6 +82,7 @@ pub struct Recorder {
     absent: Vec<u64>,
     last: Vec<RobotState>,
     ticks: u64,
+    mcap: Option<McapLog>,
 }
 
 impl Recorder {
@@ -90,7 +104,27 @@ impl Recorder {
             absent: vec![0; n],
             last: Vec::new(),
             ticks: 0,
+            mcap: None,
         })
+    }
+
+    /// Also records the run into `run.mcap` in the output directory (see
+    /// [`crate::run::mcap`]), with the config file's text.
+    pub fn with_mcap(self) -> Result<Self, RecordError> {
+        let text = std::fs::read_to_string(&self.config_path).map_err(|source| {
+            RecordError::ReadConfig {
+                path: self.config_path.clone(),
+                source,
+            }
+        })?;
+        self.with_mcap_text(&text)
+    }
+
+    /// [`Self::with_mcap`] with the config's text given (a replay has it from the recording).
+    pub fn with_mcap_text(mut self, config_text: &str) -> Result<Self, RecordError> {
+        let path = self.out_dir.join("run.mcap");
+        self.mcap = Some(McapLog::create(&path, &self.scn, config_text)?);
+        Ok(self)
     }
 
     /// Records tick `tick` and returns the outcome once the run has ended.
@@ -98,8 +132,11 @@ impl Recorder {
         &mut self,
         tick: u64,
         robots: &[RobotState],
-    ) -> Result<Option<Outcome>, WriteError> {
+    ) -> Result<Option<Outcome>, RecordError> {
         self.writer.write_tick(tick, robots)?;
+        if let Some(mcap) = self.mcap.as_mut() {
+            mcap.tick(tick, robots)?;
+        }
         for (i, r) in robots.iter().enumerate() {
             self.paths[i].push(r.position);
             self.misses[i] += u64::from(r.status == STATUS_MISSED || r.status == STATUS_STALE);
@@ -165,6 +202,10 @@ impl Recorder {
         };
         write_json(&self.out_dir.join("report.json"), &report)?;
         self.write_svg(&report)?;
+        if let Some(mcap) = self.mcap.take() {
+            let last = self.ticks.checked_sub(1).map(|t| (t, self.last.as_slice()));
+            mcap.finish(last, &report.outcome, &report.summary, &facts.recovery)?;
+        }
         Ok(report)
     }
 

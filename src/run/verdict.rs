@@ -10,7 +10,7 @@ use crate::config::model::{Scenario, Task};
 use crate::wire::messages::{point, vector, RobotState, STATUS_ABSENT};
 
 /// How a run ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case", tag = "verdict")]
 pub enum Outcome {
     /// Goal reached, or formation formed, and every robot still, for the hold time.

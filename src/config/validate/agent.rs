@@ -54,6 +54,14 @@ pub(crate) fn program(
         ));
     };
     let dir = config_dir(ck.file);
+    if !ck.find_programs {
+        return Ok(AgentProgram::Command(UserCommand {
+            written: written.clone(),
+            program: PathBuf::from(written),
+            args: args.to_vec(),
+            dir,
+        }));
+    }
     let program = find(written, &dir).map_err(|looked| {
         ck.fail(
             &field,

@@ -53,7 +53,10 @@ pub fn placement(
     let Some(section) = section else {
         return Ok(None);
     };
-    let ck = Checker { file };
+    let ck = Checker {
+        file,
+        find_programs: true,
+    };
     if !bridge_built {
         return Err(ck.fail_shown(
             "hosts",

@@ -29,8 +29,12 @@ pub(crate) fn scenario(
     file: &Path,
     name: String,
     cfg: ConfigFile,
+    find_programs: bool,
 ) -> Result<Scenario, ConfigError> {
-    let ck = Checker { file };
+    let ck = Checker {
+        file,
+        find_programs,
+    };
     let dt = ck.positive("run.dt", cfg.run.dt)?;
     if cfg.run.max_ticks == 0 {
         return Err(ck.fail("run.max_ticks", 0, "must be at least 1"));

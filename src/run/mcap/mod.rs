@@ -1,0 +1,287 @@
+//! `run.mcap`: every run recorded in the MCAP format, for Foxglove and for `supervisor
+//! replay`. LZ4-compressed chunks; message log times are simulated time (tick · dt).
+//!
+//! Channels:
+//! - `/swarm/state` (message encoding `swarm-state`, no schema): every tick, exactly as the
+//!   world published it: the tick (u64) and one `RobotState` per robot in index order
+//!   (docs/PROTOCOL.md §3), native byte order. Exact to the bit, so a replay rebuilds
+//!   `trajectory.csv` byte for byte.
+//! - `/scene` (`foxglove.SceneUpdate`, JSON): the scenario once (obstacles, goals, formation
+//!   targets), and the robots (bodies, sensing discs, velocity arrows, ids, communication
+//!   edges) at most 50 times per simulated second and at the last tick.
+//! - `/poses` (`foxglove.PosesInFrame`, JSON): every robot's pose, at the scene's ticks.
+//! - `/log` (`foxglove.Log`, JSON): faults, restarts and the verdict.
+//! - `/swarm/config` and `/swarm/outcome` (`swarm.Text`, JSON): the config file's text and
+//!   the outcome as report.json writes it, for the replay.
+
+mod read;
+mod scene;
+mod schemas;
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use serde_json::json;
+
+pub use read::{read_recording, Recording, ReplayError};
+
+use crate::config::model::Scenario;
+use crate::run::recovery_log::RecoveryLog;
+use crate::run::verdict::Outcome;
+use crate::wire::messages::RobotState;
+
+/// Why the recording could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum McapLogError {
+    /// The file could not be created.
+    #[error("create {}", path.display())]
+    Create {
+        /// The file.
+        path: PathBuf,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The MCAP writer failed.
+    #[error("write {}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What the MCAP library said.
+        #[source]
+        source: mcap::McapError,
+    },
+}
+
+/// The channel ids of one recording.
+struct Channels {
+    state: u16,
+    scene: u16,
+    poses: u16,
+    log: u16,
+    config: u16,
+    outcome: u16,
+}
+
+/// A recording in progress.
+pub struct McapLog {
+    writer: mcap::Writer<BufWriter<File>>,
+    path: PathBuf,
+    channels: Channels,
+    scn: Scenario,
+    style: scene::SceneStyle,
+    /// The robots are drawn every this many ticks.
+    every: u64,
+    sequence: u32,
+    last_drawn: Option<u64>,
+    buf: Vec<u8>,
+}
+
+/// Simulated time in nanoseconds, as MCAP log times.
+fn nanos(seconds: f64) -> u64 {
+    (seconds.max(0.0) * 1e9).round() as u64
+}
+
+impl McapLog {
+    /// Creates `path` and writes the config's text (`config_text`) and the static scene.
+    pub fn create(path: &Path, scn: &Scenario, config_text: &str) -> Result<Self, McapLogError> {
+        let file = File::create(path).map_err(|source| McapLogError::Create {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let fail = |source| McapLogError::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        let options = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Lz4))
+            .profile("")
+            .library(concat!("swarm ", env!("CARGO_PKG_VERSION")));
+        let mut writer = options.create(BufWriter::new(file)).map_err(fail)?;
+        let none = BTreeMap::new();
+        let mut channel = |topic: &str, schema: Option<(&str, String)>, encoding: &str| {
+            let schema_id = match &schema {
+                Some((name, text)) => writer.add_schema(name, "jsonschema", text.as_bytes())?,
+                None => 0,
+            };
+            writer.add_channel(schema_id, topic, encoding, &none)
+        };
+        let channels = (|| -> Result<Channels, mcap::McapError> {
+            Ok(Channels {
+                state: channel("/swarm/state", None, "swarm-state")?,
+                scene: channel(
+                    "/scene",
+                    Some(("foxglove.SceneUpdate", schemas::scene_update())),
+                    "json",
+                )?,
+                poses: channel(
+                    "/poses",
+                    Some(("foxglove.PosesInFrame", schemas::poses_in_frame())),
+                    "json",
+                )?,
+                log: channel("/log", Some(("foxglove.Log", schemas::log())), "json")?,
+                config: channel(
+                    "/swarm/config",
+                    Some(("swarm.Text", schemas::text())),
+                    "json",
+                )?,
+                outcome: channel(
+                    "/swarm/outcome",
+                    Some(("swarm.Text", schemas::text())),
+                    "json",
+                )?,
+            })
+        })()
+        .map_err(fail)?;
+        let style = scene::SceneStyle::new(scn);
+        let mut me = Self {
+            writer,
+            path: path.to_path_buf(),
+            channels,
+            scn: scn.clone(),
+            style,
+            every: ((1.0 / 50.0) / scn.dt).ceil().max(1.0) as u64,
+            sequence: 0,
+            last_drawn: None,
+            buf: Vec::new(),
+        };
+        me.json(
+            me.channels.config,
+            0.0,
+            &json!({"text": config_text, "name": scn.name}),
+        )?;
+        let scenario = json!({"deletions": [], "entities": [scene::static_entity(scn, &me.style)]});
+        me.json(me.channels.scene, 0.0, &scenario)?;
+        Ok(me)
+    }
+
+    fn fail(&self) -> impl FnOnce(mcap::McapError) -> McapLogError + '_ {
+        move |source| McapLogError::Write {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    fn write(&mut self, channel: u16, seconds: f64, data: &[u8]) -> Result<(), McapLogError> {
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: nanos(seconds),
+            publish_time: nanos(seconds),
+        };
+        let result = self.writer.write_to_known_channel(&header, data);
+        result.map_err(self.fail())
+    }
+
+    fn json(
+        &mut self,
+        channel: u16,
+        seconds: f64,
+        value: &serde_json::Value,
+    ) -> Result<(), McapLogError> {
+        let text = value.to_string();
+        self.write(channel, seconds, text.as_bytes())
+    }
+
+    /// Records tick `tick`: its state always, the robots' scene and poses at the scene rate.
+    pub fn tick(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
+        let seconds = tick as f64 * self.scn.dt;
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        buf.extend_from_slice(&tick.to_ne_bytes());
+        buf.extend_from_slice(bytemuck::cast_slice(robots));
+        let written = self.write(self.channels.state, seconds, &buf);
+        self.buf = buf;
+        written?;
+        if tick.is_multiple_of(self.every) {
+            self.draw(tick, robots)?;
+        }
+        Ok(())
+    }
+
+    fn draw(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
+        let seconds = tick as f64 * self.scn.dt;
+        let entity = scene::robots_entity(&self.scn, &self.style, seconds, robots);
+        self.json(
+            self.channels.scene,
+            seconds,
+            &json!({"deletions": [], "entities": [entity]}),
+        )?;
+        self.json(self.channels.poses, seconds, &scene::poses(seconds, robots))?;
+        self.last_drawn = Some(tick);
+        Ok(())
+    }
+
+    /// Draws the last state (if not drawn yet), logs every fault and restart and the
+    /// verdict, writes the outcome and closes the file.
+    pub fn finish(
+        mut self,
+        last: Option<(u64, &[RobotState])>,
+        outcome: &Outcome,
+        summary: &str,
+        recovery: &RecoveryLog,
+    ) -> Result<(), McapLogError> {
+        let end = match last {
+            Some((tick, robots)) => {
+                if self.last_drawn != Some(tick) {
+                    self.draw(tick, robots)?;
+                }
+                tick as f64 * self.scn.dt
+            }
+            None => 0.0,
+        };
+        let dt = self.scn.dt;
+        let mut logs: Vec<(f64, u8, String)> = Vec::new();
+        for f in &recovery.faults {
+            let at = f.injected_at_tick.map_or(end, |t| t as f64 * dt);
+            logs.push((
+                at,
+                3,
+                format!("fault {} on robot {}: {}", f.fault, f.robot, f.result),
+            ));
+        }
+        for r in &recovery.restarts {
+            let at = r.detected_at_tick as f64 * dt;
+            let what = match r.restart_number {
+                0 => "not restarted".to_string(),
+                n => format!("restart {n} after {:.0} ms backoff", r.backoff_ms),
+            };
+            logs.push((
+                at,
+                4,
+                format!(
+                    "robot {}: agent {} (detected by {}); {what}",
+                    r.robot, r.cause, r.detected_by
+                ),
+            ));
+        }
+        logs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let level = if matches!(outcome, Outcome::Converged) {
+            2
+        } else {
+            4
+        };
+        logs.push((
+            end,
+            level,
+            format!("verdict: {}: {summary}", outcome.name()),
+        ));
+        for (at, level, message) in logs {
+            let log = json!({
+                "timestamp": scene::time(at), "level": level, "message": message,
+                "name": "supervisor", "file": "", "line": 0
+            });
+            self.json(self.channels.log, at, &log)?;
+        }
+        let outcome_text = serde_json::to_string(outcome).unwrap_or_default();
+        self.json(self.channels.outcome, end, &json!({"text": outcome_text}))?;
+        let result = self.writer.finish();
+        result.map(|_| ()).map_err(|source| McapLogError::Write {
+            path: self.path.clone(),
+            source,
+        })
+    }
+}

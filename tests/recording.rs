@@ -1,0 +1,172 @@
+//! `run.mcap` through the real binaries: every run and simulation writes it; Foxglove's
+//! channels carry the scene, poses and log; `supervisor replay` rebuilds the run from it
+//! with the same verdict and a byte-identical trajectory.csv (a navigation and a formation
+//! config); `--no-record` writes none; a damaged recording is refused with its name.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use common::{config, Sandbox};
+
+/// Every message of a recording: topic → (schema name, messages' data).
+fn channels(path: &Path) -> BTreeMap<String, (String, Vec<Vec<u8>>)> {
+    let bytes = std::fs::read(path).unwrap();
+    let mut out: BTreeMap<String, (String, Vec<Vec<u8>>)> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        out.entry(m.channel.topic.clone())
+            .or_insert_with(|| (schema, Vec::new()))
+            .1
+            .push(m.data.into_owned());
+    }
+    out
+}
+
+/// Runs `name`, replays its recording, and checks verdict, exit code and trajectory.
+fn run_and_replay(name: &str, verdict: &str, code: i32) -> Sandbox {
+    let mut sb = Sandbox::new(&format!("rec-{}", name.trim_end_matches(".toml")));
+    let done = sb.run(&["run", config(name).to_str().unwrap()]);
+    assert_eq!(done.code, code, "{}\n{}", done.stdout, done.stderr);
+    let recording = sb.out.join("run.mcap");
+    assert!(recording.exists(), "no run.mcap");
+    let replay = sb.out.join("replay");
+    let done = sb
+        .command(&[
+            "replay",
+            recording.to_str().unwrap(),
+            "--out",
+            replay.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&done.stdout);
+    assert_eq!(
+        done.status.code(),
+        Some(code),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    assert!(
+        stdout.contains(&format!("verdict {verdict}, judged again from the states")),
+        "{stdout}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(replay.join("report.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["outcome"]["verdict"], verdict);
+    assert_eq!(report["mode"], "replay");
+    assert!(replay.join("trajectory.svg").exists());
+    let a = std::fs::read(sb.out.join("trajectory.csv")).unwrap();
+    let b = std::fs::read(replay.join("trajectory.csv")).unwrap();
+    assert!(
+        a == b,
+        "{name}: the replayed trajectory differs ({} vs {} bytes)",
+        a.len(),
+        b.len()
+    );
+    sb.assert_clean();
+    sb
+}
+
+#[test]
+fn a_navigation_run_replays_to_the_same_verdict_and_trajectory() {
+    let sb = run_and_replay("paper-fig1-trapped.toml", "trapped", 1);
+    let ch = channels(&sb.out.join("run.mcap"));
+    let (schema, scenes) = &ch["/scene"];
+    assert_eq!(schema, "foxglove.SceneUpdate");
+    // The first scene is the scenario: the three obstacles (and their sensing bands).
+    let first: serde_json::Value = serde_json::from_slice(&scenes[0]).unwrap();
+    assert_eq!(first["entities"][0]["id"], "scenario");
+    assert_eq!(
+        first["entities"][0]["cylinders"].as_array().unwrap().len(),
+        6
+    );
+    let (schema, logs) = &ch["/log"];
+    assert_eq!(schema, "foxglove.Log");
+    let last: serde_json::Value = serde_json::from_slice(logs.last().unwrap()).unwrap();
+    assert!(
+        last["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("verdict: trapped"),
+        "{last}"
+    );
+}
+
+#[test]
+fn a_formation_run_replays_to_the_same_verdict_and_trajectory() {
+    let sb = run_and_replay("grid16.toml", "converged", 0);
+    let csv = std::fs::metadata(sb.out.join("trajectory.csv"))
+        .unwrap()
+        .len();
+    let mcap = std::fs::metadata(sb.out.join("run.mcap")).unwrap().len();
+    assert!(
+        mcap < csv,
+        "run.mcap ({mcap} B) must be smaller than trajectory.csv ({csv} B)"
+    );
+    let ch = channels(&sb.out.join("run.mcap"));
+    let ticks = serde_json::from_str::<serde_json::Value>(
+        &std::fs::read_to_string(sb.out.join("report.json")).unwrap(),
+    )
+    .unwrap()["ticks"]
+        .as_u64()
+        .unwrap();
+    assert_eq!(
+        ch["/swarm/state"].1.len() as u64,
+        ticks,
+        "one state per tick"
+    );
+    // Every drawn tick shows all 16 robots; poses too.
+    let (_, scenes) = &ch["/scene"];
+    let robots: serde_json::Value = serde_json::from_slice(scenes.last().unwrap()).unwrap();
+    let entity = &robots["entities"][0];
+    assert_eq!(entity["id"], "robots");
+    assert_eq!(entity["texts"].as_array().unwrap().len(), 16);
+    let (schema, poses) = &ch["/poses"];
+    assert_eq!(schema, "foxglove.PosesInFrame");
+    let pose: serde_json::Value = serde_json::from_slice(&poses[0]).unwrap();
+    assert_eq!(pose["poses"].as_array().unwrap().len(), 16);
+}
+
+#[test]
+fn simulate_records_too_and_no_record_writes_none() {
+    let mut sb = Sandbox::new("rec-sim");
+    let path = config("paper-fig2-d-large.toml");
+    assert_eq!(sb.run(&["simulate", path.to_str().unwrap()]).code, 0);
+    assert!(sb.out.join("run.mcap").exists());
+    let mut off = Sandbox::new("rec-off");
+    assert_eq!(
+        off.run(&["run", path.to_str().unwrap(), "--no-record"])
+            .code,
+        0
+    );
+    assert!(!off.out.join("run.mcap").exists());
+    assert!(off.out.join("trajectory.csv").exists());
+    off.assert_clean();
+}
+
+#[test]
+fn a_damaged_recording_is_refused_with_its_name() {
+    let sb = Sandbox::new("rec-damaged");
+    std::fs::create_dir_all(&sb.out).unwrap();
+    let bad = sb.out.join("run.mcap");
+    std::fs::write(&bad, b"not an mcap file at all").unwrap();
+    let done = sb
+        .command(&["replay", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains(bad.to_str().unwrap()) && stderr.contains("MCAP"),
+        "{stderr}"
+    );
+}
