@@ -55,6 +55,8 @@ pub struct BenchRow {
     pub(crate) agents: usize,
     /// Which agent program answered: `built-in` or `python`.
     pub(crate) agent: &'static str,
+    /// Whether the supervisor recorded the run into run.mcap (off unless measured).
+    pub(crate) recorded: bool,
     /// Ticks measured.
     pub(crate) ticks: u64,
     /// Commands missed or stale, over commands expected.
@@ -95,9 +97,14 @@ impl BenchRow {
     /// The row's case label, e.g. `iceoryx2-event` or `iceoryx2-events-event-python`.
     pub fn label(&self) -> String {
         let base = name(self.transport, self.wait);
-        match self.agent {
+        let base = match self.agent {
             "built-in" => base,
             agent => format!("{base}-{agent}"),
+        };
+        if self.recorded {
+            base + "-recorded"
+        } else {
+            base
         }
     }
 }
@@ -209,7 +216,7 @@ fn payload_sweep(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow
                 &scn,
                 &config,
                 1,
-                (transport, wait, None),
+                (transport, wait, None, false),
                 namespace,
                 opts,
                 machine,
@@ -267,7 +274,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
                     &scn,
                     &config,
                     n,
-                    (transport, wait, None),
+                    (transport, wait, None, false),
                     namespace,
                     opts,
                     &machine,
@@ -284,7 +291,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
                     &scn,
                     &config,
                     n,
-                    (transport, WaitMode::Event, Some(rate)),
+                    (transport, WaitMode::Event, Some(rate), false),
                     namespace,
                     opts,
                     &machine,
@@ -294,6 +301,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     }
     payload_sweep(opts, &machine, &mut rows)?;
     crate::bench_python::cases(opts, &machine, &mut rows)?;
+    crate::bench_record::recording_cost(opts, &machine, &mut rows)?;
     crate::bench_floor::fractions(&mut rows);
     write_json(&opts.out.join("bench.json"), &rows)?;
     bench_output::write_csv(&opts.out.join("bench.csv"), &rows)?;
@@ -306,7 +314,7 @@ pub(crate) fn case(
     scn: &Scenario,
     config: &Path,
     n: usize,
-    (transport, wait, rate): (BenchTransport, WaitMode, Option<f64>),
+    (transport, wait, rate, record): (BenchTransport, WaitMode, Option<f64>, bool),
     namespace: Namespace,
     opts: &BenchOptions,
     machine: &Machine,
@@ -315,9 +323,10 @@ pub(crate) fn case(
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let recorded = if record { "-recorded" } else { "" };
     let label = match rate {
-        Some(r) => format!("{}-{r}hz-{stem}", name(transport, wait)),
-        None => format!("{}-{stem}", name(transport, wait)),
+        Some(r) => format!("{}-{r}hz-{stem}{recorded}", name(transport, wait)),
+        None => format!("{}-{stem}{recorded}", name(transport, wait)),
     };
     let dir = opts.out.join("cases").join(label);
     let measure = dir.join("measure.json");
@@ -335,7 +344,7 @@ pub(crate) fn case(
         realtime: rate.map(|r| (r, None)),
         agent_delays: Vec::new(),
         bad_agents: Vec::new(),
-        record: false,
+        record,
     };
     let _far_host = match transport {
         BenchTransport::Zenoh => Some(bench_hosts::Daemon::start(config, &namespace, &dir)?),
@@ -363,6 +372,7 @@ pub(crate) fn case(
         payload_bytes: 0,
         agents: n,
         agent: "built-in",
+        recorded: record,
         ticks: m["ticks"].as_u64().unwrap_or(0),
         miss_fraction: m["miss_fraction"].as_f64().unwrap_or(0.0),
         jitter_us: m["jitter_us"].clone(),

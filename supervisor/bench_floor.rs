@@ -51,6 +51,7 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
         payload_bytes: 0,
         agents: n,
         agent: "built-in",
+        recorded: false,
         ticks,
         miss_fraction: 0.0,
         jitter_us: serde_json::Value::Null,

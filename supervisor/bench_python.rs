@@ -54,7 +54,7 @@ pub fn cases(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -
                 &scn,
                 config,
                 n,
-                (transport, WaitMode::Event, None),
+                (transport, WaitMode::Event, None, false),
                 namespace,
                 opts,
                 machine,

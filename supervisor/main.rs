@@ -12,6 +12,7 @@ mod bench_hosts;
 mod bench_machine;
 mod bench_output;
 mod bench_python;
+mod bench_record;
 mod bridge;
 mod check;
 mod children;
