@@ -345,6 +345,8 @@ pub(crate) fn case(
         agent_delays: Vec::new(),
         bad_agents: Vec::new(),
         record,
+        live: None,
+        pace: None,
     };
     let _far_host = match transport {
         BenchTransport::Zenoh => Some(bench_hosts::Daemon::start(config, &namespace, &dir)?),

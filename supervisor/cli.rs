@@ -64,8 +64,15 @@ pub struct RunArgs {
     #[arg(long)]
     pub record_observations: bool,
     /// Do not write run.mcap (for benchmarks).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "live")]
     pub no_record: bool,
+    /// Serve the run live over the Foxglove WebSocket protocol on ADDR (default
+    /// 127.0.0.1:8765: loopback only unless an address is given).
+    #[arg(long, num_args = 0..=1, default_missing_value = swarm::run::live::DEFAULT_ADDR, value_name = "ADDR")]
+    pub live: Option<String>,
+    /// Lockstep: run at most PACE times real time, so a person can watch (e.g. 1).
+    #[arg(long, conflicts_with = "rate")]
+    pub pace: Option<f64>,
     /// Transport of the control loop (default: iceoryx2, or the first of the config's
     /// `agent.transports`; a run split over hosts takes iceoryx2-events).
     #[arg(long, value_enum)]

@@ -123,6 +123,8 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         agent_delays: args.agent_delay,
         bad_agents: args.bad_agent,
         record: !args.no_record,
+        live: args.live,
+        pace: args.pace,
     };
     finished(run::run(&scn, &opts), &opts.out)
 }

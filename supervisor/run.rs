@@ -20,6 +20,8 @@ use crate::agents::AgentSpawner;
 use crate::children::{sibling_binary, stop_all, RunChild, Usage};
 use crate::progress::Progress;
 use crate::supervision::Supervision;
+use std::sync::Arc;
+use swarm::run::live::LiveServer;
 
 /// What `run` needs besides the scenario.
 pub struct RunOptions {
@@ -47,6 +49,10 @@ pub struct RunOptions {
     pub bad_agents: Vec<(u32, String)>,
     /// Record the run into `run.mcap` (off for benchmark cases unless measured).
     pub record: bool,
+    /// Serve the live view (Foxglove WebSocket protocol) on this address.
+    pub live: Option<String>,
+    /// Lockstep: run at most this many times real time (the world waits), for watching.
+    pub pace: Option<f64>,
 }
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
@@ -77,6 +83,8 @@ struct Followed {
     recovery: RecoveryLog,
     /// Each robot's agent's position in the run's children (`None`: on another host).
     agents: Vec<Option<usize>>,
+    /// The live view, stopped once the report is written.
+    live: Option<Arc<LiveServer>>,
 }
 
 /// [`run`], also returning what the processes cost.
@@ -119,7 +127,15 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         agents: agent_usage,
         spawned_at_ns,
     };
-    Ok((followed.recorder.finish(followed.outcome, facts)?, cost))
+    let report = followed.recorder.finish(followed.outcome, facts)?;
+    if let Some(server) = followed.live.and_then(|live| Arc::try_unwrap(live).ok()) {
+        let stats = server.stop();
+        eprintln!(
+            "live view: {} client(s), {} messages sent, {} dropped for slow clients",
+            stats.clients, stats.sent, stats.dropped
+        );
+    }
+    Ok((report, cost))
 }
 
 /// Spawns, follows and judges the run.
@@ -135,6 +151,18 @@ fn drive(
     if opts.record {
         recorder = recorder.with_mcap()?;
     }
+    let live = match &opts.live {
+        Some(addr) => {
+            let server = Arc::new(LiveServer::start(addr)?);
+            println!(
+                "live view: ws://{} (foxglove.websocket.v1; in Foxglove: Open connection → Foxglove WebSocket)",
+                server.local_addr()
+            );
+            recorder = recorder.with_live(server.clone());
+            Some(server)
+        }
+        None => None,
+    };
     children.push(RunChild::spawn(
         "world".into(),
         &sibling_binary("world")?,
@@ -187,6 +215,7 @@ fn drive(
         restarts: Vec::new(),
         recovery: RecoveryLog::default(),
         agents: Vec::new(),
+        live,
     };
     let mut waiter = Waiter::new(&waitset, &[&wake])?;
     let outcome = loop {
@@ -264,6 +293,9 @@ fn world_args(opts: &RunOptions) -> Result<Vec<String>> {
     if let Some(path) = &opts.measure {
         args.push("--measure".into());
         args.push(path.display().to_string());
+    }
+    if let Some(pace) = opts.pace {
+        args.extend(["--pace".into(), format!("{pace:?}")]);
     }
     if let Some((rate, max_age)) = opts.realtime {
         args.extend(["--rate".into(), format!("{rate:?}")]);

@@ -112,6 +112,8 @@ pub fn replay(
             agent_delays: Vec::new(),
             bad_agents: Vec::new(),
             record: true,
+            live: None,
+            pace: None,
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs

@@ -39,6 +39,10 @@ struct Args {
     /// How to wait for commands.
     #[arg(long, value_enum, default_value_t = WaitMode::Event)]
     wait: WaitMode,
+    /// Lockstep at most this many times real time: tick k starts no earlier than
+    /// k·dt/PACE after the first (the trajectory is the same; a person can watch).
+    #[arg(long, conflicts_with = "rate")]
+    pace: Option<f64>,
     /// Real-time mode: tick on the wall clock at this rate (Hz), agents running free;
     /// without it the world runs in lockstep (deterministic).
     #[arg(long)]
@@ -124,7 +128,15 @@ fn run(args: &Args) -> anyhow::Result<()> {
                 Duration::from_secs_f64(args.max_age_us.map_or(1.0 / rate, |us| us * 1e-6));
             realtime::realtime(&scn, link, &state, &stop, &mut measure, (rate, max_age))
         }
-        None => tick::lockstep(&scn, link, &state, &stop, &mut measure),
+        None => {
+            if let Some(pace) = args.pace {
+                anyhow::ensure!(
+                    pace.is_finite() && pace > 0.0,
+                    "--pace must be positive, got {pace}"
+                );
+            }
+            tick::lockstep(&scn, link, &state, &stop, &mut measure, args.pace)
+        }
     };
     if let Some(path) = &args.measure {
         measure.write(path)?;

@@ -21,6 +21,7 @@ pub fn lockstep(
     state: &StatePorts,
     stop: &dyn Fn() -> bool,
     measure: &mut Measurements,
+    pace: Option<f64>,
 ) -> Result<()> {
     let n = scn.robots.len();
     let mut stepper = Stepper::new(scn);
@@ -30,8 +31,19 @@ pub fn lockstep(
     let mut sent_at = vec![0u64; n];
     let mut record = Vec::with_capacity(n);
     let first = now_ns();
+    let paced_from = Instant::now();
     while stepper.tick() < scn.max_ticks {
         let tick = stepper.tick();
+        if let Some(pace) = pace {
+            let due = paced_from + Duration::from_secs_f64(tick as f64 * scn.dt / pace);
+            while Instant::now() < due {
+                if stop() {
+                    measure.run_ns = now_ns() - first;
+                    return Ok(());
+                }
+                std::thread::sleep((due - Instant::now()).min(Duration::from_millis(20)));
+            }
+        }
         let start = now_ns();
         ledger.begin(tick, |i| link.present(i));
         link.expect(tick, ledger.pending());

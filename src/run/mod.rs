@@ -3,6 +3,7 @@
 //! restarts ([`restart`]) and give each agent its command line ([`agent_args`]).
 
 pub mod agent_args;
+pub mod live;
 pub mod mcap;
 pub mod recorder;
 pub mod recovery_log;

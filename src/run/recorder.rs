@@ -120,6 +120,13 @@ impl Recorder {
         self.with_mcap_text(&text)
     }
 
+    /// Feeds the live view `live` with what `run.mcap` records (call after
+    /// [`Self::with_mcap`]; without a recording there is nothing to feed).
+    pub fn with_live(mut self, live: std::sync::Arc<crate::run::live::LiveServer>) -> Self {
+        self.mcap = self.mcap.take().map(|m| m.with_live(live));
+        self
+    }
+
     /// [`Self::with_mcap`] with the config's text given (a replay has it from the recording).
     pub fn with_mcap_text(mut self, config_text: &str) -> Result<Self, RecordError> {
         let path = self.out_dir.join("run.mcap");

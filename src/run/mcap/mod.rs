@@ -16,7 +16,7 @@
 
 mod read;
 mod scene;
-mod schemas;
+pub(crate) mod schemas;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -77,6 +77,11 @@ pub struct McapLog {
     sequence: u32,
     last_drawn: Option<u64>,
     buf: Vec<u8>,
+    /// The live view, fed the same scene, poses and log messages.
+    live: Option<std::sync::Arc<crate::run::live::LiveServer>>,
+    /// The static scenario entity, sent to the live view with every drawn tick (a client
+    /// may join at any time).
+    scenario: serde_json::Value,
 }
 
 /// Simulated time in nanoseconds, as MCAP log times.
@@ -146,15 +151,31 @@ impl McapLog {
             sequence: 0,
             last_drawn: None,
             buf: Vec::new(),
+            live: None,
+            scenario: serde_json::Value::Null,
         };
         me.json(
             me.channels.config,
             0.0,
             &json!({"text": config_text, "name": scn.name}),
         )?;
-        let scenario = json!({"deletions": [], "entities": [scene::static_entity(scn, &me.style)]});
+        me.scenario = scene::static_entity(scn, &me.style);
+        let scenario = json!({"deletions": [], "entities": [me.scenario]});
         me.json(me.channels.scene, 0.0, &scenario)?;
         Ok(me)
+    }
+
+    /// Also feeds the live view `live` with the scene, poses and log.
+    pub fn with_live(mut self, live: std::sync::Arc<crate::run::live::LiveServer>) -> Self {
+        self.live = Some(live);
+        self
+    }
+
+    /// Hands a message to the live view, if there is one.
+    fn to_live(&self, topic: &str, seconds: f64, value: &serde_json::Value) {
+        if let Some(live) = &self.live {
+            live.publish(topic, nanos(seconds), value.to_string().as_bytes());
+        }
     }
 
     fn fail(&self) -> impl FnOnce(mcap::McapError) -> McapLogError + '_ {
@@ -205,12 +226,18 @@ impl McapLog {
     fn draw(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
         let seconds = tick as f64 * self.scn.dt;
         let entity = scene::robots_entity(&self.scn, &self.style, seconds, robots);
+        if self.live.is_some() {
+            let both = json!({"deletions": [], "entities": [self.scenario, entity]});
+            self.to_live("/scene", seconds, &both);
+        }
         self.json(
             self.channels.scene,
             seconds,
             &json!({"deletions": [], "entities": [entity]}),
         )?;
-        self.json(self.channels.poses, seconds, &scene::poses(seconds, robots))?;
+        let poses = scene::poses(seconds, robots);
+        self.to_live("/poses", seconds, &poses);
+        self.json(self.channels.poses, seconds, &poses)?;
         self.last_drawn = Some(tick);
         Ok(())
     }
@@ -274,6 +301,7 @@ impl McapLog {
                 "timestamp": scene::time(at), "level": level, "message": message,
                 "name": "supervisor", "file": "", "line": 0
             });
+            self.to_live("/log", at, &log);
             self.json(self.channels.log, at, &log)?;
         }
         let outcome_text = serde_json::to_string(outcome).unwrap_or_default();
