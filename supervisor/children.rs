@@ -102,6 +102,23 @@ impl RunChild {
         })
     }
 
+    /// How it ended, in words, with the end of its log when it failed (the user sees why a
+    /// program of their own stopped without opening the log).
+    pub fn exit_cause(&self, status: ExitStatus) -> String {
+        let mut cause = describe_exit(status);
+        let tail = self.log_tail(3);
+        let tail = tail.trim();
+        if !status.success() && !tail.is_empty() {
+            let lines: Vec<&str> = tail.lines().collect();
+            cause.push_str(&format!(
+                "; its log ({}) ends: {}",
+                self.log.display(),
+                lines.join(" | ")
+            ));
+        }
+        cause
+    }
+
     /// The process id.
     pub fn pid(&self) -> u32 {
         self.child.id()
@@ -220,5 +237,21 @@ pub fn stop_all(children: &mut [RunChild], grace: Duration) {
             tracing::warn!(child = %c.name, pid = c.pid(), "did not stop on SIGTERM; killing");
             c.kill_and_reap();
         }
+    }
+}
+
+/// How a process ended, in words: "killed by signal 9 (SIGKILL)", "exited with code 3".
+pub fn describe_exit(status: std::process::ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (status.code(), status.signal()) {
+        (Some(code), _) => format!("exited with code {code}"),
+        (None, Some(signal)) => {
+            let text = status.to_string();
+            let name = text
+                .split_once('(')
+                .map_or("", |(_, n)| n.trim_end_matches(')'));
+            format!("killed by signal {signal} ({name})")
+        }
+        _ => status.to_string(),
     }
 }

@@ -214,18 +214,7 @@ impl<'a> Supervision<'a> {
             match self.watches[i].slot {
                 Slot::Running { .. } if exits => {
                     if let Some(status) = agent.exited() {
-                        let mut cause = describe_exit(status);
-                        if !status.success() {
-                            let tail = agent.log_tail(3);
-                            let tail = tail.trim();
-                            if !tail.is_empty() {
-                                cause.push_str(&format!(
-                                    "; its log ({}) ends: {}",
-                                    agent.log.display(),
-                                    tail.lines().collect::<Vec<_>>().join(" | ")
-                                ));
-                            }
-                        }
+                        let cause = agent.exit_cause(status);
                         if let Some(reason) = self.down(i, cause, "exit", !status.success(), now)? {
                             return Ok(Some(reason));
                         }
@@ -382,21 +371,5 @@ impl<'a> Supervision<'a> {
             restarts: self.restarts,
             faults: self.planned.into_iter().map(|p| p.record).collect(),
         }
-    }
-}
-
-/// How a process ended, in words: "killed by signal 9 (SIGKILL)", "exited with code 3".
-fn describe_exit(status: std::process::ExitStatus) -> String {
-    use std::os::unix::process::ExitStatusExt;
-    match (status.code(), status.signal()) {
-        (Some(code), _) => format!("exited with code {code}"),
-        (None, Some(signal)) => {
-            let text = status.to_string();
-            let name = text
-                .split_once('(')
-                .map_or("", |(_, n)| n.trim_end_matches(')'));
-            format!("killed by signal {signal} ({name})")
-        }
-        _ => status.to_string(),
     }
 }
