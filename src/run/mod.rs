@@ -1,8 +1,10 @@
 //! What a run does: step the world ([`stepper`], also in one process: [`sim`]), judge it
 //! ([`verdict`]), record and report it ([`recorder`], [`report`], [`recovery_log`]), decide
-//! restarts ([`restart`]) and give each agent its command line ([`agent_args`]).
+//! restarts ([`restart`]), give each agent its command line ([`agent_args`]), and judge a
+//! finished run against its config's `[expect]` ([`expect`]).
 
 pub mod agent_args;
+pub mod expect;
 pub mod recorder;
 pub mod recovery_log;
 pub mod report;

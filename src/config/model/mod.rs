@@ -10,6 +10,7 @@ use nalgebra::{Point2, Vector2};
 use crate::math::potential::Repulsive;
 
 pub mod agent;
+pub mod expect;
 pub mod placement;
 pub mod recovery;
 
@@ -117,6 +118,8 @@ pub struct Scenario {
     pub agent_transports: Option<Vec<String>>,
     /// Which robots run on which machine; `None` for one machine (see [`crate::config::model::placement`]).
     pub hosts: Option<crate::config::model::placement::Placement>,
+    /// What a run must show (`[expect]`), for `supervisor test`; `None` without one.
+    pub expect: Option<crate::config::model::expect::Expectations>,
 }
 
 impl Scenario {

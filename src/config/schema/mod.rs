@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use recovery::{FaultSection, RandomFaultsSection, RestartSection};
 
 pub mod agent;
+pub mod expect;
 pub mod hosts;
 pub mod recovery;
 
@@ -55,6 +56,9 @@ pub struct ConfigFile {
     /// [`crate::config::model::placement`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hosts: Option<crate::config::schema::hosts::HostsSection>,
+    /// What a run must show for `supervisor test` to pass it (see [`expect`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expect: Option<crate::config::schema::expect::ExpectSection>,
 }
 
 /// `[run]`: how the world integrates and how long a run may last.

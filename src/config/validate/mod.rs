@@ -16,6 +16,7 @@ use crate::config::schema::{ConfigFile, NavigationSection, ObstacleSection};
 use crate::math::potential::{Repulsive, RepulsiveError};
 
 pub mod agent;
+pub mod expect;
 pub mod formation;
 pub mod hosts;
 pub mod recovery;
@@ -81,6 +82,13 @@ pub(crate) fn scenario(
         &robots,
         cfg!(feature = "zenoh"),
     )?;
+    let expect = crate::config::validate::expect::expectations(
+        &ck,
+        cfg.expect.as_ref(),
+        &robots,
+        cfg.run.max_ticks,
+        &faults,
+    )?;
     Ok(Scenario {
         name,
         description: cfg.description,
@@ -100,6 +108,7 @@ pub(crate) fn scenario(
         faults,
         agent_transports,
         hosts,
+        expect,
     })
 }
 
