@@ -41,6 +41,9 @@ pub enum Cmd {
     /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,
     /// critical points with types and basins) without running.
     Check(CheckArgs),
+    /// Run every config with an `[expect]` among the files and folders given, several at
+    /// once, and judge each run against its expectations (exit 0 only when all pass).
+    Test(TestArgs),
 }
 
 /// Run a config as processes (world + one agent per robot) and report the verdict.
@@ -203,4 +206,56 @@ pub struct CleanArgs {
 pub struct CheckArgs {
     /// The config file.
     pub config: PathBuf,
+}
+
+/// Run every config with an `[expect]` among the files and folders given, several at once,
+/// and judge each run against its expectations (exit 0 only when all pass).
+#[derive(Debug, Args)]
+pub struct TestArgs {
+    /// Config files and folders (a folder: its *.toml files, sorted); configs without
+    /// `[expect]` are skipped.
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    /// Output root: each scenario's run directory goes under it, kept when it fails
+    /// (default: runs/test-<UTC time>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write a JUnit XML report to this file.
+    #[arg(long)]
+    pub junit: Option<PathBuf>,
+    /// Run each scenario this many times; in lockstep every run's trajectory.csv must be
+    /// byte-identical (otherwise the scenario is FLAKY).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+    /// Runs at once (default: the machine's cores).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    pub jobs: Option<usize>,
+    /// Keep the run directories of passing scenarios too.
+    #[arg(long)]
+    pub keep: bool,
+    /// Transport of every run's control loop (see `run --transport`).
+    #[arg(long, value_enum)]
+    pub transport: Option<Transport>,
+    /// How every run's processes wait (see `run --wait`).
+    #[arg(long, value_enum, default_value_t = WaitMode::Event)]
+    pub wait: WaitMode,
+    /// Real-time mode for every run (see `run --rate`); runs are then not deterministic and
+    /// `--repeat` does not compare trajectories.
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Real-time mode: command age limit in µs (see `run --max-age-us`).
+    #[arg(long, requires = "rate")]
+    pub max_age_us: Option<f64>,
+    /// Restart policy of every robot of every run (see `run --restart`).
+    #[arg(long, value_enum)]
+    pub restart: Option<swarm::config::schema::recovery::RestartMode>,
+    /// Make every agent log each observation it receives (see `run --record-observations`).
+    #[arg(long)]
+    pub record_observations: bool,
+    /// iceoryx2 prefix base for the runs (each adds `t<k>_`; default: unique ones).
+    #[arg(long, requires = "iox_root")]
+    pub iox_prefix: Option<String>,
+    /// iceoryx2 root base for the runs (each adds `-t<k>`).
+    #[arg(long, requires = "iox_prefix")]
+    pub iox_root: Option<PathBuf>,
 }

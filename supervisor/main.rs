@@ -24,6 +24,9 @@ mod supervision;
 mod sweep;
 mod sweep_output;
 mod sweep_plots;
+mod test_collect;
+mod test_output;
+mod test_suite;
 mod transport_choice;
 
 use std::path::{Path, PathBuf};
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Cmd::Check(args) => with_scenario(&args.config.clone(), |scn| check_command(scn, args)),
         Cmd::Bench(args) => bench_command(args),
         Cmd::Clean(args) => clean::clean(args.dry_run),
+        Cmd::Test(args) => test_suite::test(args),
     }
 }
 

@@ -5,12 +5,17 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 /// `runs/<name>-<mode>-<YYYYmmdd-HHMMSS>` in UTC, with a counter if it exists already.
 pub fn default_for(name: &str, mode: &str) -> PathBuf {
+    default_dir(&format!("{name}-{mode}"))
+}
+
+/// `runs/<stem>-<YYYYmmdd-HHMMSS>` in UTC, with a counter if it exists already.
+pub fn default_dir(stem: &str) -> PathBuf {
     let secs = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map(|d| d.as_secs())
         .unwrap_or(0);
     let stamp = utc_stamp(secs);
-    let base = PathBuf::from("runs").join(format!("{name}-{mode}-{stamp}"));
+    let base = PathBuf::from("runs").join(format!("{stem}-{stamp}"));
     let mut candidate = base.clone();
     let mut k = 1;
     while candidate.exists() {
