@@ -132,13 +132,19 @@ impl Sandbox {
     pub fn command(&self, args: &[&str]) -> Command {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_supervisor"));
         cmd.args(args);
-        if matches!(args.first(), Some(&"run") | Some(&"sweep") | Some(&"bench")) {
+        if matches!(
+            args.first(),
+            Some(&"run") | Some(&"sweep") | Some(&"bench") | Some(&"test")
+        ) {
             cmd.arg("--iox-prefix")
                 .arg(&self.prefix)
                 .arg("--iox-root")
                 .arg(&self.root);
         }
-        if matches!(args.first(), Some(&"run") | Some(&"simulate")) {
+        if matches!(
+            args.first(),
+            Some(&"run") | Some(&"simulate") | Some(&"test")
+        ) {
             cmd.arg("--out").arg(&self.out);
         }
         cmd.stdout(Stdio::piped()).stderr(Stdio::piped());
