@@ -27,6 +27,9 @@ mod supervision;
 mod sweep;
 mod sweep_output;
 mod sweep_plots;
+mod test_collect;
+mod test_output;
+mod test_suite;
 mod transport_choice;
 
 use std::path::{Path, PathBuf};
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Cmd::Bench(args) => bench_command(args),
         Cmd::Replay(args) => replay_command(args),
         Cmd::Clean(args) => clean::clean(args.dry_run),
+        Cmd::Test(args) => test_suite::test(args),
     }
 }
 
