@@ -112,7 +112,10 @@ fn every_shipped_config_meets_its_expectations() {
     if !python {
         eprintln!("the Python-agent configs are left out: python/.venv is missing");
     }
-    let paths: Vec<String> = names.iter().map(|n| dir.join(n).display().to_string()).collect();
+    let paths: Vec<String> = names
+        .iter()
+        .map(|n| dir.join(n).display().to_string())
+        .collect();
     let mut args = vec!["test", "--keep", "--junit", &junit];
     args.extend(paths.iter().map(String::as_str));
     let done = sb.run(&args);

@@ -4,9 +4,9 @@
 //! finished run against its config's `[expect]` ([`expect`]).
 
 pub mod agent_args;
+pub mod expect;
 pub mod live;
 pub mod mcap;
-pub mod expect;
 pub mod recorder;
 pub mod recovery_log;
 pub mod report;
