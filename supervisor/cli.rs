@@ -28,7 +28,7 @@ pub enum Cmd {
     Run(RunArgs),
     /// Run a config in-process (no processes, same maths) and write the same files.
     Simulate(SimulateArgs),
-    /// Rebuild a run from its run.mcap (report.json, trajectory.csv, trajectory.svg) and
+    /// Rebuild a run from its run.mcap (report.json, report.html, trajectory.csv, trajectory.svg) and
     /// judge its verdict again from the recorded states.
     Replay(ReplayArgs),
     /// Many in-process runs over starts drawn from W and a range of gains: the measured

@@ -336,7 +336,7 @@ fn print_verdict(report: &Report, out: &std::path::Path) {
     println!("  {}", report.bound.statement);
     print_recovery(report);
     println!(
-        "  results: {}/report.json, trajectory.csv, trajectory.svg",
+        "  results: {}/report.json, report.html, trajectory.csv, trajectory.svg",
         out.display()
     );
 }

@@ -1,6 +1,6 @@
 //! `supervisor replay RUN.mcap`: a run rebuilt from its recording. The states go through
 //! the same recorder and judge as in the run, so `trajectory.csv` comes out byte-identical,
-//! `trajectory.svg` and `report.json` are drawn again, and the verdict is judged again from
+//! `trajectory.svg`, `report.json` and `report.html` are drawn again, and the verdict is judged again from
 //! the states and compared with the one the run recorded.
 
 use std::path::{Path, PathBuf};

@@ -1,8 +1,10 @@
 //! What a run does: step the world ([`stepper`], also in one process: [`sim`]), judge it
-//! ([`verdict`]), record and report it ([`recorder`], [`report`], [`recovery_log`]), decide
-//! restarts ([`restart`]) and give each agent its command line ([`agent_args`]).
+//! ([`verdict`]), record and report it ([`recorder`], [`report`], [`html_report`],
+//! [`recovery_log`]), decide restarts ([`restart`]) and give each agent its command line
+//! ([`agent_args`]).
 
 pub mod agent_args;
+pub mod html_report;
 pub mod mcap;
 pub mod recorder;
 pub mod recovery_log;

@@ -8,6 +8,7 @@ use crate::config::model::{Scenario, Task};
 use crate::math::bounds::GainBound;
 use crate::plot::trajectory::{write_trajectory_svg, DrawnObstacle, TrajectoryPlot};
 use crate::plot::PlotError;
+use crate::run::html_report;
 use crate::run::mcap::{McapLog, McapLogError};
 use crate::run::report::{
     bound_statement, write_json, AgentReport, BoundReport, Report, TrajectoryWriter, WriteError,
@@ -148,7 +149,7 @@ impl Recorder {
         Ok(self.judge.observe(tick, robots))
     }
 
-    /// Writes `report.json` and `trajectory.svg` and returns the report.
+    /// Writes `report.json`, `trajectory.svg` and `report.html` and returns the report.
     pub fn finish(mut self, outcome: Outcome, facts: RunFacts) -> Result<Report, RecordError> {
         self.writer.finish()?;
         let bound = GainBound::of(&self.scn);
@@ -202,6 +203,7 @@ impl Recorder {
         };
         write_json(&self.out_dir.join("report.json"), &report)?;
         self.write_svg(&report)?;
+        self.write_html(&report)?;
         if let Some(mcap) = self.mcap.take() {
             let last = self.ticks.checked_sub(1).map(|t| (t, self.last.as_slice()));
             mcap.finish(last, &report.outcome, &report.summary, &facts.recovery)?;
@@ -209,9 +211,10 @@ impl Recorder {
         Ok(report)
     }
 
-    fn write_svg(&self, report: &Report) -> Result<(), PlotError> {
+    /// Obstacles with their sensing band, the goal and the formation targets, as drawn.
+    fn drawn_scene(&self) -> (Vec<DrawnObstacle>, Option<[f64; 2]>, Vec<[f64; 2]>) {
         let d = self.scn.repulsive.d();
-        let obstacles: Vec<DrawnObstacle> = self
+        let obstacles = self
             .scn
             .obstacles()
             .iter()
@@ -221,19 +224,40 @@ impl Recorder {
                 band_radius: (d + o.radius * o.radius).sqrt(),
             })
             .collect();
-        let labels: Vec<String> = self.scn.robots.iter().map(|r| r.id.to_string()).collect();
         let goal = self
             .scn
             .robots
             .iter()
             .find_map(|r| r.goal.map(|g| [g.x, g.y]));
-        let targets: Vec<[f64; 2]> = self
+        let targets = self
             .scn
             .formation_targets()
             .unwrap_or_default()
             .iter()
             .map(|p| [p.x, p.y])
             .collect();
+        (obstacles, goal, targets)
+    }
+
+    /// `report.html`: the report as a page, with the trajectory and a time slider.
+    fn write_html(&self, report: &Report) -> Result<(), WriteError> {
+        let (obstacles, goal, targets) = self.drawn_scene();
+        let ids: Vec<u32> = self.scn.robots.iter().map(|r| r.id).collect();
+        let scene = html_report::Scene {
+            paths: &self.paths,
+            ids: &ids,
+            obstacles: &obstacles,
+            goal,
+            targets: &targets,
+            robot_radius: self.scn.robot_radius(),
+            dt: self.scn.dt,
+        };
+        html_report::write_report_html(&self.out_dir.join("report.html"), report, &scene)
+    }
+
+    fn write_svg(&self, report: &Report) -> Result<(), PlotError> {
+        let (obstacles, goal, targets) = self.drawn_scene();
+        let labels: Vec<String> = self.scn.robots.iter().map(|r| r.id.to_string()).collect();
         let mut marks = Vec::new();
         if !matches!(report.outcome, Outcome::Converged) {
             for r in &self.last {

@@ -133,7 +133,7 @@ pub struct WriteError {
 
 impl WriteError {
     /// Turns an I/O error on `path` into a [`WriteError`] (for `map_err`).
-    fn at(path: &Path) -> impl FnOnce(std::io::Error) -> Self + '_ {
+    pub(crate) fn at(path: &Path) -> impl FnOnce(std::io::Error) -> Self + '_ {
         move |source| Self {
             path: path.to_path_buf(),
             source,
