@@ -138,6 +138,9 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     Ok((report, cost))
 }
 
+/// States taken in one pass before the health check runs again.
+const STATE_BATCH: usize = 256;
+
 /// Spawns, follows and judges the run.
 fn drive(
     scn: &Scenario,
@@ -223,12 +226,18 @@ fn drive(
         // never starves it; block only after a pass that found nothing.
         let mut ended = None;
         let pass = waiter.settle(|_| -> Result<Pass> {
-            let mut got = false;
-            while let Some(sample) = states
-                .receive()
-                .map_err(|e| anyhow!("receive state: {e:?}"))?
-            {
-                got = true;
+            let mut got = 0;
+            // A bounded batch: a world that publishes as fast as the supervisor reads (robots
+            // absent, nothing to wait for) would otherwise keep this loop busy for the rest
+            // of the run, and no restart or hang check would ever run (seen under load).
+            while got < STATE_BATCH {
+                let Some(sample) = states
+                    .receive()
+                    .map_err(|e| anyhow!("receive state: {e:?}"))?
+                else {
+                    break;
+                };
+                got += 1;
                 let tick = sample.user_header().tick;
                 if tick != expected_tick {
                     let reason =
@@ -251,7 +260,7 @@ fn drive(
                     return Ok(Pass::Done);
                 }
             }
-            Ok(if got { Pass::Done } else { Pass::Idle })
+            Ok(if got > 0 { Pass::Done } else { Pass::Idle })
         })?;
         if let Some(outcome) = ended {
             break outcome;
