@@ -170,3 +170,34 @@ fn a_damaged_recording_is_refused_with_its_name() {
         "{stderr}"
     );
 }
+
+#[test]
+fn recorded_observations_are_in_the_recording() {
+    let mut sb = Sandbox::new("rec-obs");
+    let path = config("paper-fig2-d-large.toml");
+    let done = sb.run(&["run", path.to_str().unwrap(), "--record-observations"]);
+    assert_eq!(done.code, 0, "{}", done.stderr);
+    let ticks = sb.report()["ticks"].as_u64().unwrap();
+    let ch = channels(&sb.out.join("run.mcap"));
+    for id in 1..=4 {
+        let (schema, messages) = &ch[&format!("/swarm/agent/{id}/observation")];
+        assert_eq!(schema, "swarm.Observation");
+        assert!(
+            messages.len() as u64 >= ticks,
+            "robot {id}: {} observations",
+            messages.len()
+        );
+        let first: serde_json::Value = serde_json::from_slice(&messages[0]).unwrap();
+        assert_eq!(first["tick"], 0);
+        assert_eq!(first["robot"], id);
+        // Fig. 2's robots each have two communication neighbours.
+        let comm = first["entries"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["flags"].as_u64().unwrap() & 1 == 1)
+            .count();
+        assert_eq!(comm, 2, "robot {id}: {first}");
+    }
+    sb.assert_clean();
+}

@@ -213,7 +213,15 @@ impl Recorder {
         self.write_html(&report)?;
         if let Some(mcap) = self.mcap.take() {
             let last = self.ticks.checked_sub(1).map(|t| (t, self.last.as_slice()));
-            mcap.finish(last, &report.outcome, &report.summary, &facts.recovery)?;
+            let observations = self.out_dir.join("observations");
+            let observations = observations.is_dir().then_some(observations.as_path());
+            mcap.finish(
+                last,
+                &report.outcome,
+                &report.summary,
+                &facts.recovery,
+                observations,
+            )?;
         }
         Ok(report)
     }

@@ -11,9 +11,12 @@
 //!   edges) at most 50 times per simulated second and at the last tick.
 //! - `/poses` (`foxglove.PosesInFrame`, JSON): every robot's pose, at the scene's ticks.
 //! - `/log` (`foxglove.Log`, JSON): faults, restarts and the verdict.
+//! - `/swarm/agent/<id>/observation` (`swarm.Observation`, JSON), with
+//!   `--record-observations`: what each agent received, one message per observation.
 //! - `/swarm/config` and `/swarm/outcome` (`swarm.Text`, JSON): the config file's text and
 //!   the outcome as report.json writes it, for the replay.
 
+mod observations;
 mod read;
 mod scene;
 pub(crate) mod schemas;
@@ -242,6 +245,30 @@ impl McapLog {
         Ok(())
     }
 
+    /// Adds the agents' observation logs in `dir`, one channel per robot.
+    fn write_observations(&mut self, dir: &Path) -> Result<(), McapLogError> {
+        let messages = observations::read_dir(dir, self.scn.dt);
+        let schema = schemas::observation();
+        let mut ids = BTreeMap::new();
+        for m in messages {
+            let channel = match ids.get(&m.topic) {
+                Some(&c) => c,
+                None => {
+                    let none = BTreeMap::new();
+                    let added = self
+                        .writer
+                        .add_schema("swarm.Observation", "jsonschema", schema.as_bytes())
+                        .and_then(|s| self.writer.add_channel(s, &m.topic, "json", &none));
+                    let c = added.map_err(self.fail())?;
+                    ids.insert(m.topic.clone(), c);
+                    c
+                }
+            };
+            self.json(channel, m.seconds, &m.value)?;
+        }
+        Ok(())
+    }
+
     /// Draws the last state (if not drawn yet), logs every fault and restart and the
     /// verdict, writes the outcome and closes the file.
     pub fn finish(
@@ -250,6 +277,7 @@ impl McapLog {
         outcome: &Outcome,
         summary: &str,
         recovery: &RecoveryLog,
+        observations: Option<&Path>,
     ) -> Result<(), McapLogError> {
         let end = match last {
             Some((tick, robots)) => {
@@ -303,6 +331,9 @@ impl McapLog {
             });
             self.to_live("/log", at, &log);
             self.json(self.channels.log, at, &log)?;
+        }
+        if let Some(dir) = observations {
+            self.write_observations(dir)?;
         }
         let outcome_text = serde_json::to_string(outcome).unwrap_or_default();
         self.json(self.channels.outcome, end, &json!({"text": outcome_text}))?;

@@ -73,6 +73,13 @@ pub(crate) fn text() -> String {
     r#"{"title":"swarm.Text","type":"object","properties":{"text":{"type":"string"},"name":{"type":"string"}}}"#.into()
 }
 
+/// The schema of an agent's recorded observation: its tick, own position and entries.
+pub(crate) fn observation() -> String {
+    format!(
+        r#"{{"title":"swarm.Observation","type":"object","properties":{{"tick":{{"type":"integer"}},"robot":{{"type":"integer"}},"position":{XYZ},"entries":{{"type":"array","items":{{"type":"object","properties":{{"id":{{"type":"integer"}},"flags":{{"type":"integer"}},"x":{{"type":"number"}},"y":{{"type":"number"}},"radius":{{"type":"number"}},"offset":{XYZ}}}}}}}}}}}"#
+    )
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -82,6 +89,7 @@ mod tests {
             (super::poses_in_frame(), "foxglove.PosesInFrame"),
             (super::log(), "foxglove.Log"),
             (super::text(), "swarm.Text"),
+            (super::observation(), "swarm.Observation"),
         ] {
             let v: serde_json::Value = serde_json::from_str(&schema).expect(title);
             assert_eq!(v["title"], title);
