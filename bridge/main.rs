@@ -74,6 +74,8 @@ enum Cmd {
 
 fn main() -> ExitCode {
     swarm::ops::logging::init("info,zenoh=error");
+    // Every file of a run, and of the agents it starts, owner-only.
+    swarm::ops::owner_only::set_umask();
     match Cli::parse().command {
         Cmd::World {
             config,

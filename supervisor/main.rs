@@ -43,6 +43,8 @@ use swarm::transport::namespace::Namespace;
 
 fn main() -> ExitCode {
     swarm::ops::logging::init("warn");
+    // Every file of a run, and of its children, owner-only.
+    swarm::ops::owner_only::set_umask();
     match Cli::parse().command {
         Cmd::Run(args) => with_scenario(&args.config.clone(), |scn| run_command(scn, args)),
         Cmd::Simulate(args) => {

@@ -138,6 +138,9 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     Ok((report, cost))
 }
 
+/// How often the run's files are made owner-only again while it goes.
+const RESTRICT_PERIOD: Duration = Duration::from_millis(500);
+
 /// States taken in one pass before the health check runs again.
 const STATE_BATCH: usize = 256;
 
@@ -150,6 +153,8 @@ fn drive(
     started: Instant,
 ) -> Result<Followed> {
     let node = iox::node(&opts.namespace, "supervisor")?;
+    // iceoryx2 gives its per-prefix management file mode 0666: owner-only from the start.
+    swarm::ops::owner_only::restrict(&opts.namespace);
     let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
     if opts.record {
         recorder = recorder.with_mcap()?;
@@ -174,6 +179,7 @@ fn drive(
         opts.pin.then_some(0),
     )?);
     let state_service = wait_for_world(&node, &mut children[0])?;
+    swarm::ops::owner_only::restrict(&opts.namespace);
     let states = state_service
         .subscriber_builder()
         .buffer_size(swarm::transport::services::STATE_BUFFER)
@@ -210,6 +216,7 @@ fn drive(
     let mut expected_tick = 0u64;
     let mut counts = (0u64, 0u64);
     let mut last_health_check = Instant::now();
+    let mut last_restrict = Instant::now() - RESTRICT_PERIOD;
     let mut followed = Followed {
         outcome: Outcome::Interrupted,
         recorder,
@@ -264,6 +271,11 @@ fn drive(
         })?;
         if let Some(outcome) = ended {
             break outcome;
+        }
+        if expected_tick > 0 && last_restrict.elapsed() >= RESTRICT_PERIOD {
+            // New agents' and restarted agents' files, owner-only too.
+            swarm::ops::owner_only::restrict(&opts.namespace);
+            last_restrict = Instant::now();
         }
         if last_health_check.elapsed() >= HEALTH_PERIOD {
             last_health_check = Instant::now();

@@ -4,6 +4,7 @@
 pub mod cleanup;
 pub mod clock;
 pub mod logging;
+pub mod owner_only;
 pub mod rlimit;
 pub mod signals;
 pub mod timer_slack;
