@@ -121,6 +121,9 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         agent_exits,
         recovery: followed.recovery,
         hosts: scn.hosts.as_ref().and_then(|_| read_hosts_json(&opts.out)),
+        refused_input: std::fs::read_to_string(opts.out.join(REFUSED_INPUT))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok()),
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),
@@ -137,6 +140,9 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     }
     Ok((report, cost))
 }
+
+/// The world's tally of refused input, in the run directory (read into the report).
+const REFUSED_INPUT: &str = "refused-input.json";
 
 /// How often the run's files are made owner-only again while it goes.
 const RESTRICT_PERIOD: Duration = Duration::from_millis(500);
@@ -318,6 +324,8 @@ fn world_args(opts: &RunOptions) -> Result<Vec<String>> {
     if let Some(pace) = opts.pace {
         args.extend(["--pace".into(), format!("{pace:?}")]);
     }
+    args.push("--refused-input".into());
+    args.push(opts.out.join(REFUSED_INPUT).display().to_string());
     if let Some((rate, max_age)) = opts.realtime {
         args.extend(["--rate".into(), format!("{rate:?}")]);
         if let Some(us) = max_age {

@@ -54,6 +54,10 @@ struct Args {
     /// Write latency measurements (JSON) here when the world stops.
     #[arg(long)]
     measure: Option<PathBuf>,
+    /// Write what was refused from other processes (malformed datagrams) here when the
+    /// world stops, as JSON.
+    #[arg(long)]
+    refused_input: Option<PathBuf>,
     /// Seconds to wait for every agent and the supervisor to connect (default: the config's
     /// `run.connect_timeout_s`, 30 s unless it says otherwise).
     #[arg(long)]
@@ -140,6 +144,13 @@ fn run(args: &Args) -> anyhow::Result<()> {
     };
     if let Some(path) = &args.measure {
         measure.write(path)?;
+    }
+    if let (Some(path), Some(refused)) = (&args.refused_input, link.refused()) {
+        if refused.total > 0 {
+            tracing::warn!(total = refused.total, first = ?refused.first, "refused malformed input");
+        }
+        let text = serde_json::to_string_pretty(refused)?;
+        std::fs::write(path, text).map_err(|e| anyhow::anyhow!("write {}: {e}", path.display()))?;
     }
     result
 }

@@ -20,6 +20,8 @@ pub struct UdsLink {
     sender: UnixDatagram,
     /// Observations dropped because an agent's queue was full.
     pub dropped: u64,
+    /// Datagrams that did not decode (or named no robot of the run), dropped.
+    pub refused: swarm::wire::refusals::Refusals,
     agents: Vec<PathBuf>,
     /// Agents whose socket refused the last observation (dead, or restarting); an agent
     /// is back when it says hello again.
@@ -50,6 +52,7 @@ impl UdsLink {
             socket,
             sender,
             dropped: 0,
+            refused: Default::default(),
             agents: (0..robots)
                 .map(|i| swarm::wire::names::uds_agent(root, i))
                 .collect(),
@@ -60,11 +63,34 @@ impl UdsLink {
         })
     }
 
-    /// Receives one datagram before `until`; `None` when the time is up.
+    /// Receives one well-formed datagram before `until`; `None` when the time is up. A
+    /// datagram that does not decode is counted in [`Self::refused`] and skipped.
     fn receive(&mut self, until: Instant) -> Result<Option<FromAgent>> {
+        loop {
+            let Some(n) = self.receive_bytes(until)? else {
+                return Ok(None);
+            };
+            match swarm::wire::uds::decode_from_agent(&self.recv_buf[..n]) {
+                Ok(FromAgent::Command(i, _) | FromAgent::Hello(i)) if i >= self.agents.len() => {
+                    self.refused.record("robot index out of range", || {
+                        format!(
+                            "datagram for robot index {i}, the run has {}",
+                            self.agents.len()
+                        )
+                    });
+                }
+                Ok(message) => return Ok(Some(message)),
+                Err(e) => self.refused.record(e.kind(), || e.to_string()),
+            }
+        }
+    }
+
+    /// Receives one datagram's bytes before `until` into `recv_buf`; `None` when the time
+    /// is up.
+    fn receive_bytes(&mut self, until: Instant) -> Result<Option<usize>> {
         // Whatever has arrived is taken first, even when the time is already up.
         if let Some(n) = swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)? {
-            return decode(&self.recv_buf[..n]);
+            return Ok(Some(n));
         }
         if self.mode == WaitMode::Adaptive {
             let spin_until = (Instant::now() + link::SPIN_BUDGET).min(until);
@@ -72,7 +98,7 @@ impl UdsLink {
                 if let Some(n) =
                     swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)?
                 {
-                    return decode(&self.recv_buf[..n]);
+                    return Ok(Some(n));
                 }
                 std::hint::spin_loop();
             }
@@ -87,7 +113,7 @@ impl UdsLink {
                     .set_read_timeout(Some((until - now).min(SLICE)))?;
             }
             match self.socket.recv(&mut self.recv_buf) {
-                Ok(n) => return decode(&self.recv_buf[..n]),
+                Ok(n) => return Ok(Some(n)),
                 Err(e) if swarm::transport::socket::is_idle(&e) => {
                     if self.mode != WaitMode::Spin {
                         return Ok(None);
@@ -98,11 +124,6 @@ impl UdsLink {
             }
         }
     }
-}
-
-/// An agent's datagram, decoded (its refusal as this transport's error).
-fn decode(bytes: &[u8]) -> Result<Option<FromAgent>> {
-    Ok(Some(swarm::wire::uds::decode_from_agent(bytes)?))
 }
 
 impl WorldLink for UdsLink {
@@ -132,6 +153,10 @@ impl WorldLink for UdsLink {
 
     fn present(&self, i: usize) -> bool {
         !self.absent[i]
+    }
+
+    fn refused(&self) -> Option<&swarm::wire::refusals::Refusals> {
+        Some(&self.refused)
     }
 
     fn send_observation(

@@ -5,7 +5,6 @@ use crate::transport::iox::NodeError;
 use crate::transport::services::ServiceError;
 use crate::transport::ticksync::TickSyncError;
 use crate::transport::waiter::WaitError;
-use crate::wire::uds::DecodeError;
 
 /// A boxed error of iceoryx2 or of a user's controller.
 pub type BoxError = Box<dyn std::error::Error + Send + Sync + 'static>;
@@ -80,15 +79,6 @@ pub enum AgentError {
         /// What the OS said.
         #[source]
         source: std::io::Error,
-    },
-    /// A datagram from the world could not be decoded.
-    #[error("robot {robot}: observation datagram")]
-    Decode {
-        /// The robot id.
-        robot: u32,
-        /// Why.
-        #[source]
-        source: DecodeError,
     },
     /// The controller (or the code around it) failed while answering tick `tick`.
     #[error("robot {robot}: controller failed at tick {tick}")]

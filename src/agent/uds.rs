@@ -67,6 +67,7 @@ impl AgentLink for UdsAgent {
         let mut buf = vec![0u8; 1 << 18];
         let mut out = Vec::with_capacity(64);
         let mut entries = Vec::new();
+        let mut refused = crate::wire::refusals::Refusals::default();
         while !crate::ops::signals::stop_requested() {
             let received = match self.mode {
                 WaitMode::Adaptive => spin_recv(&self.socket, &mut buf),
@@ -74,8 +75,18 @@ impl AgentLink for UdsAgent {
             };
             match received {
                 Ok(n) => {
-                    let header = crate::wire::uds::decode_observation(&buf[..n], &mut entries)
-                        .map_err(|source| AgentError::Decode { robot, source })?;
+                    let header = match crate::wire::uds::decode_observation(&buf[..n], &mut entries)
+                    {
+                        Ok(header) => header,
+                        Err(e) => {
+                            // Counted and dropped, never the end of the agent.
+                            refused.record(e.kind(), || e.to_string());
+                            if refused.total.is_power_of_two() {
+                                tracing::warn!(robot, total = refused.total, reason = %e, "refused a malformed datagram");
+                            }
+                            continue;
+                        }
+                    };
                     let command = respond(&header, &entries)?;
                     crate::wire::uds::encode_command(&mut out, self.index, &command);
                     self.socket.send_to(&out, &self.world).map_err(|source| {

@@ -37,6 +37,8 @@ pub struct RunFacts {
     pub recovery: crate::run::recovery_log::RecoveryLog,
     /// What the bridge wrote of the remote hosts (`hosts.json`), for a split run.
     pub hosts: Option<serde_json::Value>,
+    /// What the world refused from other processes (malformed datagrams), if it counted.
+    pub refused_input: Option<crate::wire::refusals::Refusals>,
 }
 
 /// Why recording a run failed: its output directory, one of its files, or its picture.
@@ -207,6 +209,7 @@ impl Recorder {
             restarts: facts.recovery.restarts.clone(),
             faults: facts.recovery.faults.clone(),
             hosts: facts.hosts.clone(),
+            refused_input: facts.refused_input.clone(),
         };
         write_json(&self.out_dir.join("report.json"), &report)?;
         self.write_svg(&report)?;

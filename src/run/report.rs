@@ -90,6 +90,10 @@ pub struct Report {
     /// refused frames, as the bridge recorded them in `hosts.json`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hosts: Option<serde_json::Value>,
+    /// Inputs from other processes the world refused and dropped (Unix-socket transport:
+    /// malformed datagrams), by reason; absent where nothing could be malformed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refused_input: Option<crate::wire::refusals::Refusals>,
 }
 
 /// The report's plain reading of bound (6)/(11) next to what the run measured.

@@ -72,6 +72,11 @@ pub trait WorldLink {
     fn present(&self, _i: usize) -> bool {
         true
     }
+    /// Inputs from other processes this link refused (counted and dropped), if it can
+    /// receive malformed bytes at all (iceoryx2's typed samples cannot be).
+    fn refused(&self) -> Option<&crate::wire::refusals::Refusals> {
+        None
+    }
     /// Sends robot index `i` its observation (and, on the event path, wakes its agent).
     fn send_observation(
         &mut self,

@@ -1,9 +1,11 @@
 //! Every byte layout that crosses a process boundary, in one place: the shared-memory
 //! messages ([`messages`]), the Unix-socket datagram framing ([`uds`]), the Zenoh bridge's
-//! frames ([`bridge`]), and the names processes find each other by ([`names`]).
+//! frames ([`bridge`]), the names processes find each other by ([`names`]), and the tally
+//! of bytes that did not decode ([`refusals`]).
 //! docs/PROTOCOL.md documents them byte by byte; a test checks it against these types.
 
 pub mod bridge;
 pub mod messages;
 pub mod names;
+pub mod refusals;
 pub mod uds;

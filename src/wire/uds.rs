@@ -85,6 +85,18 @@ pub enum FromAgent {
     Command(usize, Command),
 }
 
+impl DecodeError {
+    /// The kind of defect, as a short fixed phrase (the key of a refusal tally).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::MalformedObservation(_) => "malformed observation datagram",
+            Self::EntryCount { .. } => "observation entry count mismatch",
+            Self::ShortAgentDatagram(_) => "agent datagram too short",
+            Self::UnknownAgentDatagram { .. } => "agent datagram not understood",
+        }
+    }
+}
+
 /// Decodes a datagram sent by an agent.
 pub fn decode_from_agent(bytes: &[u8]) -> Result<FromAgent, DecodeError> {
     if bytes.len() < 8 {
