@@ -7,13 +7,12 @@ use crate::config::model::recovery::Fault;
 use crate::config::model::Robot;
 use crate::config::schema::expect::ExpectSection;
 
-/// Checks `[expect]` for a run of `robots` limited to `max_ticks` ticks that injects
-/// `faults`; `None` when the config has no `[expect]`.
+/// Checks `[expect]` for a run of `robots` that injects `faults`; `None` when the config has
+/// no `[expect]`.
 pub(crate) fn expectations(
     ck: &Checker,
     section: Option<&ExpectSection>,
     robots: &[Robot],
-    max_ticks: u64,
     faults: &[Fault],
 ) -> Result<Option<Expectations>, ConfigError> {
     let Some(s) = section else {
@@ -56,12 +55,10 @@ pub(crate) fn expectations(
         }
     }
     if let Some(t) = s.max_ticks {
-        if t == 0 || t > max_ticks {
-            return Err(ck.fail(
-                "expect.max_ticks",
-                t,
-                format!("must be between 1 and run.max_ticks = {max_ticks}"),
-            ));
+        // Above run.max_ticks it only says less than the run can show; a config edited to
+        // run shorter (tests, command-line edits) keeps its expectations valid.
+        if t == 0 {
+            return Err(ck.fail("expect.max_ticks", t, "must be at least 1"));
         }
     }
     let min_separation_above = s
@@ -205,7 +202,6 @@ goal = [0.0, 6.0]
             ("[expect]\nverdict = []\n", "`expect.verdict` = []"),
             ("[expect]\nverdict = [\"trapped\", \"trapped\"]\n", "given twice"),
             ("[expect]\nmax_ticks = 0\n", "`expect.max_ticks` = 0"),
-            ("[expect]\nmax_ticks = 1001\n", "run.max_ticks = 1000"),
             ("[expect]\nfinal_error_below = -1.0\n", "`expect.final_error_below` = -1.0"),
             ("[expect]\nmin_separation_above = nan\n", "`expect.min_separation_above` = NaN"),
             ("[expect]\nno_collision = false\n", "`expect.no_collision` = false"),

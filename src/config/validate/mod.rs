@@ -86,13 +86,8 @@ pub(crate) fn scenario(
         &robots,
         cfg!(feature = "zenoh"),
     )?;
-    let expect = crate::config::validate::expect::expectations(
-        &ck,
-        cfg.expect.as_ref(),
-        &robots,
-        cfg.run.max_ticks,
-        &faults,
-    )?;
+    let expect =
+        crate::config::validate::expect::expectations(&ck, cfg.expect.as_ref(), &robots, &faults)?;
     Ok(Scenario {
         name,
         description: cfg.description,
