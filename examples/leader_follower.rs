@@ -75,16 +75,5 @@ fn run(args: Args) -> Result<(), AgentError> {
 }
 
 fn main() -> std::process::ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("leader-follower agent: {e}");
-            let mut source = std::error::Error::source(&e);
-            while let Some(cause) = source {
-                eprintln!("  caused by: {cause}");
-                source = cause.source();
-            }
-            std::process::ExitCode::from(3)
-        }
-    }
+    swarm::agent::exit_code(run(Args::parse()))
 }

@@ -44,16 +44,5 @@ fn main() -> std::process::ExitCode {
     let args = Args::parse();
     let result = AgentOptions::from_env()
         .and_then(|options| swarm::agent::run(&options, &mut Rendezvous { gain: args.gain }));
-    match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("rendezvous agent: {e}");
-            let mut source = std::error::Error::source(&e);
-            while let Some(cause) = source {
-                eprintln!("  caused by: {cause}");
-                source = cause.source();
-            }
-            std::process::ExitCode::from(3)
-        }
-    }
+    swarm::agent::exit_code(result)
 }

@@ -233,27 +233,7 @@ pub fn junit(all: &[Verdict], wall: Duration) -> String {
     xml
 }
 
-/// `text` safe inside an XML attribute or element: the five markup characters as entities,
-/// line breaks and tabs as character references (attributes would fold them into spaces),
-/// and the characters XML 1.0 forbids (other control characters) dropped.
-pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\n' => out.push_str("&#10;"),
-            '\r' => out.push_str("&#13;"),
-            '\t' => out.push_str("&#9;"),
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => {}
-            c => out.push(c),
-        }
-    }
-    out
-}
+pub use swarm::run::html_report::sections::escape;
 
 #[cfg(test)]
 mod tests {

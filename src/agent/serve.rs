@@ -10,6 +10,22 @@ use crate::ops::clock::now_ns;
 use crate::transport::link::{AgentLink, Transport};
 use crate::wire::messages::Command;
 
+/// The exit code of an agent program that ran `result`: 0 when the world stopped it, else
+/// 3 after printing the error and its causes to stderr (the supervisor shows the end of the
+/// agent's log in the report).
+pub fn exit_code(result: Result<(), AgentError>) -> std::process::ExitCode {
+    let Err(e) = result else {
+        return std::process::ExitCode::SUCCESS;
+    };
+    eprintln!("agent failed: {e}");
+    let mut source = std::error::Error::source(&e);
+    while let Some(cause) = source {
+        eprintln!("  caused by: {cause}");
+        source = cause.source();
+    }
+    std::process::ExitCode::from(3)
+}
+
 /// Connects robot `opts.id` to its run and answers every observation with `controller`'s
 /// velocity until the world stops (or SIGINT/SIGTERM arrives); see [`serve`] for the errors.
 pub fn run(opts: &AgentOptions, controller: &mut impl Controller) -> Result<(), AgentError> {

@@ -6,8 +6,10 @@ use std::fmt::Write;
 
 use crate::run::report::Report;
 
-/// `text` with `&`, `<`, `>`, `"` and `'` as character references, safe in element content
-/// and in quoted attribute values.
+/// `text` safe inside an HTML or XML attribute or element (the report page, the JUnit
+/// file): the five markup characters as entities,
+/// line breaks and tabs as character references (attributes would fold them into spaces),
+/// and the characters XML 1.0 forbids (other control characters) dropped.
 pub fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
@@ -16,7 +18,11 @@ pub fn escape(text: &str) -> String {
             '<' => out.push_str("&lt;"),
             '>' => out.push_str("&gt;"),
             '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
+            '\'' => out.push_str("&apos;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            '\t' => out.push_str("&#9;"),
+            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => {}
             c => out.push(c),
         }
     }
@@ -232,7 +238,7 @@ mod tests {
         let e = escape(r#"<script>alert("x") & 'y'</script>"#);
         assert_eq!(
             e,
-            "&lt;script&gt;alert(&quot;x&quot;) &amp; &#39;y&#39;&lt;/script&gt;"
+            "&lt;script&gt;alert(&quot;x&quot;) &amp; &apos;y&apos;&lt;/script&gt;"
         );
     }
 
