@@ -13,7 +13,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     let stats = ["min", "p50", "p90", "p99", "p999", "max"];
     let mut header =
-        String::from("transport,wait,agent,agents,ticks,ticks_per_second,floor_fraction");
+        String::from("transport,wait,agent,recorded,agents,ticks,ticks_per_second,floor_fraction");
     for what in ["tick_us", "to_agent_us", "compute_us", "to_world_us"] {
         for s in stats {
             header += &format!(",{what}_{s}");
@@ -23,10 +23,11 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     writeln!(out, "{header}")?;
     for r in rows {
         let mut line = format!(
-            "{},{},{},{},{},{:.1},{:.4}",
+            "{},{},{},{},{},{},{:.1},{:.4}",
             r.transport.label(),
             name(r.transport, r.wait).rsplit('-').next().unwrap_or(""),
             r.agent,
+            r.recorded,
             r.agents,
             r.ticks,
             r.ticks_per_second,
