@@ -31,6 +31,7 @@ mod test_collect;
 mod test_output;
 mod test_suite;
 mod transport_choice;
+mod world_args;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -121,7 +121,7 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         agent_exits,
         recovery: followed.recovery,
         hosts: scn.hosts.as_ref().and_then(|_| read_hosts_json(&opts.out)),
-        refused_input: std::fs::read_to_string(opts.out.join(REFUSED_INPUT))
+        refused_input: std::fs::read_to_string(opts.out.join(crate::world_args::REFUSED_INPUT))
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok()),
     };
@@ -140,9 +140,6 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     }
     Ok((report, cost))
 }
-
-/// The world's tally of refused input, in the run directory (read into the report).
-const REFUSED_INPUT: &str = "refused-input.json";
 
 /// How often the run's files are made owner-only again while it goes.
 const RESTRICT_PERIOD: Duration = Duration::from_millis(500);
@@ -180,7 +177,7 @@ fn drive(
     children.push(RunChild::spawn(
         "world".into(),
         &sibling_binary("world")?,
-        &world_args(opts)?,
+        &crate::world_args::world_args(opts),
         logs.join("world.log"),
         opts.pin.then_some(0),
     )?);
@@ -311,30 +308,6 @@ fn drive(
     Ok(followed)
 }
 
-/// The world's command line.
-fn world_args(opts: &RunOptions) -> Result<Vec<String>> {
-    let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
-    let mut args = vec!["--config".to_string(), config.display().to_string()];
-    args.extend(opts.namespace.to_args());
-    args.extend(link_args(opts));
-    if let Some(path) = &opts.measure {
-        args.push("--measure".into());
-        args.push(path.display().to_string());
-    }
-    if let Some(pace) = opts.pace {
-        args.extend(["--pace".into(), format!("{pace:?}")]);
-    }
-    args.push("--refused-input".into());
-    args.push(opts.out.join(REFUSED_INPUT).display().to_string());
-    if let Some((rate, max_age)) = opts.realtime {
-        args.extend(["--rate".into(), format!("{rate:?}")]);
-        if let Some(us) = max_age {
-            args.extend(["--max-age-us".into(), format!("{us:?}")]);
-        }
-    }
-    Ok(args)
-}
-
 /// Waits until the world has created every service (the state service comes last).
 fn wait_for_world(
     node: &Node<ipc::Service>,
@@ -358,26 +331,6 @@ fn wait_for_world(
             anyhow::bail!("interrupted while waiting for the world");
         }
     }
-}
-
-/// `--transport` and `--wait` as the world and agents take them.
-pub fn link_args(opts: &RunOptions) -> Vec<String> {
-    let transport = match opts.transport {
-        Transport::Iceoryx2 => "iceoryx2",
-        Transport::Iceoryx2Events => "iceoryx2-events",
-        Transport::Uds => "uds",
-    };
-    let wait = match opts.wait {
-        WaitMode::Event => "event",
-        WaitMode::Spin => "spin",
-        WaitMode::Adaptive => "adaptive",
-    };
-    vec![
-        "--transport".into(),
-        transport.into(),
-        "--wait".into(),
-        wait.into(),
-    ]
 }
 
 /// The bridge's `hosts.json` of a split run (written when it stops), if it is there.

@@ -1,0 +1,38 @@
+//! The world's command line for a run: its config, namespace, transport and the run's
+//! options, and where it writes what it refused.
+
+use swarm::agent::enum_name;
+
+use crate::run::RunOptions;
+
+/// The world's tally of refused input, in the run directory (read into the report).
+pub const REFUSED_INPUT: &str = "refused-input.json";
+
+/// The world's command line.
+pub fn world_args(opts: &RunOptions) -> Vec<String> {
+    let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
+    let mut args = vec!["--config".to_string(), config.display().to_string()];
+    args.extend(opts.namespace.to_args());
+    args.extend([
+        "--transport".into(),
+        enum_name(opts.transport),
+        "--wait".into(),
+        enum_name(opts.wait),
+    ]);
+    if let Some(path) = &opts.measure {
+        args.push("--measure".into());
+        args.push(path.display().to_string());
+    }
+    if let Some(pace) = opts.pace {
+        args.extend(["--pace".into(), format!("{pace:?}")]);
+    }
+    args.push("--refused-input".into());
+    args.push(opts.out.join(REFUSED_INPUT).display().to_string());
+    if let Some((rate, max_age)) = opts.realtime {
+        args.extend(["--rate".into(), format!("{rate:?}")]);
+        if let Some(us) = max_age {
+            args.extend(["--max-age-us".into(), format!("{us:?}")]);
+        }
+    }
+    args
+}
