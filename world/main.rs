@@ -106,7 +106,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
             &mut shm
         }
         Transport::Uds => {
-            uds = uds_link::UdsLink::bind(&args.namespace.root, scn.robots.len(), args.wait)?;
+            uds = uds_link::UdsLink::bind(&args.namespace.root, scn.robots.len(), args.wait)?
+                .with_precise_waits(args.rate.is_some());
             &mut uds
         }
     };

@@ -16,10 +16,11 @@ use swarm::wire::messages::vector;
 use crate::measure::Measurements;
 use crate::state::StatePorts;
 
-/// How long before a tick boundary the world stops blocking and starts polling.
-const COARSE_MARGIN: Duration = Duration::from_millis(5);
-/// The polling step near the boundary (a high-resolution sleep).
-const FINE_STEP: Duration = Duration::from_micros(50);
+/// How long before a tick boundary the world's absolute sleep ends and it watches the clock
+/// instead: a sleeping vCPU takes tens of microseconds to run again (36 µs median measured
+/// here at 64 agents), which no timer removes. 60 µs of watching per tick, 6 % of a core at
+/// 1 kHz, bring the tick start to within ~10 µs of its schedule (BENCHMARKS.md).
+const SPIN_LEAD_NS: u64 = 60_000;
 
 /// Ticks at `rate` Hz until `max_ticks` or a termination request. A command counts if the
 /// observation it answers was sent at most `max_age` before the tick boundary.
@@ -46,21 +47,20 @@ pub fn realtime(
     // Whether any command came from robot i's agent during the current tick.
     let mut arrived = vec![false; n];
     let mut record = Vec::with_capacity(n);
-    let origin = Instant::now();
     let first = now_ns();
     let period_ns = period.as_nanos() as u64;
     while stepper.tick() < scn.max_ticks {
-        // Above ~200 Hz no wait below blocks (the coarse one is skipped, the fine ones end at
-        // once), so none of them would see a termination request: look once per tick.
+        // With every robot answering early no wait below blocks long enough to see a
+        // termination request: look once per tick.
         if stop() {
             measure.run_ns = now_ns() - first;
             return Ok(());
         }
         let tick = stepper.tick();
-        let scheduled = origin + period * tick as u32;
-        let late = Instant::now().saturating_duration_since(scheduled);
-        measure.jitter(late.as_nanos() as u64);
-        let overrun = late > period;
+        let scheduled_ns = first + tick * period_ns;
+        let late = now_ns().saturating_sub(scheduled_ns);
+        measure.jitter(late);
+        let overrun = late > period_ns;
         if overrun {
             // The world itself could not keep the rate: a tick that starts a whole period
             // late is counted as missed for every robot.
@@ -68,13 +68,16 @@ pub fn realtime(
         }
         let tick_start = now_ns();
         sent_ns.push(tick_start);
+        let expected = (0..n).filter(|&i| link.present(i)).count();
+        link.expect(tick, expected);
         for i in 0..n {
             let header = stepper.observe(i, &mut entries);
             link.send_observation(i, &header, &entries)?;
         }
         link.observations_sent();
-        let boundary = scheduled + period;
+        let boundary_ns = scheduled_ns + period_ns;
         arrived.fill(false);
+        let mut answered = 0;
         let mut take = |i: usize, command: &swarm::wire::messages::Command| {
             arrived[i] = true;
             if let Some(&sent) = sent_ns.get(command.tick as usize) {
@@ -85,37 +88,38 @@ pub fn realtime(
                     now_ns(),
                 );
             }
+            if command.tick == tick && newest[i].is_none_or(|(t, _)| t < tick) {
+                answered += 1;
+            }
             if newest[i].is_none_or(|(t, _)| command.tick >= t) {
                 newest[i] = Some((command.tick, vector(command.velocity)));
             }
-            false
+            answered >= expected
         };
-        // Blocking waits end on the kernel's coarse timers (epoll in milliseconds, socket
-        // timeouts in jiffies, 4 ms here): block until a margin before the boundary, then
-        // poll with short high-resolution sleeps to end on time.
-        let coarse_end = boundary.checked_sub(COARSE_MARGIN).unwrap_or(boundary);
-        if Instant::now() < coarse_end
-            && link.receive_commands(coarse_end, stop, &mut take)? == Flow::Terminate
+        // Wait for this tick's answers until just before the boundary, on the link's own
+        // high-resolution waits (the countdown futex, or ppoll on the socket): the last
+        // answer ends the wait, so a tick whose robots all answer costs one wake-up.
+        let wait_end = boundary_ns.saturating_sub(SPIN_LEAD_NS);
+        let mut flow = Flow::TimedOut;
+        if expected > 0 && now_ns() < wait_end {
+            flow =
+                link.receive_commands(swarm::ops::clock::instant_at(wait_end), stop, &mut take)?;
+        }
+        // iceoryx2 clears a termination request once it has been read: a Terminate seen
+        // here must end the run, or the world would miss its SIGTERM for good.
+        if flow == Flow::Terminate || !sleep_until_boundary(boundary_ns, SPIN_LEAD_NS, stop) {
+            measure.run_ns = now_ns() - first;
+            return Ok(());
+        }
+        // Whatever came after the wait ended still counts for this boundary.
+        if flow != Flow::Done
+            && link.receive_commands(Instant::now(), stop, &mut take)? == Flow::Terminate
         {
             measure.run_ns = now_ns() - first;
             return Ok(());
         }
-        loop {
-            // iceoryx2 clears a termination request once it has been read: a Terminate seen
-            // here must end the run, or the world would miss its SIGTERM for good.
-            if link.receive_commands(Instant::now(), stop, &mut take)? == Flow::Terminate {
-                measure.run_ns = now_ns() - first;
-                return Ok(());
-            }
-            let now = Instant::now();
-            if now >= boundary {
-                break;
-            }
-            std::thread::sleep((boundary - now).min(FINE_STEP));
-        }
         // Ages are taken at the scheduled boundary, not when this code gets to run, so that
         // a command answering this tick's observation is never stale by our own lateness.
-        let boundary_ns = first + (tick + 1) * period_ns;
         for (i, (slot, latest)) in commands.iter_mut().zip(&newest).enumerate() {
             let fresh = latest.and_then(|(t, u)| {
                 let age = boundary_ns.saturating_sub(sent_ns[t as usize]);
@@ -142,4 +146,19 @@ pub fn realtime(
         std::thread::sleep(Duration::from_millis(20));
     }
     Ok(())
+}
+
+/// Sleeps until `lead` before `boundary_ns` on an absolute deadline, then watches the clock
+/// until the boundary itself. False if a stop request came meanwhile.
+fn sleep_until_boundary(boundary_ns: u64, lead: u64, stop: &dyn Fn() -> bool) -> bool {
+    let wake = boundary_ns.saturating_sub(lead);
+    while now_ns() < wake {
+        if !swarm::ops::clock::sleep_until_ns(wake) && stop() {
+            return false;
+        }
+    }
+    while now_ns() < boundary_ns {
+        std::hint::spin_loop();
+    }
+    true
 }

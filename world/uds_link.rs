@@ -27,6 +27,8 @@ pub struct UdsLink {
     /// is back when it says hello again.
     absent: Vec<bool>,
     mode: WaitMode,
+    /// Timed waits end on a high-resolution timer (real time), not the socket's timeout.
+    precise_waits: bool,
     send_buf: Vec<u8>,
     recv_buf: Vec<u8>,
 }
@@ -58,9 +60,19 @@ impl UdsLink {
                 .collect(),
             absent: vec![false; robots],
             mode,
+            precise_waits: false,
             send_buf: Vec::new(),
             recv_buf: vec![0u8; 1 << 18],
         })
+    }
+
+    /// Ends timed waits on a high-resolution timer (`ppoll`) instead of the socket's receive
+    /// timeout, which the kernel counts in jiffies: for real time, whose waits end at tick
+    /// boundaries a millisecond or less apart. Lockstep keeps the blocking receive (one
+    /// system call per datagram instead of two).
+    pub fn with_precise_waits(mut self, precise: bool) -> Self {
+        self.precise_waits = precise;
+        self
     }
 
     /// Receives one well-formed datagram before `until`; `None` when the time is up. A
@@ -107,6 +119,15 @@ impl UdsLink {
             let now = Instant::now();
             if now >= until {
                 return Ok(None);
+            }
+            if self.mode == WaitMode::Event && self.precise_waits {
+                if !swarm::transport::socket::wait_readable(&self.socket, until - now)? {
+                    continue;
+                }
+                match swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)? {
+                    Some(n) => return Ok(Some(n)),
+                    None => continue,
+                }
             }
             if self.mode == WaitMode::Event {
                 self.socket

@@ -38,3 +38,33 @@ pub fn try_recv(
         Err(err)
     }
 }
+
+/// Waits until `socket` has a datagram to read or `timeout` passes (`ppoll`, whose timeout
+/// is a high-resolution timer: a socket's own receive timeout counts in jiffies, 4 ms here).
+/// True if there is something to read; false on timeout or a signal.
+pub fn wait_readable(
+    socket: &std::os::unix::net::UnixDatagram,
+    timeout: std::time::Duration,
+) -> std::io::Result<bool> {
+    use std::os::fd::AsRawFd;
+    let mut fd = libc::pollfd {
+        fd: socket.as_raw_fd(),
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    let ts = libc::timespec {
+        tv_sec: timeout.as_secs() as libc::time_t,
+        tv_nsec: timeout.subsec_nanos() as libc::c_long,
+    };
+    // SAFETY: one pollfd and one timespec we own; no signal mask is passed.
+    let r = unsafe { libc::ppoll(&mut fd, 1, &ts, std::ptr::null()) };
+    if r >= 0 {
+        return Ok(r > 0);
+    }
+    let err = std::io::Error::last_os_error();
+    if err.kind() == std::io::ErrorKind::Interrupted {
+        Ok(false)
+    } else {
+        Err(err)
+    }
+}
