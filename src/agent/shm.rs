@@ -21,6 +21,8 @@ use iceoryx2::prelude::*;
 
 /// How long a futex wait lasts before the agent looks for a stop request anyway.
 const STOP_CHECK: Duration = Duration::from_millis(100);
+/// How often a ticking agent looks for a stop request.
+const STOP_POLL: Duration = Duration::from_millis(10);
 
 /// How the agent is woken and wakes the world.
 enum Wakeup {
@@ -137,6 +139,18 @@ impl ShmAgent {
         &self,
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<usize> {
+        self.answer_queued(None, respond)
+    }
+
+    /// Answers the observations waiting, oldest first, until the queue is empty or, with
+    /// `caught_up_at = Some(g)`, until the one of the tick that generation `g` published
+    /// (see [`ticksync::caught_up`]): nothing newer can be queued behind it, so the futex
+    /// path saves the receive that would only find the queue empty. Returns how many.
+    fn answer_queued(
+        &self,
+        caught_up_at: Option<u32>,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<usize> {
         let mut served = 0;
         while let Some(sample) = self
             .observations
@@ -160,6 +174,9 @@ impl ShmAgent {
                 Wakeup::Events(_) => {}
             }
             served += 1;
+            if caught_up_at.is_some_and(|g| ticksync::caught_up(sample.user_header().tick, g)) {
+                break;
+            }
         }
         Ok(served)
     }
@@ -204,21 +221,25 @@ impl ShmAgent {
         sync: &TickSync,
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<()> {
+        let mut looked = Instant::now();
         loop {
             // Read the generation before looking: a tick published after this read changes
             // it, so the wait below returns at once instead of sleeping through it.
             let seen = sync.generation();
-            if self.answer_all(respond)? > 0 {
-                continue;
-            }
+            self.answer_queued(Some(seen), respond)?;
             if self.mode == WaitMode::Adaptive && Self::spin_until(|| sync.generation() != seen) {
                 continue;
             }
-            // A world that keeps ticking keeps this wait short: look for a stop request on
-            // every pass, not only when the wait times out.
-            sync.wait_generation(seen, STOP_CHECK);
-            if self.stopped() {
+            let waited = sync.wait_generation(seen, STOP_CHECK);
+            // A stop request is a latch behind iceoryx2's mutex: look when a wait timed out
+            // (no world ticking) and otherwise every STOP_POLL, not on every tick.
+            if (waited != ticksync::Waited::Changed || looked.elapsed() >= STOP_POLL)
+                && self.stopped()
+            {
                 return Ok(());
+            }
+            if looked.elapsed() >= STOP_POLL {
+                looked = Instant::now();
             }
         }
     }

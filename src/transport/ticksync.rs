@@ -217,6 +217,17 @@ impl Drop for TickSync {
     }
 }
 
+/// Agent: whether having answered the observation of `tick` leaves nothing newer in its
+/// queue, given `generation`, read before receiving. The world publishes exactly once per
+/// tick from tick 0, so generation g announces tick g − 1 and every observation of a tick
+/// up to g − 1 was sent before g was published. The queue is first in, first out: having
+/// taken tick g − 1, anything still queued is of a later tick, which comes with a later
+/// generation; the agent's wait on `generation` then returns at once. An answer to an older
+/// tick (the agent fell behind) is not caught up, and the agent receives again.
+pub fn caught_up(tick: u64, generation: u32) -> bool {
+    (tick as u32).wrapping_add(1) == generation
+}
+
 /// The countdown word: the tick's low 16 bits above the answers still expected.
 fn countdown_word(tick: u64, answers: usize) -> u32 {
     ((tick as u32 & 0xffff) << 16) | answers.min(MAX_AGENTS) as u32
