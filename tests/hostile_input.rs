@@ -47,14 +47,7 @@ fn garbage_datagrams_are_counted_and_the_run_goes_on() {
     assert_eq!(reference.report()["refused_input"]["total"], 0);
 
     let mut sb = Sandbox::new("hostile");
-    sb.spawn(&[
-        "run",
-        path.to_str().unwrap(),
-        "--transport",
-        "uds",
-        "--pace",
-        "2",
-    ]);
+    common::spawn_paced_uds(&mut sb, &path);
     let world = sb.root.join("uds").join("world");
     let until = Instant::now() + Duration::from_secs(60);
     while !world.exists() {
@@ -88,5 +81,22 @@ fn garbage_datagrams_are_counted_and_the_run_goes_on() {
     let b = std::fs::read(reference.out.join("trajectory.csv")).unwrap();
     assert!(a == b, "the garbage changed the trajectory");
     sb.assert_clean();
+    reference.assert_clean();
+}
+
+/// The same for an agent: malformed observation datagrams sent to a built-in agent's socket
+/// mid-run are dropped and logged by it, and the run converges to the same trajectory.
+#[test]
+fn garbage_observations_to_an_agent_are_dropped_and_the_run_goes_on() {
+    let path = config("paper-fig2-d-large.toml");
+    let mut reference = Sandbox::new("hostile-agent-ref");
+    let done = reference.run(&["run", path.to_str().unwrap(), "--transport", "uds"]);
+    assert_eq!(done.code, 0, "{}", done.stderr);
+    common::agent_survives_garbage(
+        "hostile-agent",
+        &path,
+        &reference,
+        "refused a malformed datagram",
+    );
     reference.assert_clean();
 }

@@ -231,3 +231,24 @@ fn a_twenty_line_python_rendezvous_matches_the_rust_example() {
     sb.assert_clean();
     rust.assert_clean();
 }
+
+#[test]
+fn garbage_observations_to_a_python_agent_are_dropped_and_the_run_goes_on() {
+    if python().is_none() {
+        return;
+    }
+    let shipped = config("paper-fig2-python.toml");
+    let reference = run(
+        "py-garbage-ref",
+        shipped.to_str().unwrap(),
+        &["--transport", "uds"],
+        0,
+    );
+    common::agent_survives_garbage(
+        "py-garbage",
+        &shipped,
+        &reference,
+        "refused a malformed observation datagram",
+    );
+    reference.assert_clean();
+}

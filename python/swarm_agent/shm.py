@@ -11,7 +11,7 @@ listener drains.
 
 from typing import Callable, Optional
 
-from .errors import ConnectError, LinkError, TransportError
+from .errors import ConnectError, LinkError, Refusals, TransportError
 from .wire import Command, Neighbour, ObservationHeader
 
 try:
@@ -62,6 +62,8 @@ class ShmLink:
         Raises :class:`ConnectError` naming the service or port that failed.
         """
         self.robot = robot_id
+        #: Observation samples whose header disagrees with their length, dropped and counted.
+        self.refused = Refusals(robot_id)
         cfg = config(prefix, root)
         iox.set_log_level(iox.LogLevel.Error)
         self._closed = False
@@ -147,8 +149,9 @@ class ShmLink:
                 # elements (iceoryx2 issue #1533). The sample header counts elements.
                 n = sample.header.number_of_elements
                 if n != header.entries:
-                    raise LinkError(f"robot {self.robot}: observation of tick {header.tick} "
-                                    f"holds {n} entries but its header says {header.entries}")
+                    self.refused.record("observation sample", f"tick {header.tick} holds {n} "
+                                        f"entries but its header says {header.entries}")
+                    continue
                 entries = (Neighbour * n).from_address(sample.payload_ptr) if n else ()
                 command = answer(header, entries)
             finally:

@@ -10,7 +10,7 @@ import os
 import socket
 from typing import Callable
 
-from .errors import ConnectError, LinkError
+from .errors import ConnectError, LinkError, Refusals
 from .wire import decode_observation, encode_command, encode_hello, DecodeError
 
 #: Receive timeout (seconds): how soon a stop request is seen while idle.
@@ -29,6 +29,8 @@ class UdsLink:
         """
         self.robot = robot_id
         self.index = robot_index
+        #: Malformed observation datagrams, dropped and counted (never fatal).
+        self.refused = Refusals(robot_id)
         directory = os.path.join(root, "uds")
         self.path = os.path.join(directory, f"a{robot_index}")
         self.world = os.path.join(directory, "world")
@@ -65,7 +67,8 @@ class UdsLink:
             try:
                 header, entries = decode_observation(view[:n])
             except DecodeError as e:
-                raise LinkError(f"robot {self.robot}: observation datagram: {e}") from e
+                self.refused.record("observation datagram", e)
+                continue
             command = answer(header, entries)
             try:
                 self.sock.sendto(encode_command(self.index, command), self.world)
