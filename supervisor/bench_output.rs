@@ -9,6 +9,8 @@ use swarm::plot::bench::{write_cdf_svg, write_scaling_svg, Series};
 use crate::bench::{name, BenchRow, Machine};
 use crate::bench_hosts::BenchTransport;
 
+/// Writes every row, one line each: lockstep, real-time and payload rows alike (the
+/// `rate_hz` and `payload_entries` columns say which; the real-time columns come last).
 pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     let stats = ["min", "p50", "p90", "p99", "p999", "max"];
@@ -20,6 +22,10 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
         }
     }
     header += ",deadline_misses,spawn_to_connected_ms,world_cpu_s,world_max_rss_kb,agent_cpu_s_mean,agent_max_rss_kb,cpu,cores,kernel,profile";
+    header += ",rate_hz,payload_entries,payload_bytes,miss_fraction";
+    for s in stats {
+        header += &format!(",jitter_us_{s}");
+    }
     writeln!(out, "{header}")?;
     for r in rows {
         let mut line = format!(
@@ -51,6 +57,13 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
             r.machine.kernel,
             r.machine.profile
         );
+        line += &format!(
+            ",{},{},{},{:.6}",
+            r.rate_hz, r.payload_entries, r.payload_bytes, r.miss_fraction
+        );
+        for s in stats {
+            line += &format!(",{:.3}", q(&r.jitter_us, s));
+        }
         writeln!(out, "{line}")?;
     }
     out.flush()?;

@@ -91,6 +91,25 @@ fn bench_writes_a_row_per_case_with_the_machine() {
         lines[1..].iter().all(|l| l.split(',').count() == columns),
         "{csv}"
     );
+    // Real-time rows say so in the CSV too, with what they measured.
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (rate, miss, jitter) = (col("rate_hz"), col("miss_fraction"), col("jitter_us_p50"));
+    let realtime: Vec<Vec<&str>> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[rate] == "2000")
+        .collect();
+    let json_realtime = rows.iter().filter(|r| r["rate_hz"] == 2000.0).count();
+    assert!(
+        json_realtime > 0 && realtime.len() == json_realtime,
+        "{csv}"
+    );
+    for f in &realtime {
+        let m: f64 = f[miss].parse().unwrap();
+        let j: f64 = f[jitter].parse().unwrap();
+        assert!((0.0..=1.0).contains(&m) && j >= 0.0, "{csv}");
+    }
     for svg in ["tick-latency-vs-agents.svg", "tick-latency-cdf.svg"] {
         let text = std::fs::read_to_string(sb.out.join(svg)).unwrap();
         assert!(
