@@ -13,6 +13,7 @@
 #[allow(dead_code)]
 mod children;
 mod host_run;
+mod link_watch;
 mod serve;
 mod session;
 mod world_down;
@@ -73,7 +74,8 @@ enum Cmd {
 }
 
 fn main() -> ExitCode {
-    swarm::ops::logging::init("info,zenoh=error");
+    // Zenoh's own errors printed; its failed links counted apart, whatever is printed.
+    swarm::ops::logging::init_with("info,zenoh=error", link_watch::layer());
     // Every file of a run, and of the agents it starts, owner-only.
     swarm::ops::owner_only::set_umask();
     match Cli::parse().command {

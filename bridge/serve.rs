@@ -54,12 +54,13 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
             host.name
         );
     }
+    swarm::config::validate::host_security::credentials(&opts.config, &host)?;
     std::fs::create_dir_all(&opts.logs)
         .with_context(|| format!("create {}", opts.logs.display()))?;
     let fingerprint = swarm::wire::bridge::fingerprint(&text);
     // This node exists for the signal handling iceoryx2 gives its nodes.
     let daemon = iox::node(&opts.namespace, "bridge-serve")?;
-    let zenoh = session::open(std::slice::from_ref(&host.endpoint), &[])?;
+    let zenoh = session::open(std::slice::from_ref(&host.endpoint), &[], &host.security)?;
     let subscriber = session::subscriber(
         &zenoh,
         swarm::wire::names::key_to_host(&scn.name, &host.name),
@@ -74,6 +75,7 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
     let mut next_beat = Instant::now();
     let mut refused = RefusalCounts::default();
     let mut warned_config = false;
+    let mut handshakes_refused = 0;
     let mut buf = Vec::new();
     // Whatever ends the loop (a stop, an error), the agents and files go below.
     let result = (|| -> Result<()> {
@@ -162,6 +164,16 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
                     run.finish();
                 }
                 ended = true;
+            }
+            let refused_here = crate::link_watch::refused_listening();
+            // Logged at the first refusal, then each time the count doubles.
+            if refused_here.count > 2 * handshakes_refused {
+                handshakes_refused = refused_here.count;
+                tracing::error!(
+                    total = refused_here.count,
+                    cause = refused_here.last.as_deref().unwrap_or("?"),
+                    "a TLS handshake at this host's endpoint failed: a peer's certificate or ours is not signed by the CA the other trusts"
+                );
             }
             if ended && opts.once {
                 return Ok(());

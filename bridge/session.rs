@@ -1,16 +1,40 @@
 //! The bridge's Zenoh session: peer mode, explicit endpoints only (no multicast or gossip
 //! scouting, so a bridge talks to exactly the hosts of its config), and frames sent reliably
 //! with blocking congestion control (lockstep must never lose a message) and no batching.
+//! With TLS credentials every link is QUIC (TLS 1.3) with mutual authentication: this host's
+//! certificate is both its listener's and its connector's, and each side verifies the
+//! other's against the CA (and, connecting, the server's name against its endpoint). Zenoh
+//! reads QUIC's TLS settings from its `transport/link/tls` section.
 
 use anyhow::{anyhow, Result};
+use swarm::config::model::placement::Security;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
 /// Opens a peer session listening on `listen` and connecting to `connect` (retried in the
-/// background until the peer is there, and again whenever the link drops).
-pub fn open(listen: &[String], connect: &[String]) -> Result<Session> {
+/// background until the peer is there, and again whenever the link drops), its links
+/// secured as `security` says.
+pub fn open(listen: &[String], connect: &[String], security: &Security) -> Result<Session> {
     let mut config = zenoh::Config::default();
     let json = |v: &[String]| serde_json::to_string(v).expect("strings serialise");
+    let path = |p: &std::path::Path| {
+        serde_json::to_string(&p.display().to_string()).expect("strings serialise")
+    };
+    let tls = match security {
+        Security::Insecure => Vec::new(),
+        Security::Tls(files) => vec![
+            ("root_ca_certificate", path(&files.ca)),
+            ("listen_certificate", path(&files.cert)),
+            ("listen_private_key", path(&files.key)),
+            ("connect_certificate", path(&files.cert)),
+            ("connect_private_key", path(&files.key)),
+            ("enable_mtls", "true".into()),
+            ("verify_name_on_connect", "true".into()),
+        ],
+    };
+    let tls = tls
+        .into_iter()
+        .map(|(key, value)| (format!("transport/link/tls/{key}"), value));
     for (key, value) in [
         ("mode", "\"peer\"".to_string()),
         ("listen/endpoints", json(listen)),
@@ -23,9 +47,13 @@ pub fn open(listen: &[String], connect: &[String]) -> Result<Session> {
             "connect/retry",
             r#"{"period_init_ms": 50, "period_max_ms": 500, "period_increase_factor": 2}"#.into(),
         ),
-    ] {
+    ]
+    .into_iter()
+    .map(|(key, value)| (key.to_string(), value))
+    .chain(tls)
+    {
         config
-            .insert_json5(key, &value)
+            .insert_json5(&key, &value)
             .map_err(|e| anyhow!("zenoh config {key} = {value}: {e}"))?;
     }
     zenoh::open(config).wait().map_err(|e| {

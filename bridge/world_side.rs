@@ -26,6 +26,7 @@ use swarm::config::model::Scenario;
 use swarm::transport::host_watch::Silence;
 use swarm::transport::namespace::Namespace;
 
+use crate::link_watch;
 use crate::session;
 use crate::world_down;
 use crate::world_up::Up;
@@ -114,7 +115,13 @@ pub fn run(config_path: &Path, ns: &Namespace, out: &Path) -> Result<End> {
         swarm::wire::bridge::fingerprint(&text),
     ));
     let connect: Vec<String> = plan.hosts.iter().map(|h| h.endpoint.clone()).collect();
-    let zenoh = session::open(&[placement.world_host().endpoint.clone()], &connect)?;
+    let world = placement.world_host();
+    swarm::config::validate::host_security::credentials(config_path, world)?;
+    let zenoh = session::open(
+        std::slice::from_ref(&world.endpoint),
+        &connect,
+        &world.security,
+    )?;
     tracing::info!(run = format!("{:x}", plan.run), hosts = ?connect, "world side up");
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -147,7 +154,9 @@ pub fn run(config_path: &Path, ns: &Namespace, out: &Path) -> Result<End> {
     Ok(end)
 }
 
-/// `hosts.json`: per remote host its final state, its silences and its refused frames.
+/// `hosts.json`: per remote host its final state, its silences, its refused frames and its
+/// refused links (TLS handshakes that failed); and the handshakes refused at the world's
+/// own endpoint, from peers that cannot be named (they never authenticated).
 fn write_hosts_json(path: &Path, plan: &Plan, up: &Up) -> Result<()> {
     #[derive(serde::Serialize)]
     struct HostEntry<'a> {
@@ -157,27 +166,36 @@ fn write_hosts_json(path: &Path, plan: &Plan, up: &Up) -> Result<()> {
         state: String,
         silences: &'a [Silence],
         refused_frames: u64,
+        refused_links: u64,
+        link_refusal: Option<String>,
     }
     #[derive(serde::Serialize)]
     struct HostsFile<'a> {
         run: String,
         failure: Option<&'a str>,
+        refused_at_world_endpoint: u64,
         hosts: Vec<HostEntry<'a>>,
     }
     let file = HostsFile {
         run: format!("{:x}", plan.run),
         failure: up.failure.as_deref(),
+        refused_at_world_endpoint: link_watch::refused_listening().count,
         hosts: plan
             .hosts
             .iter()
             .enumerate()
-            .map(|(k, h)| HostEntry {
-                name: &h.name,
-                endpoint: &h.endpoint,
-                robots: &h.robots,
-                state: format!("{:?}", up.watch.link(k)).to_lowercase(),
-                silences: up.watch.silences(k),
-                refused_frames: up.refused[k].total(),
+            .map(|(k, h)| {
+                let links = link_watch::refused_connecting(&h.endpoint);
+                HostEntry {
+                    name: &h.name,
+                    endpoint: &h.endpoint,
+                    robots: &h.robots,
+                    state: format!("{:?}", up.watch.link(k)).to_lowercase(),
+                    silences: up.watch.silences(k),
+                    refused_frames: up.refused[k].total(),
+                    refused_links: links.count,
+                    link_refusal: links.last,
+                }
             })
             .collect(),
     };

@@ -37,6 +37,8 @@ pub(crate) struct Up {
     pub(crate) refused: Vec<RefusalCounts>,
     /// Why the run failed, once it has.
     pub(crate) failure: Option<String>,
+    /// Each host's refused TLS handshakes when last logged.
+    links_logged: Vec<u64>,
 }
 
 impl Up {
@@ -69,6 +71,7 @@ impl Up {
             watch: HostWatch::new(&timeouts, Instant::now()),
             refused: vec![RefusalCounts::default(); plan.hosts.len()],
             failure: None,
+            links_logged: vec![0; plan.hosts.len()],
         })
     }
 
@@ -101,6 +104,7 @@ impl Up {
             if now.duration_since(last_check) >= Duration::from_millis(10) {
                 last_check = now;
                 changes.extend(self.watch.check(now));
+                self.log_refusals(plan);
             }
             for change in changes {
                 if let Some(end) = self.apply(plan, change, forward)? {
@@ -190,6 +194,22 @@ impl Up {
         }
     }
 
+    /// Logs a host's refused TLS handshakes at the first, then each time their count doubles.
+    fn log_refusals(&mut self, plan: &Plan) {
+        for (h, logged) in plan.hosts.iter().zip(&mut self.links_logged) {
+            let refused = crate::link_watch::refused_connecting(&h.endpoint);
+            if refused.count > 2 * *logged {
+                *logged = refused.count;
+                tracing::error!(
+                    host = %h.name,
+                    total = refused.count,
+                    cause = refused.last.as_deref().unwrap_or("?"),
+                    "TLS handshake with the host refused: its certificate or ours is not signed by the CA the other trusts"
+                );
+            }
+        }
+    }
+
     fn fail(&mut self, k: usize, reason: String) -> Vec<Change> {
         self.failure = Some(reason);
         vec![Change::Failed(k)]
@@ -247,9 +267,17 @@ impl Up {
             }
             Change::Failed(k) => {
                 let h = &plan.hosts[k];
+                let refused = crate::link_watch::refused_connecting(&h.endpoint);
                 let reason = self.failure.clone().unwrap_or_else(|| {
+                    let refusals = match refused.last {
+                        Some(cause) => format!(
+                            "; {} TLS handshakes with it were refused (last: {cause})",
+                            refused.count
+                        ),
+                        None => String::new(),
+                    };
                     format!(
-                        "host {} silent for {:.1} s, past its silence_timeout_s",
+                        "host {} silent for {:.1} s, past its silence_timeout_s{refusals}",
                         h.name,
                         h.silence_timeout.as_secs_f64()
                     )

@@ -65,7 +65,8 @@ fn free_port() -> Result<u16> {
 }
 
 /// `config` with a `[hosts]` table putting the world alone on host `a` and every robot
-/// on host `b`, both on free loopback ports: written beside it as `<stem>-zenoh.toml`.
+/// on host `b`, both on free loopback ports with plain links (`insecure = true`: loopback,
+/// and the bench measures the transport, not TLS): written beside it as `<stem>-zenoh.toml`.
 pub fn split(config: &Path, scn: &Scenario) -> Result<(Scenario, PathBuf)> {
     let (a, mut b) = (free_port()?, free_port()?);
     while b == a {
@@ -74,7 +75,7 @@ pub fn split(config: &Path, scn: &Scenario) -> Result<(Scenario, PathBuf)> {
     let ids: Vec<String> = scn.robots.iter().map(|r| r.id.to_string()).collect();
     let text = std::fs::read_to_string(config)?
         + &format!(
-            "[hosts.a]\nendpoint = \"tcp/127.0.0.1:{a}\"\nworld = true\n[hosts.b]\nendpoint = \"tcp/127.0.0.1:{b}\"\nrobots = [{}]\n",
+            "[hosts.a]\nendpoint = \"tcp/127.0.0.1:{a}\"\nworld = true\ninsecure = true\n[hosts.b]\nendpoint = \"tcp/127.0.0.1:{b}\"\nrobots = [{}]\ninsecure = true\n",
             ids.join(", ")
         );
     let stem = config

@@ -47,6 +47,25 @@ pub enum Cmd {
     /// Run every config with an `[expect]` among the files and folders given, several at
     /// once, and judge each run against its expectations (exit 0 only when all pass).
     Test(TestArgs),
+    /// Make the TLS files a split config's hosts name: a new CA, and each host's certificate
+    /// (its endpoint's address in it) and private key.
+    #[cfg(feature = "zenoh")]
+    Certs(CertsArgs),
+}
+
+/// Make the TLS files a split config's hosts name: a new CA, and each host's certificate
+/// (its endpoint's address in it) and private key.
+#[cfg(feature = "zenoh")]
+#[derive(Debug, Args)]
+pub struct CertsArgs {
+    /// The config file; every host's `tls` entry says where its files go.
+    pub config: PathBuf,
+    /// Days the certificates are valid.
+    #[arg(long, default_value_t = 365)]
+    pub days: u32,
+    /// Replace files that exist (by default nothing is written if one does).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Run a config as processes (world + one agent per robot) and report the verdict.

@@ -14,6 +14,8 @@ mod bench_output;
 mod bench_python;
 mod bench_record;
 mod bridge;
+#[cfg(feature = "zenoh")]
+mod certs;
 mod check;
 mod children;
 mod clean;
@@ -31,6 +33,7 @@ mod test_collect;
 mod test_output;
 mod test_suite;
 mod transport_choice;
+mod verdict;
 mod world_args;
 
 use std::path::{Path, PathBuf};
@@ -57,7 +60,41 @@ fn main() -> ExitCode {
         Cmd::Replay(args) => replay_command(args),
         Cmd::Clean(args) => clean::clean(args.dry_run),
         Cmd::Test(args) => test_suite::test(args),
+        #[cfg(feature = "zenoh")]
+        Cmd::Certs(args) => with_scenario(&args.config.clone(), |scn| certs_command(&scn, &args)),
     }
+}
+
+#[cfg(feature = "zenoh")]
+fn certs_command(scn: &Scenario, args: &cli::CertsArgs) -> ExitCode {
+    let opts = certs::CertsOptions {
+        days: args.days,
+        force: args.force,
+    };
+    match certs::make(scn, &opts) {
+        Ok(files) => {
+            for f in files {
+                println!("wrote {}", f.display());
+            }
+            println!("each host needs the CA and its own certificate and key; the CA's key was not kept");
+            ExitCode::SUCCESS
+        }
+        Err(e) => failure(e),
+    }
+}
+
+/// Refuses (exit 2) a split config whose world host's TLS files are missing, unreadable
+/// or not PEM (this machine runs the world; each other host's `bridge serve` checks its own).
+fn world_credentials(scn: &Scenario, config: &Path) -> Result<(), ExitCode> {
+    let Some(placement) = &scn.hosts else {
+        return Ok(());
+    };
+    swarm::config::validate::host_security::credentials(config, placement.world_host()).map_err(
+        |e| {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        },
+    )
 }
 
 /// Loads and validates the config (exit 2 with the reason if it is bad), then runs `f`.
@@ -88,7 +125,7 @@ fn failure(e: anyhow::Error) -> ExitCode {
 fn finished(result: anyhow::Result<Report>, out: &Path) -> ExitCode {
     match result {
         Ok(report) => {
-            print_verdict(&report, out);
+            verdict::print(&report, out);
             ExitCode::from(report.outcome.exit_code() as u8)
         }
         Err(e) => failure(e),
@@ -103,6 +140,9 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if let Err(code) = world_credentials(&scn, &args.config) {
+        return code;
+    }
     let transport = match transport_choice::choose(&scn, args.transport) {
         Ok(t) => t,
         Err(e) => {
@@ -221,7 +261,10 @@ fn replay_command(args: ReplayArgs) -> ExitCode {
     finished(Ok(done.report), &out)
 }
 
-fn check_command(scn: Scenario, _args: CheckArgs) -> ExitCode {
+fn check_command(scn: Scenario, args: CheckArgs) -> ExitCode {
+    if let Err(code) = world_credentials(&scn, &args.config) {
+        return code;
+    }
     check::print(&scn);
     if scn.has_user_agents() {
         println!("  no certificate: it concerns the paper's law, and this config's robots run their own programs");
@@ -333,68 +376,4 @@ fn parse_delay(text: &str) -> Result<(u32, u64), String> {
         id.parse().map_err(|e| format!("robot id {id:?}: {e}"))?,
         us.parse().map_err(|e| format!("delay {us:?}: {e}"))?,
     ))
-}
-
-fn print_verdict(report: &Report, out: &std::path::Path) {
-    println!();
-    println!("verdict: {}", report.outcome.name());
-    println!("  {}", report.summary);
-    println!(
-        "  min separation {:.6}, wall time {:.2} s",
-        report.measures.min_separation, report.wall_time_s
-    );
-    println!("  {}", report.bound.statement);
-    print_recovery(report);
-    println!(
-        "  results: {}/report.json, report.html, trajectory.csv, trajectory.svg",
-        out.display()
-    );
-}
-
-/// The restarts and injected faults of a run, one line each.
-fn print_recovery(report: &Report) {
-    let ms = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.1} ms"));
-    for r in &report.restarts {
-        let after = match (r.restarted_s, r.recovered_s) {
-            (Some(restarted), Some(recovered)) => format!(
-                "restarted after {:.1} ms, recovered after {:.1} ms",
-                (restarted - r.detected_s) * 1e3,
-                (recovered - r.detected_s) * 1e3
-            ),
-            (Some(restarted), None) => format!(
-                "restarted after {:.1} ms, not recovered",
-                (restarted - r.detected_s) * 1e3
-            ),
-            _ => "not restarted".to_string(),
-        };
-        println!(
-            "  robot {}: agent {} (detected by {} at tick {}); {after}",
-            r.robot, r.cause, r.detected_by, r.detected_at_tick
-        );
-    }
-    for h in report
-        .hosts
-        .as_ref()
-        .and_then(|h| h["hosts"].as_array())
-        .into_iter()
-        .flatten()
-    {
-        let silences = h["silences"].as_array().map_or(0, Vec::len);
-        println!(
-            "  host {} ({}): {}, silent {silences} times, {} frames refused",
-            h["name"].as_str().unwrap_or("?"),
-            h["endpoint"].as_str().unwrap_or("?"),
-            h["state"].as_str().unwrap_or("?"),
-            h["refused_frames"]
-        );
-    }
-    for f in &report.faults {
-        println!(
-            "  fault {}: {}; detected in {}, recovered in {}",
-            f.fault,
-            f.result,
-            ms(f.detection_ms),
-            ms(f.recovery_ms)
-        );
-    }
 }

@@ -5,7 +5,29 @@
 //! of the world's host run as usual and every other host's robots are served by that host's
 //! bridge (`bridge serve`), connected over Zenoh.
 
+use std::path::PathBuf;
 use std::time::Duration;
+
+/// A host's TLS files, resolved against the config's directory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TlsFiles {
+    /// The CA's certificate, which every host's certificate must be signed by.
+    pub ca: PathBuf,
+    /// The host's certificate.
+    pub cert: PathBuf,
+    /// The host's private key.
+    pub key: PathBuf,
+}
+
+/// How a host's links are secured.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Security {
+    /// Plain links, no authentication (`insecure = true`).
+    Insecure,
+    /// TLS with mutual authentication: each side verifies the other's certificate against
+    /// the CA.
+    Tls(TlsFiles),
+}
 
 /// A validated machine of the run.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +40,8 @@ pub struct Host {
     pub robots: Vec<u32>,
     /// Silence after which the run fails.
     pub silence_timeout: Duration,
+    /// How its links are secured.
+    pub security: Security,
 }
 
 /// Where every robot runs: a validated `[hosts]` table.

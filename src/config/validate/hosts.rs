@@ -8,16 +8,22 @@ use crate::config::error::{Checker, ConfigError};
 use crate::config::model::placement::{Host, Placement};
 use crate::config::model::Robot;
 use crate::config::schema::hosts::HostsSection;
+use crate::config::validate::host_security;
 
-/// Checks a Zenoh locator: `tcp/` or `udp/`, then `<address>:<port>` with a port in
+/// Checks a Zenoh locator: `quic/`, `tcp/` or `udp/`, then `<address>:<port>` with a port in
 /// 1..=65535 (an IPv6 address in brackets). Returns why not, if not.
 fn check_endpoint(endpoint: &str) -> Result<(), String> {
     let (proto, addr) = endpoint
         .split_once('/')
-        .ok_or("expected <tcp|udp>/<address>:<port>, e.g. tcp/127.0.0.1:7447")?;
-    if !matches!(proto, "tcp" | "udp") {
+        .ok_or("expected <quic|tcp|udp>/<address>:<port>, e.g. quic/127.0.0.1:7447")?;
+    if proto == "tls" {
+        return Err(
+            "Zenoh 1.10's tls/ link reads and writes one TLS stream from two tasks at once and was seen to lose frames in lockstep (eclipse-zenoh/zenoh#2557): use quic/, which is TLS 1.3 with the same `tls` credentials".into(),
+        );
+    }
+    if !matches!(proto, "tcp" | "udp" | "quic") {
         return Err(format!(
-            "transport {proto:?}: this build has the tcp and udp transports only"
+            "transport {proto:?}: this build has the quic, tcp and udp transports only"
         ));
     }
     let (host, port) = addr
@@ -71,6 +77,7 @@ pub fn placement(
             "a placement needs at least two hosts; without [hosts] the run is on one machine",
         ));
     }
+    let dir = file.parent().unwrap_or(Path::new(""));
     let mut owner: BTreeMap<u32, &str> = BTreeMap::new();
     let mut endpoints: BTreeMap<&str, &str> = BTreeMap::new();
     let mut hosts = Vec::with_capacity(section.len());
@@ -131,8 +138,10 @@ pub fn placement(
                 .filter(|id| h.robots.contains(id))
                 .collect(),
             silence_timeout: Duration::from_secs_f64(h.silence_timeout_s),
+            security: host_security::security(&ck, name, h, dir)?,
         });
     }
+    host_security::same_everywhere(&ck, &hosts)?;
     if let Some(r) = robots.iter().find(|r| !owner.contains_key(&r.id)) {
         return Err(ck.fail_shown(
             "hosts",

@@ -1,7 +1,8 @@
 //! Meaning checks of a parsed config, one module per section: this one checks `[run]`,
 //! `[repulsive]`, `[convergence]` and `[navigation]` and assembles the [`Scenario`];
 //! [`formation`] checks the formation graph and its start geometry, [`recovery`] the restart
-//! policy and the faults, [`hosts`] the placement on machines.
+//! policy and the faults, [`hosts`] the placement on machines and [`host_security`] how
+//! their links are secured.
 //!
 //! Parsing ([`crate::config::schema`]) guarantees shape and types; validation guarantees that
 //! the run can be simulated at all, and names the field and value when it cannot.
@@ -18,6 +19,7 @@ use crate::math::potential::{Repulsive, RepulsiveError};
 pub mod agent;
 pub mod expect;
 pub mod formation;
+pub mod host_security;
 pub mod hosts;
 pub mod recovery;
 
