@@ -54,13 +54,15 @@ pub fn refused_listening() -> Refused {
     seen.listen.clone()
 }
 
-/// Whether a cause Zenoh gave for a failed link is the TLS handshake refusing a peer (or
-/// being refused), rather than a peer that is not there.
+/// Whether a cause Zenoh gave for a failed link is a certificate refused (by this side or
+/// the peer), rather than a peer that is not there or went away (a handshake aborted by a
+/// stopping peer is not a refusal).
 pub fn is_refusal(cause: &str) -> bool {
-    let cause = cause.to_ascii_lowercase();
-    ["certificate", "handshake", CLOSED_WHILE_OPENING]
-        .iter()
-        .any(|w| cause.contains(w))
+    let lower = cause.to_ascii_lowercase();
+    cause == CLOSED_WHILE_OPENING
+        || ["certificate", "unknownca"]
+            .iter()
+            .any(|w| lower.contains(w))
 }
 
 /// The cause recorded for a link the peer closed while Zenoh was opening it: QUIC completes
@@ -186,6 +188,8 @@ mod tests {
         assert!(is_refusal(cause));
         let absent = "Unable to connect to configured peer quic/127.0.0.1:7448! Can not create a new QUIC link bound to 127.0.0.1: timed out. Retry in 50ms.";
         assert!(!is_refusal(connect_failure(absent).unwrap().1));
+        let stopping = format!("Unable to connect to configured peer quic/127.0.0.1:7448! Can not create a new QUIC link bound to 127.0.0.1: aborted by peer: the application or application protocol caused the connection to be closed during the handshake{at}. Retry in 500ms.");
+        assert!(!is_refusal(connect_failure(&stopping).unwrap().1));
         let l = "QUIC acceptor failed: TransportError(Error { code: Code::crypto(30), frame: None, reason: \"invalid peer certificate: UnknownIssuer\" }) at /r/zenoh-link-commons-1.10.2/src/quic/unicast.rs:686. Hint: increase the system open file limit.";
         let cause = listen_failure(l).unwrap();
         assert_eq!(cause, "invalid peer certificate: UnknownIssuer");

@@ -27,10 +27,12 @@ pub struct CertsOptions {
 
 /// Writes the CA and every host's certificate and key; returns the files written.
 pub fn make(scn: &Scenario, opts: &CertsOptions) -> Result<Vec<PathBuf>> {
-    let placement = scn
-        .hosts
-        .as_ref()
-        .ok_or_else(|| anyhow!("{} has no [hosts]: a run on one machine has no links to secure", scn.name))?;
+    let placement = scn.hosts.as_ref().ok_or_else(|| {
+        anyhow!(
+            "{} has no [hosts]: a run on one machine has no links to secure",
+            scn.name
+        )
+    })?;
     let hosts: Vec<(&Host, &swarm::config::model::placement::TlsFiles)> = placement
         .hosts
         .iter()
@@ -52,7 +54,10 @@ pub fn make(scn: &Scenario, opts: &CertsOptions) -> Result<Vec<PathBuf>> {
     }
     if !opts.force {
         if let Some(there) = targets.iter().find(|p| p.exists()) {
-            bail!("{} exists: nothing written (--force replaces the files)", there.display());
+            bail!(
+                "{} exists: nothing written (--force replaces the files)",
+                there.display()
+            );
         }
     }
     let now = time::OffsetDateTime::now_utc();
@@ -142,7 +147,10 @@ mod tests {
     #[test]
     fn the_address_of_an_endpoint() {
         assert_eq!(endpoint_address("quic/10.0.0.2:7447").unwrap(), "10.0.0.2");
-        assert_eq!(endpoint_address("quic/robot-b.lan:7447").unwrap(), "robot-b.lan");
+        assert_eq!(
+            endpoint_address("quic/robot-b.lan:7447").unwrap(),
+            "robot-b.lan"
+        );
         assert_eq!(endpoint_address("quic/[::1]:7447").unwrap(), "::1");
     }
 }

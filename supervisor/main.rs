@@ -76,7 +76,9 @@ fn certs_command(scn: &Scenario, args: &cli::CertsArgs) -> ExitCode {
             for f in files {
                 println!("wrote {}", f.display());
             }
-            println!("each host needs the CA and its own certificate and key; the CA's key was not kept");
+            println!(
+                "each host needs the CA and its own certificate and key; the CA's key was not kept"
+            );
             ExitCode::SUCCESS
         }
         Err(e) => failure(e),

@@ -106,8 +106,18 @@ pub fn credentials(file: &Path, host: &Host) -> Result<(), ConfigError> {
         }
         Ok(())
     };
-    read("ca", &tls.ca, "-----BEGIN CERTIFICATE-----", "a PEM certificate")?;
-    read("cert", &tls.cert, "-----BEGIN CERTIFICATE-----", "a PEM certificate")?;
+    read(
+        "ca",
+        &tls.ca,
+        "-----BEGIN CERTIFICATE-----",
+        "a PEM certificate",
+    )?;
+    read(
+        "cert",
+        &tls.cert,
+        "-----BEGIN CERTIFICATE-----",
+        "a PEM certificate",
+    )?;
     read("key", &tls.key, "PRIVATE KEY-----", "a PEM private key")?;
     let mode = std::fs::metadata(&tls.key)
         .map(|m| m.permissions().mode() & 0o777)
@@ -116,7 +126,9 @@ pub fn credentials(file: &Path, host: &Host) -> Result<(), ConfigError> {
         return Err(ck.fail_shown(
             field("key"),
             format!("{:?}", tls.key.display().to_string()),
-            format!("other users can read or write this private key (mode {mode:04o}): `chmod 600` it"),
+            format!(
+                "other users can read or write this private key (mode {mode:04o}): `chmod 600` it"
+            ),
         ));
     }
     Ok(())
