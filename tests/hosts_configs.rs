@@ -11,9 +11,11 @@ const BASE: &str = include_str!("../configs/paper-fig2-d-large.toml");
 const HOSTS: &str = r#"[hosts.a]
 endpoint = "tcp/127.0.0.1:7447"
 world = true
+insecure = true
 robots = [1, 2]
 [hosts.b]
 endpoint = "tcp/127.0.0.1:7448"
+insecure = true
 robots = [3, 4]
 "#;
 
@@ -48,17 +50,65 @@ const CASES: &[(&str, &str, &str, &[&str])] = &[
         "endpoint without transport",
         "tcp/127.0.0.1:7448",
         "127.0.0.1:7448",
-        &["hosts.b.endpoint", "<tcp|udp>/<address>:<port>"],
+        &["hosts.b.endpoint", "<quic|tcp|udp>/<address>:<port>"],
     ),
     (
         "transport not built",
         "tcp/127.0.0.1:7448",
-        "quic/127.0.0.1:7448",
+        "ws/127.0.0.1:7448",
         &[
             "hosts.b.endpoint",
-            "\"quic\"",
-            "tcp and udp transports only",
+            "\"ws\"",
+            "quic, tcp and udp transports only",
         ],
+    ),
+    (
+        "tls/, which loses frames in Zenoh 1.10",
+        "tcp/127.0.0.1:7448",
+        "tls/127.0.0.1:7448",
+        &["hosts.b.endpoint", "\"tls/127.0.0.1:7448\"", "zenoh#2557", "use quic/"],
+    ),
+    (
+        "a host without credentials",
+        "insecure = true\nrobots = [3, 4]",
+        "robots = [3, 4]",
+        &["field `hosts.b`", "without credentials", "tls = {", "insecure = true"],
+    ),
+    (
+        "credentials and insecure",
+        "insecure = true\nrobots = [3, 4]",
+        "insecure = true\ntls = { ca = \"ca.pem\", cert = \"b.pem\", key = \"b.key\" }\nrobots = [3, 4]",
+        &["hosts.b.insecure", "not both"],
+    ),
+    (
+        "credentials on a plain endpoint",
+        "insecure = true\nrobots = [3, 4]",
+        "tls = { ca = \"ca.pem\", cert = \"b.pem\", key = \"b.key\" }\nrobots = [3, 4]",
+        &["hosts.b.endpoint", "quic/<address>:<port>"],
+    ),
+    (
+        "a quic endpoint without credentials",
+        "tcp/127.0.0.1:7448",
+        "quic/127.0.0.1:7448",
+        &["hosts.b.endpoint", "needs this host's `tls` credentials"],
+    ),
+    (
+        "hosts secured differently",
+        "endpoint = \"tcp/127.0.0.1:7448\"\ninsecure = true",
+        "endpoint = \"quic/127.0.0.1:7448\"\ntls = { ca = \"ca.pem\", cert = \"b.pem\", key = \"b.key\" }",
+        &["field `hosts`", "a is insecure, b has tls", "secured the same way"],
+    ),
+    (
+        "an empty key path",
+        "endpoint = \"tcp/127.0.0.1:7448\"\ninsecure = true",
+        "endpoint = \"quic/127.0.0.1:7448\"\ntls = { ca = \"ca.pem\", cert = \"b.pem\", key = \"\" }",
+        &["hosts.b.tls.key", "must name a PEM file"],
+    ),
+    (
+        "unknown key in tls",
+        "insecure = true\nrobots = [3, 4]",
+        "tls = { ca = \"ca.pem\", cert = \"b.pem\", key = \"b.key\", pass = \"x\" }\nrobots = [3, 4]",
+        &["unknown field `pass`"],
     ),
     (
         "port out of range",
