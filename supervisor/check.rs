@@ -78,8 +78,16 @@ fn print_placement(scn: &Scenario) {
         } else {
             ""
         };
+        let links = match &h.security {
+            swarm::config::model::placement::Security::Tls(f) => {
+                format!("TLS, mutual authentication against {}", f.ca.display())
+            }
+            swarm::config::model::placement::Security::Insecure => {
+                "insecure: no authentication, no encryption".into()
+            }
+        };
         println!(
-            "  host {} ({role}{}): robots {:?}, silent for {} s = failed",
+            "  host {} ({role}{}): robots {:?}, silent for {} s = failed; links {links}",
             h.name,
             h.endpoint,
             h.robots,
