@@ -1,6 +1,7 @@
 //! The fuzz target's property on the stable toolchain, in every CI run: mutated shipped
 //! configs (bytes replaced, inserted or deleted, lines dropped or repeated) give a scenario
-//! or an error naming the file, never a panic. `cargo fuzz` (fuzz/, see the README) searches
+//! or an error naming the file, never a panic (with, beside them, a two-host config whose
+//! hosts have `tls` credentials, which no shipped config has). `cargo fuzz` (fuzz/, see the README) searches
 //! far deeper; this keeps the property from regressing between fuzzing sessions.
 
 use std::path::Path;
@@ -17,6 +18,26 @@ fn shipped() -> Vec<String> {
         .map(|e| std::fs::read_to_string(e.path()).unwrap())
         .collect();
     texts.sort();
+    let split = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper-fig2-two-hosts.toml"),
+    )
+    .unwrap();
+    let tls = |h: &str| {
+        format!(
+            "tls = {{ ca = \"certs/ca.pem\", cert = \"certs/{h}.pem\", key = \"certs/{h}.key\" }}"
+        )
+    };
+    let tls_split = split
+        .lines()
+        .map(|l| match l {
+            l if l.starts_with("insecure = true") && l.contains('#') => tls("a"),
+            "insecure = true" => tls("b"),
+            l => l.replace("tcp/", "quic/"),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    Scenario::from_toml(Path::new("split-tls.toml"), &tls_split).expect("the tls variant is valid");
+    texts.push(tls_split);
     texts
 }
 
