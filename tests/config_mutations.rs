@@ -36,7 +36,11 @@ fn shipped() -> Vec<String> {
         })
         .collect::<Vec<_>>()
         .join("\n");
-    Scenario::from_toml(Path::new("split-tls.toml"), &tls_split).expect("the tls variant is valid");
+    // Valid where [hosts] is (a build without the bridge refuses any [hosts]).
+    if cfg!(feature = "zenoh") {
+        Scenario::from_toml(Path::new("split-tls.toml"), &tls_split)
+            .expect("the tls variant is valid");
+    }
     texts.push(tls_split);
     texts
 }
