@@ -86,8 +86,8 @@ pub struct Report {
     pub restarts: Vec<crate::run::recovery_log::RestartRecord>,
     /// Every injected fault: when, detected when, recovered when.
     pub faults: Vec<crate::run::recovery_log::FaultRecord>,
-    /// A split run's remote hosts: state, silences (seconds since the bridge started) and
-    /// refused frames, as the bridge recorded them in `hosts.json`.
+    /// A split run's remote hosts: state, silences (seconds since the bridge started),
+    /// refused frames and refused TLS handshakes, as the bridge recorded them in `hosts.json`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hosts: Option<serde_json::Value>,
     /// Inputs from other processes the world refused and dropped (Unix-socket transport:
