@@ -95,21 +95,9 @@ pub struct RunArgs {
     /// Lockstep: run at most PACE times real time, so a person can watch (e.g. 1).
     #[arg(long, conflicts_with = "rate")]
     pub pace: Option<f64>,
-    /// Transport of the control loop (default: iceoryx2, or the first of the config's
-    /// `agent.transports`; a run split over hosts takes iceoryx2-events).
-    #[arg(long, value_enum)]
-    pub transport: Option<Transport>,
-    /// How the world and agents wait for messages (spin burns a core per process).
-    #[arg(long, value_enum, default_value_t = WaitMode::Event)]
-    pub wait: WaitMode,
-    /// Real-time mode: the world ticks on the wall clock at this rate (Hz) and the agents
-    /// run free; not deterministic. Without it: lockstep.
-    #[arg(long)]
-    pub rate: Option<f64>,
-    /// Real-time mode: a command answering an observation older than this many µs is
-    /// stale and its robot holds still (default: one period).
-    #[arg(long, requires = "rate")]
-    pub max_age_us: Option<f64>,
+    /// The control loop: transport, wait mode, lockstep or real time.
+    #[command(flatten)]
+    pub control: ControlArgs,
     /// Make robot ID's agent wait US microseconds before each answer: `ID:US`
     /// (repeatable; for tests and demonstrations).
     #[arg(long, value_parser = crate::parse_delay)]
@@ -234,6 +222,27 @@ pub struct BenchArgs {
     pub iox_root: Option<PathBuf>,
 }
 
+/// How a run's control loop goes, for `run` and for every run of `test`.
+#[derive(Debug, Args)]
+pub struct ControlArgs {
+    /// Transport of the control loop (default: iceoryx2, or the first of the config's
+    /// `agent.transports`; a run split over hosts takes iceoryx2-events).
+    #[arg(long, value_enum)]
+    pub transport: Option<Transport>,
+    /// How the world and agents wait for messages (spin burns a core per process).
+    #[arg(long, value_enum, default_value_t = WaitMode::Event)]
+    pub wait: WaitMode,
+    /// Real-time mode: the world ticks on the wall clock at this rate (Hz) and the agents
+    /// run free; not deterministic (`test --repeat` then does not compare trajectories).
+    /// Without it: lockstep.
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Real-time mode: a command answering an observation older than this many µs is
+    /// stale and its robot holds still (default: one period).
+    #[arg(long, requires = "rate")]
+    pub max_age_us: Option<f64>,
+}
+
 /// `supervisor replay`.
 #[derive(Debug, Args)]
 pub struct ReplayArgs {
@@ -295,19 +304,9 @@ pub struct TestArgs {
     /// Keep the run directories of passing scenarios too.
     #[arg(long)]
     pub keep: bool,
-    /// Transport of every run's control loop (see `run --transport`).
-    #[arg(long, value_enum)]
-    pub transport: Option<Transport>,
-    /// How every run's processes wait (see `run --wait`).
-    #[arg(long, value_enum, default_value_t = WaitMode::Event)]
-    pub wait: WaitMode,
-    /// Real-time mode for every run (see `run --rate`); runs are then not deterministic and
-    /// `--repeat` does not compare trajectories.
-    #[arg(long)]
-    pub rate: Option<f64>,
-    /// Real-time mode: command age limit in µs (see `run --max-age-us`).
-    #[arg(long, requires = "rate")]
-    pub max_age_us: Option<f64>,
+    /// The control loop: transport, wait mode, lockstep or real time.
+    #[command(flatten)]
+    pub control: ControlArgs,
     /// Restart policy of every robot of every run (see `run --restart`).
     #[arg(long, value_enum)]
     pub restart: Option<swarm::config::schema::recovery::RestartMode>,

@@ -145,7 +145,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     if let Err(code) = world_credentials(&scn, &args.config) {
         return code;
     }
-    let transport = match transport_choice::choose(&scn, args.transport) {
+    let transport = match transport_choice::choose(&scn, args.control.transport) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("error: {e}");
@@ -165,10 +165,10 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         namespace,
         record_observations: args.record_observations,
         transport,
-        wait: args.wait,
+        wait: args.control.wait,
         measure: None,
         pin: false,
-        realtime: args.rate.map(|r| (r, args.max_age_us)),
+        realtime: args.control.rate.map(|r| (r, args.control.max_age_us)),
         agent_delays: args.agent_delay,
         bad_agents: args.bad_agent,
         record: !args.no_record,

@@ -234,13 +234,13 @@ fn spawn(args: &TestArgs, config: &Path, job: &Job) -> anyhow::Result<RunChild> 
         job.dir.display().to_string(),
     ];
     argv.extend(job.namespace.to_args());
-    if let Some(t) = args.transport {
+    if let Some(t) = args.control.transport {
         argv.extend(["--transport".into(), value_name(&t)]);
     }
-    argv.extend(["--wait".into(), value_name(&args.wait)]);
-    if let Some(rate) = args.rate {
+    argv.extend(["--wait".into(), value_name(&args.control.wait)]);
+    if let Some(rate) = args.control.rate {
         argv.extend(["--rate".into(), format!("{rate:?}")]);
-        if let Some(us) = args.max_age_us {
+        if let Some(us) = args.control.max_age_us {
             argv.extend(["--max-age-us".into(), format!("{us:?}")]);
         }
     }
@@ -319,7 +319,7 @@ fn conclude(args: &TestArgs, found: &Found, runs: Vec<RunDone>) -> Verdict {
         unreachable!("only scenarios are run");
     };
     let passed = |r: &RunDone| r.problem.is_none() && r.checks.iter().all(|c| c.passed);
-    let lockstep = args.rate.is_none();
+    let lockstep = args.control.rate.is_none();
     let differing = if lockstep && runs.len() > 1 && runs.iter().all(|r| r.problem.is_none()) {
         runs.iter()
             .skip(1)

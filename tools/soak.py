@@ -79,6 +79,64 @@ def pct(values, q):
     return v[min(len(v) - 1, int(round(q * (len(v) - 1))))]
 
 
+def tally_faults(report, name, problems, detection, recovery):
+    """Counts a run's injected faults; returns (injected, recovered). Unrecovered ones go to
+    `problems`, detection and recovery times to their lists."""
+    faults = report.get("faults", [])
+    recovered = 0
+    for f in faults:
+        if f["result"] == "recovered":
+            recovered += 1
+        else:
+            problems.append(f"{name}: {f['fault']}: {f['result']}")
+        if f.get("detection_ms") is not None:
+            detection.append(f["detection_ms"])
+        if f.get("recovery_ms") is not None:
+            recovery.append(f["recovery_ms"])
+    return len(faults), recovered
+
+
+def missing_ticks(out: Path, ticks: int, robots: int):
+    """Ticks of the run in `out` whose rows in trajectory.csv are not one per robot."""
+    counts = {}
+    with open(out / "trajectory.csv") as t:
+        next(t)
+        for line in t:
+            tick = int(line.split(",", 1)[0])
+            counts[tick] = counts.get(tick, 0) + 1
+    return [t for t in range(ticks) if counts.get(t) != robots]
+
+
+def leftovers(prefix: str, root: Path):
+    """What of a namespace is still in /dev/shm, and its root if it is still there."""
+    return [p for p in os.listdir("/dev/shm") if p.startswith(prefix)] + ([str(root)] if root.exists() else [])
+
+
+def p50_p99(values):
+    return {"p50": pct(values, 0.5), "p99": pct(values, 0.99)}
+
+
+def finish(path: Path, summary, samples, ok: bool) -> int:
+    """Adds the processes' resources to `summary`, writes it to `path`, prints it without
+    the per-run list, and returns the exit code (1 unless `ok`)."""
+    summary.update(resources(samples))
+    path.write_text(json.dumps(summary, indent=2))
+    print(json.dumps({k: v for k, v in summary.items() if k != "per_run"}, indent=2))
+    return 0 if ok else 1
+
+
+def resources(samples):
+    """Per process: RSS and descriptors at the first sample from 3 s on (the processes are
+    up), at the last, and their maxima."""
+    figures = {}
+    for who, s in samples.items():
+        s = [x for x in s if x[0] >= 3.0]
+        if s:
+            figures[who] = {"rss_kb_start": s[0][1], "rss_kb_end": s[-1][1], "rss_kb_max": max(x[1] for x in s),
+                            "fds_start": s[0][2], "fds_end": s[-1][2], "fds_max": max(x[2] for x in s)}
+    return figures
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--minutes", type=float, default=10.0)
@@ -116,48 +174,27 @@ def main() -> int:
                 samples["world"].append((time.monotonic() - started, *s))
             time.sleep(1.0)
         report = json.loads((out / "report.json").read_text())
-        faults = report.get("faults", [])
-        injected += len(faults)
-        for f in faults:
-            if f["result"] == "recovered":
-                recovered += 1
-            else:
-                problems.append(f"{name}: {f['fault']}: {f['result']}")
-            if f.get("detection_ms") is not None:
-                detection.append(f["detection_ms"])
-            if f.get("recovery_ms") is not None:
-                recovery.append(f["recovery_ms"])
-        counts = {}
-        with open(out / "trajectory.csv") as t:
-            next(t)
-            for line in t:
-                tick = int(line.split(",", 1)[0])
-                counts[tick] = counts.get(tick, 0) + 1
+        n, ok = tally_faults(report, name, problems, detection, recovery)
+        injected += n
+        recovered += ok
         n_ticks = report["ticks"]
-        missing = [t for t in range(n_ticks) if counts.get(t) != args.robots]
+        missing = missing_ticks(out, n_ticks, args.robots)
         if missing:
             problems.append(f"{name}: {len(missing)} ticks without every robot (first {missing[0]})")
-        left = [p for p in os.listdir("/dev/shm") if p.startswith(prefix)] + ([str(root)] if root.exists() else [])
+        left = leftovers(prefix, root)
         if left:
             problems.append(f"{name}: left behind {left[:3]}")
         runs.append({"run": name, "exit": proc.returncode, "ticks": n_ticks, "verdict": report["outcome"]["verdict"],
-                     "faults": len(faults)})
+                     "faults": n})
         shutil.rmtree(out / "logs", ignore_errors=True)
     summary = {
         "robots": args.robots, "minutes": round((time.monotonic() - started) / 60, 2), "runs": len(runs),
         "faults_injected": injected, "faults_recovered": recovered,
-        "detection_ms": {"p50": pct(detection, 0.5), "p99": pct(detection, 0.99)},
-        "recovery_ms": {"p50": pct(recovery, 0.5), "p99": pct(recovery, 0.99)},
+        "detection_ms": p50_p99(detection),
+        "recovery_ms": p50_p99(recovery),
         "problems": problems, "per_run": runs,
     }
-    for who, s in samples.items():
-        s = [x for x in s if x[0] >= 3.0]  # from 3 s on: the processes are up
-        if s:
-            summary[who] = {"rss_kb_start": s[0][1], "rss_kb_end": s[-1][1], "rss_kb_max": max(x[1] for x in s),
-                            "fds_start": s[0][2], "fds_end": s[-1][2], "fds_max": max(x[2] for x in s)}
-    (args.out / "soak.json").write_text(json.dumps(summary, indent=2))
-    print(json.dumps({k: v for k, v in summary.items() if k != "per_run"}, indent=2))
-    return 1 if problems or recovered < injected else 0
+    return finish(args.out / "soak.json", summary, samples, ok=not problems and recovered == injected)
 
 
 if __name__ == "__main__":

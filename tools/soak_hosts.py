@@ -36,7 +36,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from soak import RATE, pct, proc_sample, ring, world_of  # noqa: E402
+from soak import (RATE, finish, leftovers, missing_ticks, p50_p99, proc_sample, ring,  # noqa: E402
+                  tally_faults, world_of)
 
 
 def free_port() -> int:
@@ -107,10 +108,6 @@ def schedule(rng: random.Random, count: int, start: float, end: float, gap: floa
     return sorted(times)
 
 
-def leftovers(prefix: str, root: Path):
-    return [p for p in os.listdir("/dev/shm") if p.startswith(prefix)] + ([str(root)] if root.exists() else [])
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--minutes", type=float, default=10.0)
@@ -165,16 +162,9 @@ def main() -> int:
         report = json.loads((out / "report.json").read_text())
         if proc.returncode not in (0, 1) or report["outcome"]["verdict"] == "failed":
             problems.append(f"{name}: exit {proc.returncode}, {report['outcome']}")
-        for f in report.get("faults", []):
-            injected += 1
-            if f["result"] == "recovered":
-                recovered += 1
-            else:
-                problems.append(f"{name}: {f['fault']}: {f['result']}")
-            if f.get("detection_ms") is not None:
-                detection.append(f["detection_ms"])
-            if f.get("recovery_ms") is not None:
-                recovery.append(f["recovery_ms"])
+        n, ok = tally_faults(report, name, problems, detection, recovery)
+        injected += n
+        recovered += ok
         hosts = json.loads((out / "hosts.json").read_text()) if (out / "hosts.json").exists() else {}
         b = next((h for h in hosts.get("hosts", []) if h.get("name") == "b"), None)
         silences = (b or {}).get("silences", [])
@@ -186,39 +176,26 @@ def main() -> int:
                 silence_s.append(s["to_s"] - s["from_s"])
         if len(silences) < len(done_events):
             problems.append(f"{name}: {len(done_events)} bridge events, {len(silences)} silences in hosts.json")
-        counts = {}
-        with open(out / "trajectory.csv") as t:
-            next(t)
-            for line in t:
-                tick = int(line.split(",", 1)[0])
-                counts[tick] = counts.get(tick, 0) + 1
-        missing = [t for t in range(report["ticks"]) if counts.get(t) != args.robots]
+        missing = missing_ticks(out, report["ticks"], args.robots)
         if missing:
             problems.append(f"{name}: {len(missing)} ticks without every robot (first {missing[0]})")
         left = leftovers(pa, ra) + leftovers(pb, rb)
         if left:
             problems.append(f"{name}: left behind {left[:3]}")
         runs.append({"run": name, "exit": proc.returncode, "ticks": report["ticks"],
-                     "verdict": report["outcome"]["verdict"], "agent_faults": len(report.get("faults", [])),
+                     "verdict": report["outcome"]["verdict"], "agent_faults": n,
                      "host_events": done_events, "silences": len(silences)})
         shutil.rmtree(out / "logs", ignore_errors=True)
     summary = {
         "robots": args.robots, "minutes": round((time.monotonic() - started) / 60, 2), "runs": len(runs),
         "agent_faults_injected": injected, "agent_faults_recovered": recovered,
-        "detection_ms": {"p50": pct(detection, 0.5), "p99": pct(detection, 0.99)},
-        "recovery_ms": {"p50": pct(recovery, 0.5), "p99": pct(recovery, 0.99)},
+        "detection_ms": p50_p99(detection),
+        "recovery_ms": p50_p99(recovery),
         "host_events": host_events, "host_b_silences": silences_seen,
-        "silence_s": {"p50": pct(silence_s, 0.5), "p99": pct(silence_s, 0.99)},
+        "silence_s": p50_p99(silence_s),
         "problems": problems, "per_run": runs,
     }
-    for who, s in samples.items():
-        s = [x for x in s if x[0] >= 3.0]
-        if s:
-            summary[who] = {"rss_kb_start": s[0][1], "rss_kb_end": s[-1][1], "rss_kb_max": max(x[1] for x in s),
-                            "fds_start": s[0][2], "fds_end": s[-1][2], "fds_max": max(x[2] for x in s)}
-    (args.out / "soak-hosts.json").write_text(json.dumps(summary, indent=2))
-    print(json.dumps({k: v for k, v in summary.items() if k != "per_run"}, indent=2))
-    return 1 if problems or recovered < injected else 0
+    return finish(args.out / "soak-hosts.json", summary, samples, ok=not problems and recovered == injected)
 
 
 if __name__ == "__main__":
