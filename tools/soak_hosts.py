@@ -179,7 +179,10 @@ def main() -> int:
         missing = missing_ticks(out, report["ticks"], args.robots)
         if missing:
             problems.append(f"{name}: {len(missing)} ticks without every robot (first {missing[0]})")
-        left = leftovers(pa, ra) + leftovers(pb, rb)
+        # Host b's daemon runs each run in a namespace of its own, derived from its base:
+        # `<prefix>r<k>_` and `<root>-r<k>`.
+        left = leftovers(pa, ra) + leftovers(pb, rb) + [
+            str(p) for p in Path("/dev/shm").glob(f"{pb}r*")] + [str(p) for p in rb.parent.glob(f"{rb.name}-r*")]
         if left:
             problems.append(f"{name}: left behind {left[:3]}")
         runs.append({"run": name, "exit": proc.returncode, "ticks": report["ticks"],
