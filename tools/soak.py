@@ -158,7 +158,8 @@ def main() -> int:
         name = f"run{k:03d}"
         config = args.out / f"{name}.toml"
         config.write_text(ring(args.robots, ticks, args.faults_per_minute, seed=1000 + k))
-        prefix, root = f"swsoak{os.getpid()}r{k}_", Path(f"/dev/shm/swsoak{os.getpid()}r{k}")
+        # A swarm-shaped namespace (`sw_<id>_`), so that `supervisor clean` knows it too.
+        prefix, root = f"sw_soak{os.getpid()}x{k}_", Path(f"/dev/shm/sw_soak{os.getpid()}x{k}")
         out = args.out / name
         shutil.rmtree(out, ignore_errors=True)
         cmd = [str(args.supervisor), "run", str(config), "--rate", str(RATE), "--out", str(out),

@@ -122,7 +122,7 @@ def main() -> int:
     started = time.monotonic()
     samples = {"supervisor": [], "world": [], "bridge-b": []}
     problems, runs = [], []
-    injected = recovered = host_events = silences_seen = 0
+    injected = recovered = host_events = silences_seen = cleaned = 0
     detection, recovery, silence_s = [], [], []
     k = 0
     while time.monotonic() - started < args.minutes * 60:
@@ -131,7 +131,8 @@ def main() -> int:
         rng = random.Random(5000 + k)
         config = args.out / f"{name}.toml"
         config.write_text(split_ring(args.robots, ticks, args.faults_per_minute, seed=1000 + k))
-        tag = f"swsoakh{os.getpid()}r{k}"
+        # Swarm-shaped namespaces (`sw_<id>_`), so that `supervisor clean` knows them too.
+        tag = f"sw_soakh{os.getpid()}x{k}"
         pa, ra = f"{tag}a_", Path(f"/dev/shm/{tag}a")
         pb, rb = f"{tag}b_", Path(f"/dev/shm/{tag}b")
         out = args.out / name
@@ -184,7 +185,13 @@ def main() -> int:
         left = leftovers(pa, ra) + leftovers(pb, rb) + [
             str(p) for p in Path("/dev/shm").glob(f"{pb}r*")] + [str(p) for p in rb.parent.glob(f"{rb.name}-r*")]
         if left:
-            problems.append(f"{name}: left behind {left[:3]}")
+            # What a SIGKILLed daemon could not remove: `supervisor clean` must find it dead.
+            subprocess.run([str(args.bin / "supervisor"), "clean"], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, timeout=120)
+            still = [p for p in left if Path(p).exists()]
+            cleaned += len(left) - len(still)
+            if still:
+                problems.append(f"{name}: left behind, and still after supervisor clean: {still[:3]}")
         runs.append({"run": name, "exit": proc.returncode, "ticks": report["ticks"],
                      "verdict": report["outcome"]["verdict"], "agent_faults": n,
                      "host_events": done_events, "silences": len(silences)})
@@ -195,6 +202,7 @@ def main() -> int:
         "detection_ms": p50_p99(detection),
         "recovery_ms": p50_p99(recovery),
         "host_events": host_events, "host_b_silences": silences_seen,
+        "left_by_killed_daemons_removed_by_clean": cleaned,
         "silence_s": p50_p99(silence_s),
         "problems": problems, "per_run": runs,
     }
