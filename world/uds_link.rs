@@ -121,13 +121,15 @@ impl UdsLink {
                 return Ok(None);
             }
             if self.mode == WaitMode::Event && self.precise_waits {
-                if !swarm::transport::socket::wait_readable(&self.socket, until - now)? {
-                    continue;
+                let timeout = (until - now).min(SLICE);
+                if swarm::transport::socket::wait_readable(&self.socket, timeout)? {
+                    if let Some(n) =
+                        swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)?
+                    {
+                        return Ok(Some(n));
+                    }
                 }
-                match swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)? {
-                    Some(n) => return Ok(Some(n)),
-                    None => continue,
-                }
+                continue;
             }
             if self.mode == WaitMode::Event {
                 self.socket

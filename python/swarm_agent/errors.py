@@ -1,6 +1,8 @@
 """Why an agent could not join its run or stopped serving it: every message names what
 failed (the variable, the service, the port) and, once known, the robot."""
 
+import sys
+
 
 class AgentError(Exception):
     """Base class of every failure of this module."""
@@ -41,8 +43,6 @@ class Refusals:
     def record(self, what: str, reason: object) -> None:
         """Counts one refused input (``what`` names it) and logs it if the count is a
         power of two."""
-        import sys
-
         self.total += 1
         if self.total & (self.total - 1) == 0:
             print(

@@ -233,12 +233,10 @@ impl ShmAgent {
             let waited = sync.wait_generation(seen, STOP_CHECK);
             // A stop request is a latch behind iceoryx2's mutex: look when a wait timed out
             // (no world ticking) and otherwise every STOP_POLL, not on every tick.
-            if (waited != ticksync::Waited::Changed || looked.elapsed() >= STOP_POLL)
-                && self.stopped()
-            {
-                return Ok(());
-            }
-            if looked.elapsed() >= STOP_POLL {
+            if waited != ticksync::Waited::Changed || looked.elapsed() >= STOP_POLL {
+                if self.stopped() {
+                    return Ok(());
+                }
                 looked = Instant::now();
             }
         }

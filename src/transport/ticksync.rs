@@ -310,6 +310,18 @@ mod tests {
     }
 
     #[test]
+    fn an_agent_is_caught_up_only_at_the_tick_its_generation_announced() {
+        assert!(caught_up(5, 6), "generation 6 announces tick 5");
+        assert!(
+            !caught_up(4, 6),
+            "an older tick: tick 5 may still be queued"
+        );
+        assert!(!caught_up(6, 6), "a tick newer than the generation read");
+        assert!(caught_up(u64::from(u32::MAX), 0), "the generation wraps");
+        assert!(caught_up(1 << 32, 1), "only the tick's low 32 bits count");
+    }
+
+    #[test]
     fn only_answers_to_the_awaited_tick_count() {
         let dir = Scratch::new("count");
         let world = TickSync::create(&dir.file()).unwrap();
