@@ -123,6 +123,10 @@ fn parse_bad_window(s: &str) -> Result<BadWindow, String> {
 }
 
 fn main() -> ExitCode {
+    if let Err(e) = swarm::ops::parent_death::die_with_parent() {
+        eprintln!("agent: {e}");
+        return ExitCode::from(3);
+    }
     swarm::ops::logging::init("info");
     let args = Args::parse();
     match run(&args) {

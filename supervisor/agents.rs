@@ -78,12 +78,14 @@ impl AgentSpawner {
         if let (Some(dir), true) = (&self.records, agent.built_in) {
             command.arg("--record").arg(dir.join(format!("{stem}.csv")));
         }
-        RunChild::spawn_with(
-            format!("agent {id}"),
-            &mut command,
-            self.logs.join(format!("{stem}.log")),
-            self.pin.then_some(index + 1),
-        )
+        let (name, log) = (format!("agent {id}"), self.logs.join(format!("{stem}.log")));
+        if agent.built_in && !self.pin {
+            // The built-in agent sets its parent-death signal itself: spawned without a
+            // pre-exec hook, through posix_spawn, without copying the supervisor's page tables.
+            RunChild::spawn_self_guarded(name, &mut command, log)
+        } else {
+            RunChild::spawn_with(name, &mut command, log, self.pin.then_some(index + 1))
+        }
     }
 }
 

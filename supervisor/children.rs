@@ -62,11 +62,7 @@ impl RunChild {
         log: PathBuf,
         cpu: Option<usize>,
     ) -> Result<Self> {
-        let program = PathBuf::from(command.get_program());
-        let out = File::create(&log).with_context(|| format!("create log {}", log.display()))?;
-        let err = out.try_clone()?;
         let parent = std::process::id() as libc::pid_t;
-        command.stdin(Stdio::null()).stdout(out).stderr(err);
         // SAFETY: only async-signal-safe calls (prctl, getppid, _exit) between fork and exec.
         unsafe {
             command.pre_exec(move || {
@@ -87,6 +83,29 @@ impl RunChild {
                 Ok(())
             });
         }
+        Self::start(name, command, log)
+    }
+
+    /// [`Self::spawn_with`] for a program that sets its own parent-death signal at start
+    /// ([`swarm::ops::parent_death::die_with_parent`], which the built-in `agent` calls):
+    /// without a hook between fork and exec the standard library starts it with
+    /// `posix_spawn`, which does not copy the supervisor's page tables (a fork and the wait
+    /// for the child's exec cost about 1.7 ms per agent on the benchmark machine).
+    pub fn spawn_self_guarded(name: String, command: &mut Command, log: PathBuf) -> Result<Self> {
+        command.env(
+            swarm::ops::parent_death::ENV_PARENT_PID,
+            std::process::id().to_string(),
+        );
+        Self::start(name, command, log)
+    }
+
+    /// Redirects the output to `log`, puts the child into a process group of its own and
+    /// starts it.
+    fn start(name: String, command: &mut Command, log: PathBuf) -> Result<Self> {
+        let program = PathBuf::from(command.get_program());
+        let out = File::create(&log).with_context(|| format!("create log {}", log.display()))?;
+        let err = out.try_clone()?;
+        command.stdin(Stdio::null()).stdout(out).stderr(err);
         // Own process group: a terminal's Ctrl-C reaches the supervisor, which stops the run
         // in order, instead of killing the agents under the world.
         command.process_group(0);
