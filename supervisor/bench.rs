@@ -13,6 +13,7 @@ use swarm::transport::namespace::Namespace;
 use crate::bench_hosts::{self, BenchTransport};
 pub use crate::bench_machine::Machine;
 use crate::bench_output;
+use crate::bench_workload::{payload_workload, workload};
 use crate::run::{run_costed, RunOptions};
 
 /// What the user asked for.
@@ -36,6 +37,8 @@ pub struct BenchOptions {
     pub payloads: Vec<usize>,
     /// The repository's `python/` folder, when Python agent rows are asked for.
     pub python: Option<PathBuf>,
+    /// The worlds' SCHED_FIFO priority, if they are to run under one.
+    pub world_priority: Option<u8>,
 }
 
 /// One measured case.
@@ -47,6 +50,8 @@ pub struct BenchRow {
     pub(crate) wait: WaitMode,
     /// 0 in lockstep; the world's tick rate in real-time mode.
     pub(crate) rate_hz: f64,
+    /// The world's SCHED_FIFO priority (0: the normal policy; always 0 for the floor).
+    pub(crate) world_priority: u8,
     /// Entries per observation in the payload sweep (0 for the formation workload).
     pub(crate) payload_entries: usize,
     /// Bytes per observation in the payload sweep (header + entries).
@@ -109,47 +114,6 @@ impl BenchRow {
     }
 }
 
-/// A config with `n` robots that never converges within `ticks`: a ring formation (or, for
-/// one robot, a navigation to a goal far away), so every tick carries real work.
-pub(crate) fn workload(n: usize, ticks: u64) -> String {
-    let head = format!(
-        "version = 1\ndescription = \"bench workload, {n} robots\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\n[repulsive]\nk_r = 1e-6\nd = 0.01\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n"
-    );
-    if n == 1 {
-        return head + "[navigation]\nk_a = 0.001\nstart = [0.0, 0.0]\ngoal = [1000.0, 0.0]\n";
-    }
-    let mut s = head + "[formation]\nrobot_radius = 0.01\ngain = 1.0\n";
-    let radius = n as f64 * 0.2;
-    let at = |k: usize, r: f64, phase: f64| {
-        let a = std::f64::consts::TAU * k as f64 / n as f64 + phase;
-        [r * a.cos(), r * a.sin()]
-    };
-    for k in 0..n {
-        let p = at(k, radius, 0.0);
-        s += &format!(
-            "[[formation.robots]]\nid = {}\nstart = [{:?}, {:?}]\n",
-            k + 1,
-            p[0],
-            p[1]
-        );
-    }
-    for k in 0..n {
-        let j = (k + 1) % n;
-        if n == 2 && k == 1 {
-            break;
-        }
-        let (a, b) = (at(k, radius * 0.5, 0.3), at(j, radius * 0.5, 0.3));
-        s += &format!(
-            "[[formation.edges]]\nrobots = [{}, {}]\noffset = [{:?}, {:?}]\n",
-            k + 1,
-            j + 1,
-            a[0] - b[0],
-            a[1] - b[1]
-        );
-    }
-    s
-}
-
 /// A case's label, e.g. `iceoryx2-event`.
 pub fn name(t: BenchTransport, w: WaitMode) -> String {
     let t = t.label();
@@ -170,23 +134,6 @@ pub(crate) fn derived(opts: &BenchOptions, k: usize) -> Namespace {
         },
         None => Namespace::unique(),
     }
-}
-
-/// One robot whose every observation carries `k` obstacles: all within the sensing
-/// threshold, none near enough to matter, so each tick moves `k` entries each way.
-fn payload_workload(k: usize, ticks: u64) -> String {
-    let mut s = format!(
-        "version = 1\ndescription = \"bench payload, {k} entries\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\n[repulsive]\nk_r = 1e-9\nd = 1e6\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n[navigation]\nk_a = 0.001\nstart = [-10.0, -10.0]\ngoal = [-1000.0, -10.0]\n"
-    );
-    let side = (k as f64).sqrt().ceil() as usize;
-    for j in 0..k {
-        s += &format!(
-            "[[obstacles]]\ncenter = [{}.0, {}.0]\nradius = 0.1\n",
-            j % side,
-            j / side
-        );
-    }
-    s
 }
 
 /// Lockstep with one agent and observations of each payload size, both transports, spinning
@@ -347,6 +294,7 @@ pub(crate) fn case(
         record,
         live: None,
         pace: None,
+        world_priority: opts.world_priority,
     };
     let _far_host = match transport {
         BenchTransport::Zenoh => Some(bench_hosts::Daemon::start(config, &namespace, &dir)?),
@@ -370,6 +318,7 @@ pub(crate) fn case(
         transport,
         wait,
         rate_hz: rate.unwrap_or(0.0),
+        world_priority: opts.world_priority.unwrap_or(0),
         payload_entries: 0,
         payload_bytes: 0,
         agents: n,

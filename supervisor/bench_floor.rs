@@ -47,6 +47,7 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
         transport: BenchTransport::Limit,
         wait: WaitMode::Event,
         rate_hz: 0.0,
+        world_priority: 0,
         payload_entries: 0,
         payload_bytes: 0,
         agents: n,

@@ -26,6 +26,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     for s in stats {
         header += &format!(",jitter_us_{s}");
     }
+    header += ",world_priority";
     writeln!(out, "{header}")?;
     for r in rows {
         let mut line = format!(
@@ -64,6 +65,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
         for s in stats {
             line += &format!(",{:.3}", q(&r.jitter_us, s));
         }
+        line += &format!(",{}", r.world_priority);
         writeln!(out, "{line}")?;
     }
     out.flush()?;

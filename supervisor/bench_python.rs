@@ -8,8 +8,9 @@ use anyhow::{bail, Result};
 use swarm::config::model::Scenario;
 use swarm::transport::link::WaitMode;
 
-use crate::bench::{case, derived, workload, BenchOptions, BenchRow, Machine};
+use crate::bench::{case, derived, BenchOptions, BenchRow, Machine};
 use crate::bench_hosts::BenchTransport;
+use crate::bench_workload::workload;
 
 /// The agent counts of the Python rows.
 pub const PYTHON_AGENTS: [usize; 2] = [1, 16];

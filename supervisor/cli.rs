@@ -196,6 +196,10 @@ pub struct BenchArgs {
     /// fraction and tick jitter per rate and N.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1000.0, 5000.0])]
     pub rate: Vec<f64>,
+    /// Run the world of every transport case (not the floor) under SCHED_FIFO at this
+    /// priority (1-99), as `run --world-priority` does; the rows say so.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub world_priority: Option<u8>,
     /// Payload sweep: entries per observation (48 bytes each), comma-separated; 85 entries
     /// are ~4 KB, 1365 ~64 KB.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 16, 85, 256, 1365])]
@@ -241,6 +245,12 @@ pub struct ControlArgs {
     /// stale and its robot holds still (default: one period).
     #[arg(long, requires = "rate")]
     pub max_age_us: Option<f64>,
+    /// Run the world under SCHED_FIFO at this priority (1-99) once every agent has
+    /// connected, so that the agents it wakes cannot preempt it mid-broadcast (needs root,
+    /// CAP_SYS_NICE or `ulimit -r`; refused with the reason otherwise). Default: the normal
+    /// policy.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=99))]
+    pub world_priority: Option<u8>,
 }
 
 /// `supervisor replay`.

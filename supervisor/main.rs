@@ -13,6 +13,7 @@ mod bench_machine;
 mod bench_output;
 mod bench_python;
 mod bench_record;
+mod bench_workload;
 mod bridge;
 #[cfg(feature = "zenoh")]
 mod certs;
@@ -145,6 +146,9 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     if let Err(code) = world_credentials(&scn, &args.config) {
         return code;
     }
+    if let Err(code) = world_args::priority_allowed(args.control.world_priority) {
+        return code;
+    }
     let transport = match transport_choice::choose(&scn, args.control.transport) {
         Ok(t) => t,
         Err(e) => {
@@ -174,6 +178,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         record: !args.no_record,
         live: args.live,
         pace: args.pace,
+        world_priority: args.control.world_priority,
     };
     finished(run::run(&scn, &opts), &opts.out)
 }
@@ -318,6 +323,9 @@ fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
 }
 
 fn bench_command(args: BenchArgs) -> ExitCode {
+    if let Err(code) = world_args::priority_allowed(args.world_priority) {
+        return code;
+    }
     let opts = bench::BenchOptions {
         agents: args.agents,
         ticks: args.ticks,
@@ -341,6 +349,7 @@ fn bench_command(args: BenchArgs) -> ExitCode {
             .agent
             .contains(&cli::BenchAgent::Python)
             .then_some(args.python_dir),
+        world_priority: args.world_priority,
     };
     let most = opts.agents.iter().max().copied().unwrap_or(1) as u64;
     if let Err(e) = swarm::ops::rlimit::raise_open_files(8 * most + 256) {

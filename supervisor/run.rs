@@ -53,6 +53,8 @@ pub struct RunOptions {
     pub live: Option<String>,
     /// Lockstep: run at most this many times real time (the world waits), for watching.
     pub pace: Option<f64>,
+    /// The world's SCHED_FIFO priority, if it is to run under one.
+    pub world_priority: Option<u8>,
 }
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.

@@ -114,6 +114,7 @@ pub fn replay(
             record: true,
             live: None,
             pace: None,
+            world_priority: None,
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs

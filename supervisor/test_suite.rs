@@ -244,6 +244,9 @@ fn spawn(args: &TestArgs, config: &Path, job: &Job) -> anyhow::Result<RunChild> 
             argv.extend(["--max-age-us".into(), format!("{us:?}")]);
         }
     }
+    if let Some(priority) = args.control.world_priority {
+        argv.extend(["--world-priority".into(), priority.to_string()]);
+    }
     if let Some(mode) = args.restart {
         argv.extend(["--restart".into(), mode.name().into()]);
     }

@@ -8,6 +8,18 @@ use crate::run::RunOptions;
 /// The world's tally of refused input, in the run directory (read into the report).
 pub const REFUSED_INPUT: &str = "refused-input.json";
 
+/// Refuses a `--world-priority` this machine would not grant, before anything starts (the
+/// world would otherwise fail only once every agent has connected): exit code 2.
+pub fn priority_allowed(priority: Option<u8>) -> Result<(), std::process::ExitCode> {
+    match priority.map(swarm::ops::fifo_priority::probe) {
+        Some(Err(e)) => {
+            eprintln!("error: --world-priority: {e}");
+            Err(std::process::ExitCode::from(2))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// The world's command line.
 pub fn world_args(opts: &RunOptions) -> Vec<String> {
     let config = std::fs::canonicalize(&opts.config).unwrap_or_else(|_| opts.config.clone());
@@ -25,6 +37,9 @@ pub fn world_args(opts: &RunOptions) -> Vec<String> {
     }
     if let Some(pace) = opts.pace {
         args.extend(["--pace".into(), format!("{pace:?}")]);
+    }
+    if let Some(priority) = opts.world_priority {
+        args.extend(["--fifo-priority".into(), priority.to_string()]);
     }
     args.push("--refused-input".into());
     args.push(opts.out.join(REFUSED_INPUT).display().to_string());

@@ -201,3 +201,43 @@ fn navigation_agent_receives_exactly_the_obstacles_it_senses() {
         "the audit must cover ticks where the robot sensed an obstacle"
     );
 }
+
+/// Whether this machine lets a process take SCHED_FIFO priority 1 (root with CAP_SYS_NICE,
+/// or an RLIMIT_RTPRIO): probed on a thread of its own, which ends with its policy.
+fn fifo_permitted() -> bool {
+    swarm::ops::fifo_priority::probe(1).is_ok()
+}
+
+#[test]
+fn a_world_under_sched_fifo_ticks_the_same_trajectory_or_is_refused_with_the_reason() {
+    let plain = run("paper-fig2-d-large.toml", &[]);
+    let mut sb = Sandbox::new("fifo");
+    let path = config("paper-fig2-d-large.toml");
+    let done = sb.run(&["run", path.to_str().unwrap(), "--world-priority", "1"]);
+    let world_log = std::fs::read_to_string(sb.out.join("logs/world.log")).unwrap_or_default();
+    if fifo_permitted() {
+        assert!(done.code == 0 || done.code == 1, "{}", done.stderr);
+        assert!(
+            world_log.contains("ticking under SCHED_FIFO"),
+            "world log: {world_log}"
+        );
+        assert!(
+            csv(&sb) == csv(&plain),
+            "a real-time priority changed the trajectory"
+        );
+    } else {
+        // Refused before anything starts, with the reason.
+        assert_eq!(done.code, 2, "{}", done.stderr);
+        assert!(
+            done.stderr.contains("SCHED_FIFO priority 1 refused"),
+            "{}",
+            done.stderr
+        );
+    }
+    sb.assert_clean();
+    // Out of range: refused by the command line, nothing started.
+    let mut bad = Sandbox::new("fifo-bad");
+    let done = bad.run(&["run", path.to_str().unwrap(), "--world-priority", "100"]);
+    assert_eq!(done.code, 2, "{}", done.stderr);
+    assert!(done.stderr.contains("--world-priority"), "{}", done.stderr);
+}

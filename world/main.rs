@@ -51,6 +51,10 @@ struct Args {
     /// boundary is stale and its robot holds still (default: one period).
     #[arg(long)]
     max_age_us: Option<f64>,
+    /// Tick under SCHED_FIFO at this priority (1-99) once every agent has connected, so
+    /// that the agents it wakes cannot preempt it (needs CAP_SYS_NICE or RLIMIT_RTPRIO).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=99))]
+    fifo_priority: Option<u8>,
     /// Write latency measurements (JSON) here when the world stops.
     #[arg(long)]
     measure: Option<PathBuf>,
@@ -123,6 +127,12 @@ fn run(args: &Args) -> anyhow::Result<()> {
         "all agents connected; lockstep starts"
     );
     measure.robots = scn.robots.len() as u64;
+    if let Some(priority) = args.fifo_priority {
+        swarm::ops::fifo_priority::run_fifo(priority).map_err(|e| {
+            anyhow::anyhow!("--fifo-priority (the supervisor's --world-priority): {e}")
+        })?;
+        tracing::info!(priority, "ticking under SCHED_FIFO");
+    }
     let result = match args.rate {
         Some(rate) => {
             anyhow::ensure!(

@@ -1,8 +1,9 @@
 //! Process plumbing shared by the binaries: the shared monotonic [`clock`], [`signals`],
-//! resource limits ([`rlimit`]), dying with the supervisor ([`parent_death`]), [`timer_slack`], [`logging`], and [`cleanup`] of dead runs' files.
+//! resource limits ([`rlimit`]), dying with the supervisor ([`parent_death`]), a real-time world ([`fifo_priority`]), [`timer_slack`], [`logging`], and [`cleanup`] of dead runs' files.
 
 pub mod cleanup;
 pub mod clock;
+pub mod fifo_priority;
 pub mod logging;
 pub mod owner_only;
 pub mod parent_death;
