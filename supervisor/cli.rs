@@ -269,6 +269,11 @@ pub struct CleanArgs {
     /// Only say what would be removed.
     #[arg(long)]
     pub dry_run: bool,
+    /// Give up on a dead namespace when iceoryx2's clean-up of its dead nodes finishes no
+    /// node for this many seconds: it is then left as it is, reported with what is left,
+    /// and the exit code is 3.
+    #[arg(long, value_name = "SECONDS", default_value_t = swarm::transport::iox::DEAD_NODE_STALL.as_secs())]
+    pub give_up_after: u64,
 }
 
 /// Validate a config; print the paper's gain bound and the certificate (Laplacian over W,

@@ -58,7 +58,7 @@ fn main() -> ExitCode {
         Cmd::Check(args) => with_scenario(&args.config.clone(), |scn| check_command(scn, args)),
         Cmd::Bench(args) => bench_command(args),
         Cmd::Replay(args) => replay_command(args),
-        Cmd::Clean(args) => clean::clean(args.dry_run),
+        Cmd::Clean(args) => clean::clean(&args),
         Cmd::Test(args) => test_suite::test(args),
         #[cfg(feature = "zenoh")]
         Cmd::Certs(args) => with_scenario(&args.config.clone(), |scn| certs_command(&scn, &args)),
@@ -157,7 +157,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         .unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
     let namespace = namespace(args.iox_prefix, args.iox_root).unwrap_or_else(Namespace::unique);
     // Leftovers of dead runs (a SIGKILLed supervisor) go before this run starts.
-    swarm::ops::cleanup::clean_dead_runs(false).log();
+    swarm::ops::cleanup::clean_dead_runs(false, swarm::transport::iox::DEAD_NODE_STALL).log();
     check::print(&scn);
     let opts = run::RunOptions {
         config: args.config,

@@ -2,8 +2,11 @@
 //! ones leave behind (a run's own files at its end, a crashed agent's ports before its
 //! restart).
 
+use std::os::unix::fs::PermissionsExt;
 use std::path::PathBuf;
-use std::time::Duration;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use iceoryx2::node::{NodeCleanupFailure, NodeCreationFailure, NodeListFailure, NodeView};
 use iceoryx2::prelude::*;
@@ -56,6 +59,23 @@ pub enum CleanupError {
         #[source]
         source: NodeListFailure,
     },
+    /// iceoryx2's removal of the dead nodes' stale resources stopped making progress (see
+    /// [`remove_dead_nodes`]); what it had not removed yet is left.
+    #[error(
+        "iceoryx2's clean-up of the dead nodes of {prefix} made no progress for {}s (at node \
+         {node}, after {done} dead node(s))",
+        stall.as_secs()
+    )]
+    Stuck {
+        /// The namespace's file prefix.
+        prefix: String,
+        /// How long it went without finishing a node.
+        stall: Duration,
+        /// The node it was at (`name pid N`, or `?`).
+        node: String,
+        /// How many dead nodes it had finished.
+        done: usize,
+    },
     /// A file or directory of the namespace could not be removed.
     #[error("remove {}", path.display())]
     Remove {
@@ -94,16 +114,15 @@ pub fn node(ns: &Namespace, name: &str) -> Result<Node<ipc::Service>, NodeError>
     Ok(node)
 }
 
+/// How long iceoryx2's clean-up of a dead namespace may go without finishing a dead node
+/// before it is given up (see [`remove_dead_nodes`]); one node takes milliseconds.
+pub const DEAD_NODE_STALL: Duration = Duration::from_secs(10);
+
 /// Removes the leftovers of this namespace's dead nodes, then every file of the namespace
-/// (call only when no process of the run is alive).
+/// (call only when no process of the run is alive). Bounded: see [`remove_dead_nodes`].
 pub fn remove_namespace(ns: &Namespace) -> Result<(), CleanupError> {
-    let cfg = ns.config()?;
-    let _ = Node::<ipc::Service>::list(&cfg, |state| {
-        if let NodeState::Dead(view) = state {
-            let _ = view.try_remove_stale_resources();
-        }
-        CallbackProgression::Continue
-    });
+    remove_half_created(&ns.shm_files());
+    remove_dead_nodes(ns, DEAD_NODE_STALL)?;
     for file in ns.shm_files() {
         std::fs::remove_file(&file)
             .map_err(|source| CleanupError::Remove { path: file, source })?;
@@ -115,6 +134,93 @@ pub fn remove_namespace(ns: &Namespace) -> Result<(), CleanupError> {
         })?;
     }
     Ok(())
+}
+
+/// Removes the files among `files` (regular files of a namespace none of whose processes is
+/// alive) that iceoryx2 began to create and never finished, and returns them.
+///
+/// iceoryx2 creates each of its files write-only (mode 0200) and makes it readable once it
+/// is initialised, so a file still without its owner's read bit belongs to a process that
+/// died while creating it (a run SIGKILLed while its agents were starting leaves some). For
+/// root, iceoryx2 0.10 reopens such a shared-memory file that is still empty (its size not
+/// yet set) every millisecond without end: removing them first keeps [`remove_dead_nodes`]
+/// from hanging on them. Files that are gone or cannot be removed are skipped (the removal
+/// of the whole namespace afterwards reports those).
+pub fn remove_half_created(files: &[PathBuf]) -> Vec<PathBuf> {
+    files
+        .iter()
+        .filter(|f| {
+            std::fs::symlink_metadata(f)
+                .is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o400 == 0)
+        })
+        .filter(|f| std::fs::remove_file(f).is_ok())
+        .cloned()
+        .collect()
+}
+
+/// Removes the stale resources of every dead node of `ns` through iceoryx2, and returns what
+/// iceoryx2 reported for nodes it could not clean (not errors: the caller removes the files
+/// afterwards in any case).
+///
+/// iceoryx2 runs on a thread of its own; when it finishes no dead node for `stall`, it is
+/// given up with [`CleanupError::Stuck`]. The thread cannot be stopped: it goes on in the
+/// background until the files it waits on are gone or the process exits, and while it does,
+/// iceoryx2 refuses every other clean-up of a dead node in this process (it lets one at a
+/// time run), which then only leaves a note.
+pub fn remove_dead_nodes(ns: &Namespace, stall: Duration) -> Result<Vec<String>, CleanupError> {
+    let cfg = ns.config()?;
+    let progress = Arc::new((AtomicUsize::new(0), Mutex::new(String::from("?"))));
+    let (tx, rx) = mpsc::channel();
+    let at = Arc::clone(&progress);
+    let spawned = std::thread::Builder::new()
+        .name("iox-dead-nodes".into())
+        .spawn(move || {
+            let mut notes = Vec::new();
+            let _ = Node::<ipc::Service>::list(&cfg, |state| {
+                if let NodeState::Dead(view) = state {
+                    let node = node_label(&view);
+                    *at.1.lock().unwrap_or_else(|e| e.into_inner()) = node.clone();
+                    if let Err(err) = view.try_remove_stale_resources() {
+                        notes.push(format!("iceoryx2 clean-up of dead node {node}: {err:?}"));
+                    }
+                    at.0.fetch_add(1, Ordering::Relaxed);
+                }
+                CallbackProgression::Continue
+            });
+            let _ = tx.send(notes);
+        });
+    if let Err(err) = spawned {
+        return Ok(vec![format!("no thread for iceoryx2's clean-up: {err}")]);
+    }
+    let (mut done, mut since) = (0, Instant::now());
+    loop {
+        match rx.recv_timeout(Duration::from_millis(50)) {
+            Ok(notes) => return Ok(notes),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Ok(vec!["iceoryx2's clean-up of the dead nodes panicked".into()])
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+        }
+        let now = progress.0.load(Ordering::Relaxed);
+        if now != done {
+            (done, since) = (now, Instant::now());
+        } else if since.elapsed() >= stall {
+            return Err(CleanupError::Stuck {
+                prefix: ns.prefix.clone(),
+                stall,
+                node: progress.1.lock().unwrap_or_else(|e| e.into_inner()).clone(),
+                done,
+            });
+        }
+    }
+}
+
+/// `name pid N` of a listed node, as far as its details are known.
+fn node_label<V: NodeView>(view: &V) -> String {
+    match view.details() {
+        Some(d) => format!("{} pid {}", d.name().as_str(), d.process_id().value()),
+        None => "?".into(),
+    }
 }
 
 /// What became of a dead process's iceoryx2 node.
@@ -176,4 +282,35 @@ pub fn stop_requested() -> bool {
         STOP_REQUESTED.store(true, Ordering::Relaxed);
     }
     asked
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_write_only_files_count_as_half_created() {
+        let dir = std::env::temp_dir().join(format!("iox-half-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let mut files = Vec::new();
+        for (name, mode, bytes) in [
+            ("empty-0200", 0o200, 0),
+            ("full-0200", 0o200, 8),
+            ("empty-0600", 0o600, 0),
+            ("tag-0400", 0o400, 0),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, vec![0u8; bytes]).unwrap();
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(mode)).unwrap();
+            files.push(path);
+        }
+        files.push(dir.join("sub"));
+        files.push(dir.join("missing"));
+        let removed = remove_half_created(&files);
+        let left: Vec<bool> = files.iter().map(|f| f.exists()).collect();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(removed, files[..2]);
+        assert_eq!(left, [false, false, true, true, true, false]);
+    }
 }

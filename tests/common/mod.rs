@@ -11,6 +11,7 @@ pub mod hosts;
 #[cfg(feature = "zenoh")]
 pub mod netns;
 pub mod procs;
+pub mod runs;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

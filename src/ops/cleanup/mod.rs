@@ -34,16 +34,21 @@
 //! seen has a process that is seen. Zombies count as dead: an exited process holds nothing.
 //!
 //! A dead namespace is removed the way a run removes its own (see
-//! [`crate::transport::iox::remove_namespace`]): its dead nodes' stale resources through iceoryx2, then
-//! every `/dev/shm` file with exactly its prefix, then its root directory. A root that holds
+//! [`crate::transport::iox::remove_namespace`]): the files iceoryx2 never finished creating
+//! (still write-only: a process was killed while creating them; iceoryx2 would wait for them
+//! without end), its dead nodes' stale resources through iceoryx2, then every `/dev/shm` file
+//! with exactly its prefix, then its root directory. iceoryx2's step is given up when it goes
+//! [`crate::transport::iox::DEAD_NODE_STALL`] without finishing a node: the namespace is then
+//! left as it is and reported as not finished (`supervisor clean` exits 3), and the clean-up
+//! goes on with the next one. A root that holds
 //! a file that neither carries the prefix nor is one of the datagram transport's sockets
 //! ([`crate::wire::names::uds_dir`]) is not a run's, and its namespace is left alone.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
-use iceoryx2::prelude::*;
-
+use crate::transport::iox;
 use crate::transport::namespace::Namespace;
 use crate::wire::names::uds_dir;
 
@@ -56,16 +61,18 @@ use names::*;
 pub use report::*;
 
 /// Finds every swarm namespace on this machine (`/dev/shm` and the temp dir), removes the
-/// dead ones (only reports them when `dry_run`), and leaves the live ones alone.
+/// dead ones (only reports them when `dry_run`), and leaves the live ones alone. A dead
+/// namespace whose iceoryx2 clean-up finishes no node for `stall` is left unfinished (see
+/// [`iox::remove_dead_nodes`]; [`iox::DEAD_NODE_STALL`] is the usual value).
 ///
 /// Safe to call while other runs are starting, running or finishing, and from several
 /// processes at once (what one cleaner removed the other finds gone, which is not an error).
-pub fn clean_dead_runs(dry_run: bool) -> Report {
-    clean(Path::new(SHM_DIR), &std::env::temp_dir(), dry_run)
+pub fn clean_dead_runs(dry_run: bool, stall: Duration) -> Report {
+    clean(Path::new(SHM_DIR), &std::env::temp_dir(), dry_run, stall)
 }
 
 /// [`clean_dead_runs`] over the namespace files in `shm` and the roots in `shm` and `temp`.
-fn clean(shm: &Path, temp: &Path, dry_run: bool) -> Report {
+fn clean(shm: &Path, temp: &Path, dry_run: bool, stall: Duration) -> Report {
     let mut report = Report {
         dry_run,
         ..Report::default()
@@ -126,13 +133,14 @@ fn clean(shm: &Path, temp: &Path, dry_run: bool) -> Report {
                 Ok(()) if dry_run => Action::WouldRemove,
                 Ok(()) => Action::Removed,
             },
+            half_created: Vec::new(),
             removed: Vec::new(),
             notes: Vec::new(),
             errors: Vec::new(),
             prefix,
         };
         if entry.action == Action::Removed {
-            remove_dead(&namespaces, shm, &mut entry);
+            remove_dead(&namespaces, shm, stall, &mut entry);
         }
         report.namespaces.push(entry);
     }
@@ -208,25 +216,46 @@ fn dir_names(dir: &Path) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Removes a dead namespace (`namespaces`: its prefix with each root it has): the stale
-/// resources of its dead nodes, its `/dev/shm` files, its roots ([`judge`] has checked that
-/// everything in them is the namespace's). Missing files are not errors: another cleaner
-/// may be at work on the same namespace.
-fn remove_dead(namespaces: &[Namespace], shm: &Path, entry: &mut NamespaceReport) {
+/// Removes a dead namespace (`namespaces`: its prefix with each root it has): the files
+/// iceoryx2 never finished creating, the stale resources of its dead nodes, its `/dev/shm`
+/// files, its roots ([`judge`] has checked that everything in them is the namespace's).
+/// Missing files are not errors: another cleaner may be at work on the same namespace. When
+/// iceoryx2's clean-up finishes no node for `stall`, the rest is left as it is and the entry
+/// says so.
+fn remove_dead(namespaces: &[Namespace], shm: &Path, stall: Duration, entry: &mut NamespaceReport) {
+    let own_shm_files = || -> Vec<PathBuf> {
+        dir_names(shm)
+            .into_iter()
+            .filter(|name| shm_prefix(name) == Some(entry.prefix.as_str()))
+            .map(|name| shm.join(name))
+            .collect()
+    };
+    entry.half_created = iox::remove_half_created(&own_shm_files());
     for ns in namespaces {
-        let Ok(cfg) = ns.config() else {
-            continue;
-        };
-        let _ = Node::<ipc::Service>::list(&cfg, |state| {
-            if let NodeState::Dead(view) = state {
-                if let Err(err) = view.try_remove_stale_resources() {
-                    entry
-                        .notes
-                        .push(format!("iceoryx2 clean-up of a dead node: {err:?}"));
-                }
+        match iox::remove_dead_nodes(ns, stall) {
+            Ok(notes) => entry.notes.extend(notes),
+            Err(stuck @ iox::CleanupError::Stuck { .. }) => {
+                let left = own_shm_files().len();
+                let roots: Vec<String> = namespaces
+                    .iter()
+                    .filter(|ns| ns.root.exists())
+                    .map(|ns| ns.root.display().to_string())
+                    .collect();
+                let roots = match roots.is_empty() {
+                    true => "no root".to_string(),
+                    false => format!("root {}", roots.join(", ")),
+                };
+                let why = format!(
+                    "{stuck}; left: {left} files of it in {SHM_DIR} ({}…), {roots} (remove them \
+                     by hand once sure that no process uses them)",
+                    entry.prefix
+                );
+                entry.errors.push(why.clone());
+                entry.action = Action::Unfinished(why);
+                return;
             }
-            CallbackProgression::Continue
-        });
+            Err(_) => {} // no config for this namespace: nothing of iceoryx2's to clean
+        }
     }
     let mut remove = |path: PathBuf, result: std::io::Result<()>| match result {
         Ok(()) => entry.removed.push(path),
@@ -235,12 +264,9 @@ fn remove_dead(namespaces: &[Namespace], shm: &Path, entry: &mut NamespaceReport
             .errors
             .push(format!("remove {}: {err}", path.display())),
     };
-    for name in dir_names(shm) {
-        if shm_prefix(&name) == Some(entry.prefix.as_str()) {
-            let path = shm.join(name);
-            let result = std::fs::remove_file(&path);
-            remove(path, result);
-        }
+    for path in own_shm_files() {
+        let result = std::fs::remove_file(&path);
+        remove(path, result);
     }
     for ns in namespaces {
         remove(ns.root.clone(), std::fs::remove_dir_all(&ns.root));

@@ -15,6 +15,9 @@ pub(crate) enum Action {
     WouldRemove,
     /// Left as it is, and why.
     Left(String),
+    /// Dead, but its removal could not be finished (iceoryx2's clean-up got stuck): what
+    /// happened and what is left.
+    Unfinished(String),
 }
 
 /// One namespace found on the machine and what happened to it.
@@ -30,6 +33,8 @@ pub struct NamespaceReport {
     pub(crate) dead_nodes: Vec<NodeInfo>,
     /// The decision and what came of it.
     pub(crate) action: Action,
+    /// Files removed first because iceoryx2 never finished creating them (write-only).
+    pub(crate) half_created: Vec<PathBuf>,
     /// Paths removed: `/dev/shm` files (after iceoryx2's own clean-up of the dead nodes)
     /// and the root directories.
     pub(crate) removed: Vec<PathBuf>,
@@ -71,6 +76,7 @@ impl Report {
         for n in &self.namespaces {
             match &n.action {
                 Action::Left(why) => tracing::debug!(prefix = %n.prefix, "left: {why}"),
+                Action::Unfinished(_) => {}
                 _ => tracing::info!("{}", n.line()),
             }
             for e in &n.errors {
@@ -100,6 +106,11 @@ impl NamespaceReport {
         };
         match &self.action {
             Action::Left(why) => format!("left {} ({found}): {why}", self.prefix),
+            Action::Unfinished(why) => format!(
+                "could not finish removing {} ({found}): dead, {nodes}; {}{why}",
+                self.prefix,
+                self.half_created_text("; ")
+            ),
             Action::WouldRemove => format!("would remove {} ({found}): dead, {nodes}", self.prefix),
             Action::Removed => {
                 let files = self
@@ -121,12 +132,27 @@ impl NamespaceReport {
                         &format!("; {} errors: {}", self.errors.len(), self.errors.join("; "));
                 }
                 format!(
-                    "removed {} ({found}): dead, {nodes}; iceoryx2 removed the dead nodes' \
+                    "removed {} ({found}): dead, {nodes}; {}iceoryx2 removed the dead nodes' \
                      resources, then {files} remaining files{root}{errors}",
-                    self.prefix
+                    self.prefix,
+                    self.half_created_text(", then ")
                 )
             }
         }
+    }
+
+    /// What was said of the files removed first for being half-created, followed by `then`
+    /// (nothing if there were none).
+    fn half_created_text(&self, then: &str) -> String {
+        let Some(first) = self.half_created.first() else {
+            return String::new();
+        };
+        format!(
+            "first {} half-created file(s) (write-only: their creator died before finishing \
+             them; e.g. {}){then}",
+            self.half_created.len(),
+            first.display()
+        )
     }
 }
 
@@ -143,6 +169,11 @@ impl fmt::Display for Report {
             )?;
         }
         let cleaned = self.cleaned().count();
+        let unfinished = self
+            .namespaces
+            .iter()
+            .filter(|n| matches!(n.action, Action::Unfinished(_)))
+            .count();
         let verb = if self.dry_run {
             "would remove"
         } else {
@@ -151,7 +182,59 @@ impl fmt::Display for Report {
         write!(
             f,
             "{verb} {cleaned} dead namespace(s), left {}",
-            self.namespaces.len() - cleaned
-        )
+            self.namespaces.len() - cleaned - unfinished
+        )?;
+        if unfinished > 0 {
+            write!(f, ", could not finish {unfinished}")?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(prefix: &str, action: Action) -> NamespaceReport {
+        NamespaceReport {
+            prefix: prefix.into(),
+            roots: vec![PathBuf::from(format!(
+                "/dev/shm/{}",
+                prefix.trim_end_matches('_')
+            ))],
+            shm_files: 3,
+            dead_nodes: Vec::new(),
+            action,
+            half_created: vec![PathBuf::from(format!("/dev/shm/{prefix}x.connection"))],
+            removed: Vec::new(),
+            notes: Vec::new(),
+            errors: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn an_unfinished_namespace_is_neither_removed_nor_left_alone() {
+        let report = Report {
+            dry_run: false,
+            namespaces: vec![
+                entry("sw_1_", Action::Removed),
+                entry("sw_2_", Action::Unfinished("stuck; left: 2 files".into())),
+                entry("sw_3_", Action::Left("alive".into())),
+            ],
+            strangers: Vec::new(),
+        };
+        let text = report.to_string();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines[0].starts_with("removed sw_1_ "), "{text}");
+        assert!(lines[0].contains("first 1 half-created file(s)"), "{text}");
+        assert!(
+            lines[1].starts_with("could not finish removing sw_2_ (3 files in /dev/shm, root /dev/shm/sw_2): dead, no node; first 1 half-created"),
+            "{text}"
+        );
+        assert!(lines[1].ends_with("; stuck; left: 2 files"), "{text}");
+        assert_eq!(
+            lines[3],
+            "removed 1 dead namespace(s), left 1, could not finish 1"
+        );
     }
 }
