@@ -2,7 +2,7 @@
 //! (Laplacian over W, critical points, basins), before a run.
 
 use swarm::analysis::certificate::{certify, Certificate};
-use swarm::analysis::sweep::{default_threads, SampleError};
+use swarm::analysis::sweep::default_threads;
 use swarm::config::model::agent::AgentProgram;
 use swarm::config::model::{Scenario, Task};
 use swarm::math::bounds::GainBound;
@@ -123,31 +123,38 @@ fn print_recovery(scn: &Scenario) {
     }
 }
 
-/// Computes and prints the certificate; returns it for callers that save it.
-pub fn print_certificate(scn: &Scenario) -> Result<Certificate, SampleError> {
+/// Computes and prints the certificate; returns it for callers that save it. A part of the
+/// analysis left out for want of starts over W is said in its place.
+pub fn print_certificate(scn: &Scenario) -> Certificate {
     eprintln!(
         "computing the certificate (Laplacian over W, critical points, {BASIN_STARTS} basin runs)…"
     );
-    let cert = certify(scn, BASIN_STARTS, default_threads())?;
-    let lap = &cert.laplacian;
-    let name = if cert.critical_points.is_empty() && cert.basin_starts == 0 {
-        "trace (10)"
-    } else {
-        "Δφ"
+    let cert = certify(scn, BASIN_STARTS, default_threads());
+    let name = match scn.task {
+        Task::Navigation { .. } => "Δφ",
+        Task::Formation { .. } => "trace (10)",
     };
-    println!(
-        "  smallest {name} over W: {:.6e} at ({:.6}, {:.6}) — {}; the bound guarantees ≥ {:.6e}",
-        lap.value,
-        lap.at[0],
-        lap.at[1],
-        if lap.positive {
-            "positive"
-        } else {
-            "NOT positive"
-        },
-        lap.guaranteed
-    );
-    println!("    searched {} points: {}", lap.samples, lap.resolution);
+    match &cert.laplacian {
+        Some(lap) => {
+            println!(
+                "  smallest {name} over W: {:.6e} at ({:.6}, {:.6}) — {}; the bound guarantees ≥ {:.6e}",
+                lap.value,
+                lap.at[0],
+                lap.at[1],
+                if lap.positive {
+                    "positive"
+                } else {
+                    "NOT positive"
+                },
+                lap.guaranteed
+            );
+            println!("    searched {} points: {}", lap.samples, lap.resolution);
+        }
+        None => println!("  {name} over W: not analysed: {}", scarce_text(&cert)),
+    }
+    if cert.laplacian.is_some() && cert.scarce.is_some() {
+        println!("  basins: not estimated: {}", scarce_text(&cert));
+    }
     if !cert.critical_points.is_empty() {
         println!("  critical points in W:");
         println!(
@@ -170,5 +177,10 @@ pub fn print_certificate(scn: &Scenario) -> Result<Certificate, SampleError> {
         }
     }
     println!("  {}", cert.statement);
-    Ok(cert)
+    cert
+}
+
+/// Why the sampling of W fell short ([`Certificate::scarce`]).
+fn scarce_text(cert: &Certificate) -> &str {
+    cert.scarce.as_ref().map_or("", |s| &s.why)
 }

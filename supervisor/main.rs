@@ -272,10 +272,8 @@ fn check_command(scn: Scenario, args: CheckArgs) -> ExitCode {
         println!("  no certificate: it concerns the paper's law, and this config's robots run their own programs");
         return ExitCode::SUCCESS;
     }
-    match check::print_certificate(&scn) {
-        Ok(_) => ExitCode::SUCCESS,
-        Err(e) => failure(anyhow::Error::msg(e)),
-    }
+    check::print_certificate(&scn);
+    ExitCode::SUCCESS
 }
 
 fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {

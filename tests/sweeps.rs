@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{config, Sandbox};
+use common::{config, ConfigCopy, Sandbox};
 
 fn sweep(name: &str, args: &[&str]) -> (Sandbox, serde_json::Value) {
     let mut sb = Sandbox::new(&format!("sweep-{}", name.trim_end_matches(".toml")));
@@ -114,4 +114,68 @@ fn check_names_the_spurious_minima_where_the_bound_holds() {
         "{text}"
     );
     assert!(text.contains("so convergence is not guaranteed"), "{text}");
+}
+
+/// A ring of `n` robots of radius 0.01 on a circle of radius 0.2·n, each linked to the next,
+/// whose targets are a ring half as wide and turned by 0.3 rad (tools/soak.py's ring).
+fn ring(n: usize) -> String {
+    let mut text = String::from(
+        "version = 1\n[run]\ndt = 0.001\nmax_ticks = 1000\n[repulsive]\nk_r = 1e-6\nd = 0.01\n\
+         [convergence]\ntolerance = 1e-4\nspeed_tolerance = 1e-4\nhold_time = 0.5\n\
+         [formation]\nrobot_radius = 0.01\ngain = 1.0\n",
+    );
+    let r = 0.2 * n as f64;
+    let at = |k: usize, radius: f64, phase: f64| {
+        let a = std::f64::consts::TAU * k as f64 / n as f64 + phase;
+        (radius * a.cos(), radius * a.sin())
+    };
+    for k in 0..n {
+        let (x, y) = at(k, r, 0.0);
+        text += &format!(
+            "[[formation.robots]]\nid = {}\nstart = [{x:?}, {y:?}]\n",
+            k + 1
+        );
+    }
+    for k in 0..n {
+        let j = (k + 1) % n;
+        let ((ax, ay), (bx, by)) = (at(k, r / 2.0, 0.3), at(j, r / 2.0, 0.3));
+        text += &format!(
+            "[[formation.edges]]\nrobots = [{}, {}]\noffset = [{:?}, {:?}]\n",
+            k + 1,
+            j + 1,
+            ax - bx,
+            ay - by
+        );
+    }
+    text
+}
+
+#[test]
+fn check_reports_a_formation_whose_w_gives_too_few_starts() {
+    // Uniform draws in the box around starts and targets land in W (no overlap, φ̃ below the
+    // start's) about once in 10⁷ for this ring: 2 of the 2000 the trace search wants.
+    let cfg = ConfigCopy::write("ring8.toml", &ring(8));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_supervisor"))
+        .args(["check", cfg.arg()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{text}{err}");
+    assert!(!err.contains("error"), "{err}");
+    assert!(
+        text.contains("ring8: formation, 8 robots, 8 edges"),
+        "{text}"
+    );
+    assert!(text.contains("bound (11): m2 = "), "{text}");
+    assert!(
+        text.contains("  trace (10) over W: not analysed: not enough valid starts (found 2 of 2000 in 20000000 draws)"),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "the trace over W was not searched: not enough valid starts (found 2 of 2000)"
+        ),
+        "{text}"
+    );
 }

@@ -95,15 +95,21 @@ pub struct GainSummary {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SampleError {
     /// Sampling a navigation scene's W found too few points: W is (nearly) empty.
-    #[error("W is too small to sample: {found} of {wanted} starts found")]
+    #[error("not enough valid starts (found {found} of {wanted}): W is too small to sample")]
     Navigation {
         /// Starts found.
         found: usize,
         /// Starts asked for.
         wanted: usize,
     },
-    /// Rejection sampling of formation starts gave up before it found enough.
-    #[error("only {found} of {wanted} formation starts found in {attempts} draws")]
+    /// Rejection sampling of formation starts gave up before it found enough: W is too small
+    /// a part of the box the draws come from (its share shrinks with every robot, the more
+    /// so the farther the configured start lies from the targets).
+    #[error(
+        "not enough valid starts (found {found} of {wanted} in {attempts} draws): W, the \
+         formation's configurations without overlap and with φ̃ below the configured start's, \
+         is too small a part of the box around starts and targets to draw from uniformly"
+    )]
     Formation {
         /// Starts found.
         found: usize,
@@ -112,6 +118,17 @@ pub enum SampleError {
         /// Draws made.
         attempts: usize,
     },
+}
+
+impl SampleError {
+    /// How many starts were found, and how many were asked for.
+    pub fn counts(&self) -> (usize, usize) {
+        match *self {
+            Self::Navigation { found, wanted } | Self::Formation { found, wanted, .. } => {
+                (found, wanted)
+            }
+        }
+    }
 }
 
 /// Draws `n` start configurations uniformly over W of the configured start (a single robot:
@@ -151,19 +168,10 @@ pub fn navigation_region<'a>(
 
 /// φ̃ of a formation (docs/MATH.md §6): Σ_edges (k̄/2)‖q_i − q_j − c_ij‖² + Σ_{i<j} r(β_ij), k̄ the mean gain.
 pub(crate) fn formation_potential(scn: &Scenario, q: &[Point2<f64>]) -> f64 {
-    let Task::Formation {
-        robot_radius,
-        edges,
-        ..
-    } = &scn.task
-    else {
+    let Task::Formation { robot_radius, .. } = &scn.task else {
         return 0.0;
     };
-    let k = scn.robots.iter().map(|r| r.gain).sum::<f64>() / scn.robots.len() as f64;
-    let attraction: f64 = edges
-        .iter()
-        .map(|e| 0.5 * k * (q[e.i] - q[e.j] - e.offset).norm_squared())
-        .sum();
+    let attraction = formation_attraction(scn, q);
     let mut repulsion = 0.0;
     for j in 0..q.len() {
         for i in 0..j {
@@ -171,6 +179,19 @@ pub(crate) fn formation_potential(scn: &Scenario, q: &[Point2<f64>]) -> f64 {
         }
     }
     attraction + repulsion
+}
+
+/// The edges' part of [`formation_potential`], Σ_edges (k̄/2)‖q_i − q_j − c_ij‖²: O(edges),
+/// and a lower bound of φ̃ (r ≥ 0), so a draw at or above φ̃₀ by it alone is out of W.
+fn formation_attraction(scn: &Scenario, q: &[Point2<f64>]) -> f64 {
+    let Task::Formation { edges, .. } = &scn.task else {
+        return 0.0;
+    };
+    let k = scn.robots.iter().map(|r| r.gain).sum::<f64>() / scn.robots.len() as f64;
+    edges
+        .iter()
+        .map(|e| 0.5 * k * (q[e.i] - q[e.j] - e.offset).norm_squared())
+        .sum()
 }
 
 fn formation_starts(
@@ -198,6 +219,9 @@ fn formation_starts(
             .iter()
             .map(|_| Point2::new(rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y)))
             .collect();
+        if formation_attraction(scn, &q) >= phi0 {
+            continue; // the usual case far from the targets: out of W, known in O(edges)
+        }
         let apart = (0..q.len()).all(|j| (0..j).all(|i| (q[i] - q[j]).norm() > 2.0 * r0));
         if apart && formation_potential(scn, &q) < phi0 {
             out.push(q);
