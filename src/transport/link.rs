@@ -11,11 +11,16 @@ use std::time::Instant;
 use crate::wire::messages::{Command, Neighbour, ObservationHeader};
 
 /// Which transport carries the control loop.
+///
+/// A variant's first paragraph is its `--help` text, which clap prints as written: links go
+/// in a later paragraph, which only rustdoc shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Transport {
-    /// iceoryx2 zero-copy shared memory, woken through the run's futex words
-    /// ([`crate::transport::ticksync`]): one wake for all agents per tick, one back (default).
+    /// iceoryx2 zero-copy shared memory, woken through the run's futex words: one wake for
+    /// all agents per tick, one back (default).
+    ///
+    /// The futex words are those of [`crate::transport::ticksync`].
     Iceoryx2,
     /// iceoryx2 zero-copy shared memory woken by one iceoryx2 event per agent and per
     /// command: the earlier wake path, kept for comparison and for runs split over machines
@@ -28,6 +33,9 @@ pub enum Transport {
 }
 
 /// How a process waits for its next message.
+///
+/// A variant's first paragraph is its `--help` text, which clap prints as written: links go
+/// in a later paragraph, which only rustdoc shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum WaitMode {
@@ -35,12 +43,15 @@ pub enum WaitMode {
     Event,
     /// Busy-poll: lowest latency, one core burnt per waiting process (few agents only).
     Spin,
-    /// Busy-poll for up to [`SPIN_BUDGET`], then block: the latency of spinning when the
-    /// answer comes fast, without burning a core while idle (where a core is free per process).
+    /// Busy-poll for up to 50 µs, then block: the latency of spinning when the answer comes
+    /// fast, without burning a core while idle (where a core is free per process).
+    ///
+    /// The 50 µs are [`SPIN_BUDGET`].
     Adaptive,
 }
 
-/// How long [`WaitMode::Adaptive`] polls before it blocks.
+/// How long [`WaitMode::Adaptive`] polls before it blocks (its `--help` text says 50 µs:
+/// change both together).
 pub const SPIN_BUDGET: std::time::Duration = std::time::Duration::from_micros(50);
 
 /// What a wait for commands ended with.
