@@ -18,6 +18,8 @@ pub struct RunChild {
     child: Child,
     status: Option<ExitStatus>,
     usage: Option<Usage>,
+    /// The peak resident set size read from `/proc/<pid>/status` while it lived, if read.
+    peak_rss_kb: Option<u64>,
 }
 
 /// What a finished child cost: CPU time and peak memory, from `wait4(2)`.
@@ -25,7 +27,10 @@ pub struct RunChild {
 pub struct Usage {
     /// User plus system CPU seconds.
     pub cpu_s: f64,
-    /// Peak resident set size in kilobytes.
+    /// Peak resident set size in kilobytes: the process's own (`VmHWM`, read before it was
+    /// stopped), else `wait4`'s `ru_maxrss`, which for a spawned program also counts the
+    /// supervisor's resident set at the spawn (Linux keeps the high-water mark of the memory
+    /// a process had before its exec).
     pub max_rss_kb: u64,
 }
 
@@ -118,6 +123,7 @@ impl RunChild {
             child,
             status: None,
             usage: None,
+            peak_rss_kb: None,
         })
     }
 
@@ -175,7 +181,7 @@ impl RunChild {
             let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
             self.usage = Some(Usage {
                 cpu_s: seconds(usage.ru_utime) + seconds(usage.ru_stime),
-                max_rss_kb: usage.ru_maxrss as u64,
+                max_rss_kb: self.peak_rss_kb.unwrap_or(usage.ru_maxrss as u64),
             });
         }
     }
@@ -189,6 +195,23 @@ impl RunChild {
         // SAFETY: kill(2) on our own unreaped child's pid.
         unsafe {
             libc::kill(self.child.id() as libc::pid_t, signal);
+        }
+    }
+
+    /// Reads the process's own peak resident set (`VmHWM` in `/proc/<pid>/status`) while it
+    /// still runs; [`Usage::max_rss_kb`] reports it once the process is reaped.
+    pub fn read_peak_rss(&mut self) {
+        if self.status.is_some() {
+            return;
+        }
+        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id()))
+            .unwrap_or_default();
+        let kb = status
+            .lines()
+            .find_map(|l| l.strip_prefix("VmHWM:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok());
+        if kb.is_some() {
+            self.peak_rss_kb = kb;
         }
     }
 
@@ -233,8 +256,12 @@ pub fn any_exited() -> bool {
     }
 }
 
-/// Stops every child: SIGTERM, up to `grace` to exit, then SIGKILL; reaps them all.
+/// Stops every child: reads its peak resident set while it still runs, then SIGTERM, up to
+/// `grace` to exit, then SIGKILL; reaps them all.
 pub fn stop_all(children: &mut [RunChild], grace: Duration) {
+    for c in children.iter_mut() {
+        c.read_peak_rss();
+    }
     for c in children.iter_mut() {
         if c.exited().is_none() {
             if c.is_stopped() {
