@@ -17,6 +17,7 @@ use crate::bench_workload::{payload_workload, workload};
 use crate::run::{run_costed, RunOptions};
 
 /// What the user asked for.
+#[derive(Clone)]
 pub struct BenchOptions {
     /// Agent counts.
     pub agents: Vec<usize>,
@@ -39,6 +40,9 @@ pub struct BenchOptions {
     pub python: Option<PathBuf>,
     /// The worlds' SCHED_FIFO priority, if they are to run under one.
     pub world_priority: Option<u8>,
+    /// Rounds of the scaling and real-time cases, each round running every case once in
+    /// the same order (so an A/B or a noisy machine gives medians of the same minutes).
+    pub repeat: u32,
 }
 
 /// One measured case.
@@ -96,6 +100,8 @@ pub struct BenchRow {
     pub(crate) tick_cdf: Vec<(f64, f64)>,
     /// Where it was measured.
     pub(crate) machine: Machine,
+    /// Which round of `--repeat` the row belongs to (0 for the first or only one).
+    pub(crate) repeat: u32,
 }
 
 impl BenchRow {
@@ -182,6 +188,37 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     let machine = Machine::read();
     std::fs::create_dir_all(opts.out.join("configs"))?;
     let mut rows = Vec::new();
+    let rounds = opts.repeat.max(1);
+    for round in 0..rounds {
+        if rounds > 1 {
+            eprintln!("round {} of {rounds}", round + 1);
+        }
+        // Each round's cases get a directory of their own.
+        let mut this = opts.clone();
+        if rounds > 1 {
+            this.out = opts.out.join(format!("round{}", round + 1));
+        }
+        let first = rows.len();
+        scaling_round(&this, &machine, &mut rows)?;
+        rows[first..].iter_mut().for_each(|r| r.repeat = round);
+    }
+    payload_sweep(opts, &machine, &mut rows)?;
+    crate::bench_python::cases(opts, &machine, &mut rows)?;
+    crate::bench_record::recording_cost(opts, &machine, &mut rows)?;
+    crate::bench_floor::fractions(&mut rows);
+    write_json(&opts.out.join("bench.json"), &rows)?;
+    bench_output::write_csv(&opts.out.join("bench.csv"), &rows)?;
+    bench_output::plots(&opts.out, &rows)?;
+    bench_output::print_table(&rows, &machine);
+    crate::bench_medians::print(&rows);
+    Ok(rows)
+}
+
+/// One round of the scaling cases (every agent count, transport and wait mode, lockstep
+/// and the real-time rates), appended to `rows`.
+fn scaling_round(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> Result<()> {
+    let machine = machine.clone();
+    std::fs::create_dir_all(opts.out.join("configs"))?;
     for &n in &opts.agents {
         let config = opts.out.join("configs").join(format!("ring-{n}.toml"));
         std::fs::write(&config, workload(n, opts.ticks))?;
@@ -246,15 +283,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
             }
         }
     }
-    payload_sweep(opts, &machine, &mut rows)?;
-    crate::bench_python::cases(opts, &machine, &mut rows)?;
-    crate::bench_record::recording_cost(opts, &machine, &mut rows)?;
-    crate::bench_floor::fractions(&mut rows);
-    write_json(&opts.out.join("bench.json"), &rows)?;
-    bench_output::write_csv(&opts.out.join("bench.csv"), &rows)?;
-    bench_output::plots(&opts.out, &rows)?;
-    bench_output::print_table(&rows, &machine);
-    Ok(rows)
+    Ok(())
 }
 
 pub(crate) fn case(
@@ -341,5 +370,6 @@ pub(crate) fn case(
         floor_fraction: None,
         tick_cdf: cdf,
         machine: machine.clone(),
+        repeat: 0,
     })
 }

@@ -70,16 +70,18 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
         floor_fraction: Some(1.0),
         tick_cdf: Vec::new(),
         machine: machine.clone(),
+        repeat: 0,
     })
 }
 
 /// Sets `floor_fraction` on every lockstep formation row that has a `limit` row at its
-/// agent count.
+/// agent count in the same round of `--repeat` (the rows after the rounds, the recording's
+/// cost among them, take the first round's floor).
 pub fn fractions(rows: &mut [BenchRow]) {
-    let floors: Vec<(usize, f64)> = rows
+    let floors: Vec<(usize, u32, f64)> = rows
         .iter()
         .filter(|r| r.transport == BenchTransport::Limit)
-        .map(|r| (r.agents, r.ticks_per_second))
+        .map(|r| (r.agents, r.repeat, r.ticks_per_second))
         .collect();
     for r in rows.iter_mut() {
         if r.transport == BenchTransport::Limit || r.rate_hz > 0.0 || r.payload_entries > 0 {
@@ -87,7 +89,7 @@ pub fn fractions(rows: &mut [BenchRow]) {
         }
         r.floor_fraction = floors
             .iter()
-            .find(|(n, _)| *n == r.agents)
-            .map(|(_, f)| r.ticks_per_second / f);
+            .find(|(n, k, _)| *n == r.agents && *k == r.repeat)
+            .map(|(_, _, f)| r.ticks_per_second / f);
     }
 }

@@ -26,7 +26,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     for s in stats {
         header += &format!(",jitter_us_{s}");
     }
-    header += ",world_priority";
+    header += ",world_priority,repeat";
     writeln!(out, "{header}")?;
     for r in rows {
         let mut line = format!(
@@ -65,7 +65,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
         for s in stats {
             line += &format!(",{:.3}", q(&r.jitter_us, s));
         }
-        line += &format!(",{}", r.world_priority);
+        line += &format!(",{},{}", r.world_priority, r.repeat);
         writeln!(out, "{line}")?;
     }
     out.flush()?;
@@ -241,6 +241,6 @@ fn print_payloads(rows: &[BenchRow]) {
 }
 
 /// A latency statistic of a row's summary (NaN when absent).
-fn q(v: &serde_json::Value, key: &str) -> f64 {
+pub(crate) fn q(v: &serde_json::Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or(f64::NAN)
 }

@@ -178,6 +178,11 @@ pub struct BenchArgs {
     /// Agent counts, comma-separated.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 4, 16, 64, 256])]
     pub agents: Vec<usize>,
+    /// Run the scaling and real-time cases this many times, round after round (each
+    /// round every case once, in the same order), and print their medians: what an A/B on
+    /// a noisy machine needs. The payload sweep, Python and recording rows run once.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub repeat: u32,
     /// Lockstep ticks per case.
     #[arg(long, default_value_t = 2000)]
     pub ticks: u64,

@@ -10,6 +10,7 @@ mod bench;
 mod bench_floor;
 mod bench_hosts;
 mod bench_machine;
+mod bench_medians;
 mod bench_output;
 mod bench_python;
 mod bench_record;
@@ -348,6 +349,7 @@ fn bench_command(args: BenchArgs) -> ExitCode {
             .contains(&cli::BenchAgent::Python)
             .then_some(args.python_dir),
         world_priority: args.world_priority,
+        repeat: args.repeat,
     };
     let most = opts.agents.iter().max().copied().unwrap_or(1) as u64;
     if let Err(e) = swarm::ops::rlimit::raise_open_files(8 * most + 256) {

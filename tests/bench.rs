@@ -3,35 +3,34 @@
 
 mod common;
 
-use common::{config, ConfigCopy, Sandbox};
+use common::{config, ConfigCopy, Finished, Sandbox};
 
-#[test]
-fn bench_writes_a_row_per_case_with_the_machine() {
-    let mut sb = Sandbox::new("bench");
+/// `supervisor bench <args> --out <the sandbox's directory>`, which must succeed; its
+/// outcome and the rows of its bench.json.
+fn bench(sb: &mut Sandbox, args: &str) -> (Finished, Vec<serde_json::Value>) {
     let out = sb.out.to_str().unwrap().to_string();
-    let done = sb.run(&[
-        "bench",
-        "--agents",
-        "1,3",
-        "--ticks",
-        "40",
-        "--wait",
-        "event",
-        "--rate",
-        "2000",
-        "--payload",
-        "4",
-        "--out",
-        &out,
-    ]);
+    let mut argv = vec!["bench"];
+    argv.extend(args.split_whitespace());
+    argv.extend(["--out", &out]);
+    let done = sb.run(&argv);
     assert_eq!(
         done.code, 0,
         "stdout:\n{}\nstderr:\n{}",
         done.stdout, done.stderr
     );
-    let rows: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(sb.out.join("bench.json")).unwrap()).unwrap();
-    let all = rows.as_array().unwrap();
+    let text = std::fs::read_to_string(sb.out.join("bench.json")).expect("bench.json");
+    let rows: serde_json::Value = serde_json::from_str(&text).expect("bench.json is JSON");
+    (done, rows.as_array().expect("an array of rows").clone())
+}
+
+#[test]
+fn bench_writes_a_row_per_case_with_the_machine() {
+    let mut sb = Sandbox::new("bench");
+    let (_, all) = bench(
+        &mut sb,
+        "--agents 1,3 --ticks 40 --wait event --rate 2000 --payload 4",
+    );
+    let all = &all;
     let (floors, rows): (Vec<_>, Vec<_>) = all.iter().partition(|r| r["transport"] == "limit");
     assert_eq!(floors.len(), 2, "one floor row per agent count");
     for f in &floors {
@@ -235,5 +234,57 @@ fn bench_adds_python_rows_beside_the_built_in_agent() {
             assert_eq!(row["deadline_misses"], 0, "{row}");
         }
     }
+    sb.assert_clean();
+}
+
+#[test]
+fn bench_repeat_runs_rounds_with_their_own_floor_and_prints_medians() {
+    let mut sb = Sandbox::new("bench-repeat");
+    let (done, rows) = bench(
+        &mut sb,
+        "--repeat 2 --agents 2 --ticks 20 --wait event --no-realtime --no-payload --transport limit,iceoryx2",
+    );
+    let rows = &rows;
+    let of = |transport: &str, round: u64| {
+        rows.iter()
+            .find(|r| r["transport"] == transport && r["repeat"] == round && r["recorded"] == false)
+            .unwrap_or_else(|| panic!("no {transport} row of round {round}: {rows:?}"))
+    };
+    let mut rates = Vec::new();
+    for round in 0..2 {
+        let (floor, shm) = (of("limit", round), of("iceoryx2", round));
+        let (f, s) = (
+            floor["ticks_per_second"].as_f64().unwrap(),
+            shm["ticks_per_second"].as_f64().unwrap(),
+        );
+        let fraction = shm["floor_fraction"].as_f64().unwrap();
+        assert!(
+            (fraction - s / f).abs() <= 1e-9 * (s / f),
+            "round {round}: the fraction is of its own round's floor: {fraction} vs {s}/{f}"
+        );
+        assert!(
+            sb.out.join(format!("round{}/cases", round + 1)).is_dir(),
+            "each round's cases in a directory of their own"
+        );
+        rates.push(s);
+    }
+    assert_eq!(rows.len(), 4, "two rounds of a floor and an iceoryx2 row");
+    let median = format!(
+        "{:.0} ticks/s [{:.0}, {:.0}]",
+        (rates[0] + rates[1]) / 2.0,
+        rates[0],
+        rates[1]
+    );
+    assert!(
+        done.stdout.contains("medians over 2 rounds") && done.stdout.contains(&median),
+        "expected {median:?} in:\n{}",
+        done.stdout
+    );
+    let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",world_priority,repeat"));
     sb.assert_clean();
 }
