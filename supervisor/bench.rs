@@ -199,7 +199,7 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
             this.out = opts.out.join(format!("round{}", round + 1));
         }
         let first = rows.len();
-        scaling_round(&this, &machine, &mut rows)?;
+        scaling_round(&this, &opts.out.join("configs"), &machine, &mut rows)?;
         rows[first..].iter_mut().for_each(|r| r.repeat = round);
     }
     payload_sweep(opts, &machine, &mut rows)?;
@@ -215,12 +215,17 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
 }
 
 /// One round of the scaling cases (every agent count, transport and wait mode, lockstep
-/// and the real-time rates), appended to `rows`.
-fn scaling_round(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> Result<()> {
+/// and the real-time rates), appended to `rows`. Their configs go to `configs`, the same
+/// for every round: the cases after the rounds (the recording's cost) read them there.
+fn scaling_round(
+    opts: &BenchOptions,
+    configs: &Path,
+    machine: &Machine,
+    rows: &mut Vec<BenchRow>,
+) -> Result<()> {
     let machine = machine.clone();
-    std::fs::create_dir_all(opts.out.join("configs"))?;
     for &n in &opts.agents {
-        let config = opts.out.join("configs").join(format!("ring-{n}.toml"));
+        let config = configs.join(format!("ring-{n}.toml"));
         std::fs::write(&config, workload(n, opts.ticks))?;
         let local = Scenario::load(&config)?;
         for &transport in &opts.transports {

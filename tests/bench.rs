@@ -269,6 +269,10 @@ fn bench_repeat_runs_rounds_with_their_own_floor_and_prints_medians() {
         rates.push(s);
     }
     assert_eq!(rows.len(), 4, "two rounds of a floor and an iceoryx2 row");
+    assert!(
+        sb.out.join("configs/ring-2.toml").is_file(),
+        "the rounds' configs where the cases after them (the recording's cost) read them"
+    );
     let median = format!(
         "{:.0} ticks/s [{:.0}, {:.0}]",
         (rates[0] + rates[1]) / 2.0,
