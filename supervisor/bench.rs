@@ -223,7 +223,6 @@ fn scaling_round(
     machine: &Machine,
     rows: &mut Vec<BenchRow>,
 ) -> Result<()> {
-    let machine = machine.clone();
     for &n in &opts.agents {
         let config = configs.join(format!("ring-{n}.toml"));
         std::fs::write(&config, workload(n, opts.ticks))?;
@@ -233,7 +232,7 @@ fn scaling_round(
                 eprintln!("  limit (the floor) with {n} agents, {} ticks…", opts.ticks);
                 let namespace = derived(opts, rows.len());
                 rows.push(crate::bench_floor::case(
-                    n, opts.ticks, &namespace, &machine,
+                    n, opts.ticks, &namespace, machine,
                 )?);
                 continue;
             }
@@ -266,7 +265,7 @@ fn scaling_round(
                     (transport, wait, None, false),
                     namespace,
                     opts,
-                    &machine,
+                    machine,
                 )?);
             }
             for &rate in &opts.rates {
@@ -283,7 +282,7 @@ fn scaling_round(
                     (transport, WaitMode::Event, Some(rate), false),
                     namespace,
                     opts,
-                    &machine,
+                    machine,
                 )?);
             }
         }

@@ -14,12 +14,15 @@ pub fn median(values: &mut [f64]) -> f64 {
     }
 }
 
-/// The rows of the rounds' case with `label`, `agents` and `rate_hz`, in round order.
-fn rounds_of<'a>(rows: &'a [BenchRow], key: &(String, usize, u64)) -> Vec<&'a BenchRow> {
-    rows.iter()
-        .filter(|r| r.payload_entries == 0 && r.agent == "built-in" && !r.recorded)
-        .filter(|r| (r.label(), r.agents, r.rate_hz.to_bits()) == *key)
-        .collect()
+/// A case the rounds repeat: scaling or real time, the built-in agent, not recorded (the
+/// payload, Python and recording rows run once).
+fn repeated(r: &BenchRow) -> bool {
+    r.payload_entries == 0 && r.agent == "built-in" && !r.recorded
+}
+
+/// What identifies a case across rounds: its label, agent count and rate.
+fn key(r: &BenchRow) -> (String, usize, u64) {
+    (r.label(), r.agents, r.rate_hz.to_bits())
 }
 
 /// Prints the medians table when the rows come from more than one round; nothing otherwise.
@@ -29,22 +32,23 @@ pub fn print(rows: &[BenchRow]) {
         return;
     }
     let mut keys: Vec<(String, usize, u64)> = Vec::new();
-    for r in rows
-        .iter()
-        .filter(|r| r.repeat == 0 && r.payload_entries == 0)
-    {
-        let key = (r.label(), r.agents, r.rate_hz.to_bits());
-        if r.agent == "built-in" && !r.recorded && !keys.contains(&key) {
-            keys.push(key);
+    for r in rows.iter().filter(|r| r.repeat == 0 && repeated(r)) {
+        if !keys.contains(&key(r)) {
+            keys.push(key(r));
         }
     }
     println!();
     println!("medians over {rounds} rounds (each round's value in brackets, in round order):");
-    for key in &keys {
-        let of = rounds_of(rows, key);
-        let (label, n, rate) = (&key.0, key.1, f64::from_bits(key.2));
+    for key_of in &keys {
+        let of: Vec<&BenchRow> = rows
+            .iter()
+            .filter(|r| repeated(r) && key(r) == *key_of)
+            .collect();
+        let (label, n, rate) = (&key_of.0, key_of.1, f64::from_bits(key_of.2));
+        let values =
+            |f: &dyn Fn(&BenchRow) -> f64| -> Vec<f64> { of.iter().map(|r| f(r)).collect() };
         let list = |f: &dyn Fn(&BenchRow) -> f64, digits: usize| -> (f64, String) {
-            let mut v: Vec<f64> = of.iter().map(|r| f(r)).collect();
+            let mut v = values(f);
             let each = v
                 .iter()
                 .map(|x| format!("{x:.digits$}"))
@@ -54,7 +58,7 @@ pub fn print(rows: &[BenchRow]) {
         };
         if rate > 0.0 {
             let (miss, each) = list(&|r| 100.0 * r.miss_fraction, 3);
-            let (jitter, _) = list(&|r| q(&r.jitter_us, "p50"), 1);
+            let jitter = median(&mut values(&|r| q(&r.jitter_us, "p50")));
             println!(
                 "  {label:<28} {n:>5} agents at {rate:.0} Hz: missed {miss:.3} % [{each}], jitter p50 {jitter:.1} µs"
             );

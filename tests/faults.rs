@@ -325,26 +325,20 @@ fn an_agent_spawned_for_a_supervisor_that_is_gone_exits_at_once() {
     // The supervisor starts the built-in agent without a pre-exec hook and asks it, through
     // SWARM_PARENT_PID, to set its parent-death signal itself; an agent whose parent is not
     // that process (the supervisor died before the agent got there) must not stay.
-    let agent = env!("CARGO_BIN_EXE_agent");
-    let stranger = std::os::unix::process::parent_id().to_string();
-    let gone = Command::new(agent)
-        .env(swarm::ops::parent_death::ENV_PARENT_PID, &stranger)
-        .stdin(Stdio::null())
-        .output()
-        .expect("run agent");
+    let agent_asked_by = |pid: u32| {
+        Command::new(env!("CARGO_BIN_EXE_agent"))
+            .env(swarm::ops::parent_death::ENV_PARENT_PID, pid.to_string())
+            .stdin(Stdio::null())
+            .output()
+            .expect("run agent")
+    };
+    let gone = agent_asked_by(std::os::unix::process::parent_id());
     let stderr = String::from_utf8_lossy(&gone.stderr);
     assert_eq!(gone.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("is gone"), "{stderr}");
     // Asked by its real parent, it gets past the check to its command line (and refuses
     // the empty one: clap's exit code 2).
-    let kept = Command::new(agent)
-        .env(
-            swarm::ops::parent_death::ENV_PARENT_PID,
-            std::process::id().to_string(),
-        )
-        .stdin(Stdio::null())
-        .output()
-        .expect("run agent");
+    let kept = agent_asked_by(std::process::id());
     assert_eq!(
         kept.status.code(),
         Some(2),

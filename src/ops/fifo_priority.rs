@@ -84,7 +84,7 @@ pub fn run_fifo(priority: u8) -> Result<(), FifoPriorityError> {
 pub fn probe(priority: u8) -> Result<(), FifoPriorityError> {
     std::thread::spawn(move || run_fifo(priority))
         .join()
-        .unwrap_or(Err(FifoPriorityError::Range(priority)))
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
 }
 
 /// The calling process's scheduling policy and priority, as `sched_getscheduler` and
