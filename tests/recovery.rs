@@ -177,7 +177,10 @@ fn past_max_restarts_the_run_fails_naming_the_robot() {
         &[("max_restarts = 3", "max_restarts = 1")],
     );
     // Robot 2 is killed at tick 200 by the config, and again at 700 after its one restart.
-    let done = sb.run(&["run", cfg.arg(), "--fault", "kill:2@700"]);
+    // Paced to 5× real time (1,000 ticks/s), so that the 500 ticks between the kills leave
+    // the restart half a second: unpaced, a loaded machine once took longer than those 500
+    // ticks (70 ms), the second kill found the agent still restarting and was skipped.
+    let done = sb.run(&["run", cfg.arg(), "--fault", "kill:2@700", "--pace", "5"]);
     assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
     sb.assert_clean();
     let report = sb.report();
