@@ -14,12 +14,19 @@ use swarm::wire::uds::FromAgent;
 /// The world's socket and its agents' addresses.
 pub struct UdsLink {
     socket: UnixDatagram,
-    /// Sends never block: an agent whose queue is full (it fell behind, in real-time mode)
-    /// loses that observation rather than stalling the world (and, both blocked in sendto,
-    /// deadlocking with an agent that waits to send its command).
+    /// Sends never block: an agent whose queue is full (it fell behind, or another process
+    /// filled it) has its observation offered again while the world waits (`unsent`), rather
+    /// than stalling the world (and, both blocked in sendto, deadlocking with an agent that
+    /// waits to send its command).
     sender: UnixDatagram,
-    /// Observations dropped because an agent's queue was full.
-    pub dropped: u64,
+    /// Observations never delivered because an agent's queue stayed full until the world
+    /// moved on to the next tick.
+    dropped: u64,
+    /// This tick's observations that an agent's full queue refused (robot index, datagram):
+    /// sent again while the world waits for commands, so that a burst of datagrams into an
+    /// agent's socket (a flood from another process, or an agent that fell behind for a
+    /// moment) delays its observation instead of losing it.
+    unsent: Vec<(usize, Vec<u8>)>,
     /// Datagrams that did not decode (or named no robot of the run), dropped.
     pub refused: swarm::wire::refusals::Refusals,
     agents: Vec<PathBuf>,
@@ -35,6 +42,9 @@ pub struct UdsLink {
 
 /// Longest wait in one receive call, so that a termination request is seen promptly.
 const SLICE: Duration = Duration::from_millis(20);
+
+/// How often a refused observation is offered again while the world waits for commands.
+const RESEND_EVERY: Duration = Duration::from_millis(1);
 
 impl UdsLink {
     /// Binds the world's socket under the run's root, for `robots` agents.
@@ -54,6 +64,7 @@ impl UdsLink {
             socket,
             sender,
             dropped: 0,
+            unsent: Vec::new(),
             refused: Default::default(),
             agents: (0..robots)
                 .map(|i| swarm::wire::names::uds_agent(root, i))
@@ -147,6 +158,38 @@ impl UdsLink {
             }
         }
     }
+
+    /// What a failed send of an observation to agent `i` means: nobody listens on its
+    /// socket (it died; not waited for until its successor says hello), or a real error.
+    fn refused_send(&mut self, i: usize, e: std::io::Error) -> Result<()> {
+        if matches!(
+            e.kind(),
+            std::io::ErrorKind::ConnectionRefused | std::io::ErrorKind::NotFound
+        ) {
+            self.absent[i] = true;
+            return Ok(());
+        }
+        Err(e).with_context(|| format!("send observation to {}", self.agents[i].display()))
+    }
+
+    /// Offers every refused observation of this tick again; keeps those still refused.
+    fn resend(&mut self) -> Result<()> {
+        let mut k = 0;
+        while k < self.unsent.len() {
+            let (i, ref bytes) = self.unsent[k];
+            match self.sender.send_to(bytes, &self.agents[i]) {
+                Ok(_) => {
+                    self.unsent.swap_remove(k);
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => k += 1,
+                Err(e) => {
+                    self.unsent.swap_remove(k);
+                    self.refused_send(i, e)?;
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 impl WorldLink for UdsLink {
@@ -196,23 +239,23 @@ impl WorldLink for UdsLink {
         match self.sender.send_to(&self.send_buf, &self.agents[i]) {
             Ok(_) => Ok(()),
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
-                self.dropped += 1;
+                self.unsent.push((i, self.send_buf.clone()));
                 Ok(())
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::ConnectionRefused | std::io::ErrorKind::NotFound
-                ) =>
-            {
-                // Nobody listens on the agent's socket: it died. Not waited for until its
-                // successor says hello.
-                self.absent[i] = true;
-                Ok(())
-            }
-            Err(e) => {
-                Err(e).with_context(|| format!("send observation to {}", self.agents[i].display()))
-            }
+            Err(e) => self.refused_send(i, e),
+        }
+    }
+
+    fn expect(&mut self, tick: u64, _expected: usize) {
+        if !self.unsent.is_empty() {
+            self.dropped += self.unsent.len() as u64;
+            tracing::warn!(
+                tick,
+                robots = ?self.unsent.iter().map(|(i, _)| i).collect::<Vec<_>>(),
+                total = self.dropped,
+                "observations not delivered: the agents' socket queues stayed full all tick"
+            );
+            self.unsent.clear();
         }
     }
 
@@ -223,7 +266,13 @@ impl WorldLink for UdsLink {
         on_command: &mut dyn FnMut(usize, &Command) -> bool,
     ) -> Result<Flow> {
         loop {
-            let slice = (Instant::now() + SLICE).min(until);
+            let mut slice = (Instant::now() + SLICE).min(until);
+            if !self.unsent.is_empty() {
+                self.resend()?;
+                if !self.unsent.is_empty() {
+                    slice = slice.min(Instant::now() + RESEND_EVERY);
+                }
+            }
             match self.receive(slice)? {
                 Some(FromAgent::Command(i, command)) => {
                     if i < self.agents.len() && on_command(i, &command) {

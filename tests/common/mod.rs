@@ -357,14 +357,15 @@ pub fn logs_text(out: &Path) -> String {
     text
 }
 
-/// Runs `config` over Unix sockets, paced, sends agent 0 malformed observations while it
-/// goes, and checks that the run converged to `reference`'s trajectory and that an agent's
+/// Runs `config` over Unix sockets, paced, floods agent 0 with malformed observations while
+/// it goes (thousands, from a blocking socket: its queue of ten datagrams stays full for
+/// several ticks, so the world's own observations meet a full queue), and checks that the run converged to `reference`'s trajectory and that an agent's
 /// log says `logged`.
 #[allow(dead_code)] // not every test binary that includes this module sends garbage
 pub fn agent_survives_garbage(tag: &str, config: &Path, reference: &Sandbox, logged: &str) {
     let mut sb = Sandbox::new(tag);
     spawn_paced_uds(&mut sb, config);
-    garbage_to_agent(&sb.root, 0, 30);
+    garbage_to_agent(&sb.root, 0, 3000);
     let done = sb.wait(Duration::from_secs(120));
     assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
     assert_eq!(sb.report()["outcome"]["verdict"], "converged");
