@@ -301,3 +301,34 @@ pub fn describe_exit(status: std::process::ExitStatus) -> String {
         _ => status.to_string(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The benchmark's agent memory is the agent's own: a child started without a fork
+    /// (as the built-in agent is) shares this process's memory until its exec, and Linux
+    /// keeps that high-water mark in `wait4`'s `ru_maxrss`, so a small child of a large
+    /// parent was reported as large as the parent.
+    #[test]
+    fn the_peak_memory_of_a_spawned_child_is_its_own() {
+        let ballast = vec![1u8; 256 << 20]; // 256 MiB resident here, every page written
+        let dir = std::env::temp_dir().join(format!("swarm-peak-rss-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut command = Command::new("sleep");
+        command.arg("30");
+        let child =
+            RunChild::spawn_self_guarded("sleep".into(), &mut command, dir.join("sleep.log"));
+        let mut children = [child.unwrap()];
+        std::thread::sleep(Duration::from_millis(200)); // past its exec
+        stop_all(&mut children, Duration::from_secs(5));
+        std::hint::black_box(&ballast);
+        let _ = std::fs::remove_dir_all(&dir);
+        let usage = children[0].usage().expect("reaped");
+        assert!(
+            usage.max_rss_kb > 0 && usage.max_rss_kb < 64 * 1024,
+            "a sleeping child reported {} kB: the spawning process's 256 MiB counted",
+            usage.max_rss_kb
+        );
+    }
+}
