@@ -6,6 +6,7 @@
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Result};
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::port::{
     listener::Listener, notifier::Notifier, publisher::Publisher, subscriber::Subscriber,
 };
@@ -201,6 +202,24 @@ impl ShmPorts {
     }
 }
 
+impl ShmLink<'_> {
+    /// Connects every port to its agent's now, before the first tick. Otherwise a
+    /// subscriber maps its publisher's data segment on its first receive: with 64 agents
+    /// the first tick, every agent's segment mapped and faulted in, took 4.4 ms, and at
+    /// 1 kHz the next ten ticks then started late, each counted as missed by every robot.
+    /// A port that cannot connect yet (its agent just died) is left to its first receive.
+    fn connect_all(&self) {
+        for (a, id) in self.ports.agents.iter().zip(&self.ports.ids) {
+            if let Err(e) = a.commands.update_connections() {
+                tracing::warn!(robot = id, error = ?e, "could not connect the command subscriber before the first tick");
+            }
+            if let Err(e) = a.observations.update_connections() {
+                tracing::warn!(robot = id, error = ?e, "could not connect the observation publisher before the first tick");
+            }
+        }
+    }
+}
+
 impl WorldLink for ShmLink<'_> {
     type Error = anyhow::Error;
 
@@ -216,6 +235,7 @@ impl WorldLink for ShmLink<'_> {
                 )
             });
             if ready {
+                self.connect_all();
                 return Ok(true);
             }
             if start.elapsed() > timeout {
