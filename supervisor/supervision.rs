@@ -10,7 +10,7 @@ use swarm::config::model::Scenario;
 use swarm::config::schema::recovery::FaultKind;
 use swarm::run::recovery_log::{FaultRecord, RecoveryLog, RestartRecord};
 use swarm::run::restart::Decision;
-use swarm::transport::iox;
+use swarm::transport::dead_nodes;
 use swarm::transport::namespace::Namespace;
 use swarm::wire::messages::{
     RobotState, STATUS_APPLIED, STATUS_MISSED, STATUS_REJECTED, STATUS_SATURATED,
@@ -254,7 +254,7 @@ impl<'a> Supervision<'a> {
         now: Instant,
     ) -> Result<Option<String>> {
         let id = self.scn.robots[i].id;
-        let cleanup = iox::remove_dead_node(self.ns, &format!("agent-{id}"))?;
+        let cleanup = dead_nodes::remove_dead_node(self.ns, &format!("agent-{id}"))?;
         let policy = self.scn.recovery.policies[i];
         let watch = &mut self.watches[i];
         let ran_for = match watch.slot {

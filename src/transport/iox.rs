@@ -4,11 +4,9 @@
 
 use std::os::unix::fs::PermissionsExt;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use iceoryx2::node::{NodeCleanupFailure, NodeCreationFailure, NodeListFailure, NodeView};
+use iceoryx2::node::{NodeCreationFailure, NodeListFailure};
 use iceoryx2::prelude::*;
 
 use crate::transport::namespace::{Namespace, NamespaceError};
@@ -43,7 +41,7 @@ pub enum NodeError {
 }
 
 /// Why removing what dead nodes left behind failed ([`remove_namespace`],
-/// [`remove_dead_node`]): files left over hold shared memory and, for a crashed agent, the
+/// [`remove_dead_node`](crate::transport::dead_nodes::remove_dead_node)): files left over hold shared memory and, for a crashed agent, the
 /// ports its restart needs.
 #[derive(Debug, thiserror::Error)]
 pub enum CleanupError {
@@ -60,7 +58,7 @@ pub enum CleanupError {
         source: NodeListFailure,
     },
     /// iceoryx2's removal of the dead nodes' stale resources stopped making progress (see
-    /// [`remove_dead_nodes`]); what it had not removed yet is left.
+    /// [`remove_dead_nodes`](crate::transport::dead_nodes::remove_dead_nodes)); what it had not removed yet is left.
     #[error(
         "iceoryx2's clean-up of the dead nodes of {prefix} made no progress for {}s (at node \
          {node}, after {done} dead node(s))",
@@ -76,6 +74,9 @@ pub enum CleanupError {
         /// How many dead nodes it had finished.
         done: usize,
     },
+    /// The clean-up's thread could not be started, or panicked.
+    #[error("{0}")]
+    Thread(String),
     /// A file or directory of the namespace could not be removed.
     #[error("remove {}", path.display())]
     Remove {
@@ -115,14 +116,14 @@ pub fn node(ns: &Namespace, name: &str) -> Result<Node<ipc::Service>, NodeError>
 }
 
 /// How long iceoryx2's clean-up of a dead namespace may go without finishing a dead node
-/// before it is given up (see [`remove_dead_nodes`]); one node takes milliseconds.
+/// before it is given up (see [`remove_dead_nodes`](crate::transport::dead_nodes::remove_dead_nodes)); one node takes milliseconds.
 pub const DEAD_NODE_STALL: Duration = Duration::from_secs(10);
 
 /// Removes the leftovers of this namespace's dead nodes, then every file of the namespace
-/// (call only when no process of the run is alive). Bounded: see [`remove_dead_nodes`].
+/// (call only when no process of the run is alive). Bounded: see [`remove_dead_nodes`](crate::transport::dead_nodes::remove_dead_nodes).
 pub fn remove_namespace(ns: &Namespace) -> Result<(), CleanupError> {
     remove_half_created(&ns.shm_files());
-    remove_dead_nodes(ns, DEAD_NODE_STALL)?;
+    crate::transport::dead_nodes::remove_dead_nodes(ns, DEAD_NODE_STALL)?;
     for file in ns.shm_files() {
         std::fs::remove_file(&file)
             .map_err(|source| CleanupError::Remove { path: file, source })?;
@@ -143,7 +144,7 @@ pub fn remove_namespace(ns: &Namespace) -> Result<(), CleanupError> {
 /// is initialised, so a file still without its owner's read bit belongs to a process that
 /// died while creating it (a run SIGKILLed while its agents were starting leaves some). For
 /// root, iceoryx2 0.10 reopens such a shared-memory file that is still empty (its size not
-/// yet set) every millisecond without end: removing them first keeps [`remove_dead_nodes`]
+/// yet set) every millisecond without end: removing them first keeps [`remove_dead_nodes`](crate::transport::dead_nodes::remove_dead_nodes)
 /// from hanging on them. Files that are gone or cannot be removed are skipped (the removal
 /// of the whole namespace afterwards reports those).
 pub fn remove_half_created(files: &[PathBuf]) -> Vec<PathBuf> {
@@ -156,115 +157,6 @@ pub fn remove_half_created(files: &[PathBuf]) -> Vec<PathBuf> {
         .filter(|f| std::fs::remove_file(f).is_ok())
         .cloned()
         .collect()
-}
-
-/// Removes the stale resources of every dead node of `ns` through iceoryx2, and returns what
-/// iceoryx2 reported for nodes it could not clean (not errors: the caller removes the files
-/// afterwards in any case).
-///
-/// iceoryx2 runs on a thread of its own; when it finishes no dead node for `stall`, it is
-/// given up with [`CleanupError::Stuck`]. The thread cannot be stopped: it goes on in the
-/// background until the files it waits on are gone or the process exits, and while it does,
-/// iceoryx2 refuses every other clean-up of a dead node in this process (it lets one at a
-/// time run), which then only leaves a note.
-pub fn remove_dead_nodes(ns: &Namespace, stall: Duration) -> Result<Vec<String>, CleanupError> {
-    let cfg = ns.config()?;
-    let progress = Arc::new((AtomicUsize::new(0), Mutex::new(String::from("?"))));
-    let (tx, rx) = mpsc::channel();
-    let at = Arc::clone(&progress);
-    let spawned = std::thread::Builder::new()
-        .name("iox-dead-nodes".into())
-        .spawn(move || {
-            let mut notes = Vec::new();
-            let _ = Node::<ipc::Service>::list(&cfg, |state| {
-                if let NodeState::Dead(view) = state {
-                    let node = node_label(&view);
-                    *at.1.lock().unwrap_or_else(|e| e.into_inner()) = node.clone();
-                    if let Err(err) = view.try_remove_stale_resources() {
-                        notes.push(format!("iceoryx2 clean-up of dead node {node}: {err:?}"));
-                    }
-                    at.0.fetch_add(1, Ordering::Relaxed);
-                }
-                CallbackProgression::Continue
-            });
-            let _ = tx.send(notes);
-        });
-    if let Err(err) = spawned {
-        return Ok(vec![format!("no thread for iceoryx2's clean-up: {err}")]);
-    }
-    let (mut done, mut since) = (0, Instant::now());
-    loop {
-        match rx.recv_timeout(Duration::from_millis(50)) {
-            Ok(notes) => return Ok(notes),
-            Err(mpsc::RecvTimeoutError::Disconnected) => {
-                return Ok(vec!["iceoryx2's clean-up of the dead nodes panicked".into()])
-            }
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-        }
-        let now = progress.0.load(Ordering::Relaxed);
-        if now != done {
-            (done, since) = (now, Instant::now());
-        } else if since.elapsed() >= stall {
-            return Err(CleanupError::Stuck {
-                prefix: ns.prefix.clone(),
-                stall,
-                node: progress.1.lock().unwrap_or_else(|e| e.into_inner()).clone(),
-                done,
-            });
-        }
-    }
-}
-
-/// `name pid N` of a listed node, as far as its details are known.
-fn node_label<V: NodeView>(view: &V) -> String {
-    match view.details() {
-        Some(d) => format!("{} pid {}", d.name().as_str(), d.process_id().value()),
-        None => "?".into(),
-    }
-}
-
-/// What became of a dead process's iceoryx2 node.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct DeadNodeCleanup {
-    /// iceoryx2 listed a node of that name as dead.
-    pub found_dead: bool,
-    /// Its stale resources (ports in every service's dynamic config, its samples, its
-    /// files) were removed, so a successor can take the same ports.
-    pub removed: bool,
-}
-
-/// Finds the dead nodes named `name` in `ns` and removes their stale resources.
-///
-/// Our iceoryx2 config turns the automatic dead-node scans off (see [`Namespace::config`]),
-/// so this is how a crashed agent's single-publisher command port is freed for its restart.
-pub fn remove_dead_node(ns: &Namespace, name: &str) -> Result<DeadNodeCleanup, CleanupError> {
-    let cfg = ns.config()?;
-    let mut result = DeadNodeCleanup::default();
-    let mut failure: Option<NodeCleanupFailure> = None;
-    Node::<ipc::Service>::list(&cfg, |state| {
-        if let NodeState::Dead(view) = state {
-            let named = view
-                .details()
-                .as_ref()
-                .is_some_and(|d| d.name().as_str() == name);
-            if named {
-                result.found_dead = true;
-                match view.try_remove_stale_resources() {
-                    Ok(()) => result.removed = true,
-                    Err(e) => failure = Some(e),
-                }
-            }
-        }
-        CallbackProgression::Continue
-    })
-    .map_err(|source| CleanupError::List {
-        prefix: ns.prefix.clone(),
-        source,
-    })?;
-    if let Some(e) = failure {
-        tracing::warn!(node = name, error = ?e, "could not remove a dead node's resources");
-    }
-    Ok(result)
 }
 
 static STOP_REQUESTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);

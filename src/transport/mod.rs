@@ -1,8 +1,9 @@
 //! How the processes of a run reach each other: the run's iceoryx2 [`namespace`], its
-//! [`iox`] nodes and [`services`], the one [`waiter`] that owns the drain-then-wait rule,
+//! [`iox`] nodes (and the bounded removal of [`dead_nodes`]) and [`services`], the one [`waiter`] that owns the drain-then-wait rule,
 //! the world/agent [`link`] interface both transports implement, and the lockstep tick
 //! [`protocol`] both sides follow, woken through the futex words of [`ticksync`].
 
+pub mod dead_nodes;
 pub mod host_watch;
 pub mod iox;
 pub mod link;

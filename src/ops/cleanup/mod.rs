@@ -63,7 +63,7 @@ pub use report::*;
 /// Finds every swarm namespace on this machine (`/dev/shm` and the temp dir), removes the
 /// dead ones (only reports them when `dry_run`), and leaves the live ones alone. A dead
 /// namespace whose iceoryx2 clean-up finishes no node for `stall` is left unfinished (see
-/// [`iox::remove_dead_nodes`]; [`iox::DEAD_NODE_STALL`] is the usual value).
+/// [`crate::transport::dead_nodes::remove_dead_nodes`]; [`iox::DEAD_NODE_STALL`] is the usual value).
 ///
 /// Safe to call while other runs are starting, running or finishing, and from several
 /// processes at once (what one cleaner removed the other finds gone, which is not an error).
@@ -232,7 +232,7 @@ fn remove_dead(namespaces: &[Namespace], shm: &Path, stall: Duration, entry: &mu
     };
     entry.half_created = iox::remove_half_created(&own_shm_files());
     for ns in namespaces {
-        match iox::remove_dead_nodes(ns, stall) {
+        match crate::transport::dead_nodes::remove_dead_nodes(ns, stall) {
             Ok(notes) => entry.notes.extend(notes),
             Err(stuck @ iox::CleanupError::Stuck { .. }) => {
                 let left = own_shm_files().len();
