@@ -164,6 +164,8 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     // Leftovers of dead runs (a SIGKILLed supervisor) go before this run starts.
     swarm::ops::cleanup::clean_dead_runs(false, swarm::transport::iox::DEAD_NODE_STALL).log();
     check::print(&scn);
+    // Real time: the world's own count beside the report (overruns, tick-start jitter).
+    let timing = args.control.rate.map(|_| out.join(run::REALTIME_TIMING));
     let opts = run::RunOptions {
         config: args.config,
         out,
@@ -171,7 +173,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         record_observations: args.record_observations,
         transport,
         wait: args.control.wait,
-        measure: None,
+        measure: timing,
         pin: false,
         realtime: args.control.rate.map(|r| (r, args.control.max_age_us)),
         agent_delays: args.agent_delay,

@@ -37,7 +37,8 @@ pub struct RunOptions {
     pub transport: Transport,
     /// How the world and agents wait for messages.
     pub wait: WaitMode,
-    /// Where the world writes its latency measurements, if anywhere.
+    /// Where the world writes its latency measurements, if anywhere ([`REALTIME_TIMING`] in
+    /// the run directory for a real-time `run`, a case's file for `bench`).
     pub measure: Option<PathBuf>,
     /// Pin the world to CPU 0 and agent k to CPU k+1 (spinning benchmarks on free cores).
     pub pin: bool,
@@ -74,6 +75,12 @@ pub fn run(scn: &Scenario, opts: &RunOptions) -> Result<Report> {
 
 /// How often the supervisor looks for dead agents and due restarts.
 const HEALTH_PERIOD: Duration = Duration::from_millis(5);
+
+/// The world's measurements of a real-time run, in the run directory: its own count of
+/// misses, in which a tick that started more than a period late (an overrun) counts as
+/// missed for every robot, as `bench` counts them; `report.json` counts the robots that held
+/// still. Also the overruns and how late ticks started (`jitter_us`).
+pub const REALTIME_TIMING: &str = "timing.json";
 
 /// What following a run gave, whatever its end.
 struct Followed {

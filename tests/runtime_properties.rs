@@ -241,3 +241,40 @@ fn a_world_under_sched_fifo_ticks_the_same_trajectory_or_is_refused_with_the_rea
     assert_eq!(done.code, 2, "{}", done.stderr);
     assert!(done.stderr.contains("--world-priority"), "{}", done.stderr);
 }
+
+/// A real-time run leaves the world's own count beside the report: `timing.json`, in which a
+/// tick that started late counts for every robot, so it never counts fewer misses than the
+/// report's robots that held still (and lockstep runs leave no such file).
+#[test]
+fn a_real_time_run_leaves_the_worlds_count_of_misses_beside_the_report() {
+    let sb = run("paper-fig2-d-large.toml", &["--rate", "1000"]);
+    let report = sb.report();
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sb.out.join("timing.json")).unwrap())
+            .unwrap();
+    let number = |key: &str| {
+        timing[key]
+            .as_u64()
+            .unwrap_or_else(|| panic!("{key}: {timing}"))
+    };
+    let held_still: u64 = report["agents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["deadline_misses"].as_u64().unwrap())
+        .sum();
+    assert!(
+        number("ticks") >= report["ticks"].as_u64().unwrap(),
+        "{timing}"
+    );
+    assert!(
+        number("misses") >= held_still,
+        "world {timing}, report {held_still}"
+    );
+    assert!(number("overruns") <= number("ticks"), "{timing}");
+    let fraction = timing["miss_fraction"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&fraction), "{timing}");
+    assert!(timing["jitter_us"]["p50"].as_f64().is_some(), "{timing}");
+    let lockstep = run("paper-fig2-d-large.toml", &[]);
+    assert!(!lockstep.out.join("timing.json").exists());
+}
