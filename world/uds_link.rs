@@ -248,13 +248,17 @@ impl WorldLink for UdsLink {
 
     fn expect(&mut self, tick: u64, _expected: usize) {
         if !self.unsent.is_empty() {
+            let before = self.dropped;
             self.dropped += self.unsent.len() as u64;
-            tracing::warn!(
-                tick,
-                robots = ?self.unsent.iter().map(|(i, _)| i).collect::<Vec<_>>(),
-                total = self.dropped,
-                "observations not delivered: the agents' socket queues stayed full all tick"
-            );
+            // At 1, 2, 4, 8… in all: an agent stopped for good would otherwise log every tick.
+            if before == 0 || self.dropped.ilog2() > before.ilog2() {
+                tracing::warn!(
+                    tick,
+                    robots = ?self.unsent.iter().map(|(i, _)| i).collect::<Vec<_>>(),
+                    total = self.dropped,
+                    "observations not delivered: the agents' socket queues stayed full all tick"
+                );
+            }
             self.unsent.clear();
         }
     }
