@@ -184,11 +184,12 @@ mod tests {
 
     #[test]
     fn a_clean_up_is_given_up_only_when_it_stops_making_progress() {
-        let stall = Duration::from_millis(300);
+        // Wide margins: a loaded machine may run a thread late by tens of milliseconds.
+        let stall = Duration::from_secs(1);
         // Longer than `stall` in all, but never that long without finishing an item.
         let steady = bounded("sw_t_", stall, |p: &Progress| {
-            for _ in 0..6 {
-                std::thread::sleep(Duration::from_millis(100));
+            for _ in 0..8 {
+                std::thread::sleep(Duration::from_millis(150));
                 p.0.fetch_add(1, Ordering::Relaxed);
             }
             42
@@ -213,7 +214,10 @@ mod tests {
             ),
             other => panic!("not given up: {other:?}"),
         }
-        assert!(waited < Duration::from_secs(3), "gave up after {waited:?}");
+        assert!(
+            waited >= stall && waited < Duration::from_secs(10),
+            "gave up after {waited:?}"
+        );
 
         let panicked = bounded("sw_t_", stall, |_: &Progress| -> u8 {
             panic!("in the clean-up")
