@@ -22,7 +22,9 @@ use common::procs::{alive, collect_descendants, foreign_supervisors, Stat};
 use common::runs::{endless, slow_converging, wait_until_ticking};
 use common::{config, ConfigCopy, Finished, Sandbox};
 use iceoryx2::port::publisher::PublisherCreateError;
+use iceoryx2::port::reader::ReaderCreateError;
 use iceoryx2::port::subscriber::SubscriberCreateError;
+use iceoryx2::port::writer::WriterCreateError;
 use iceoryx2::prelude::*;
 use swarm::transport::namespace::Namespace;
 
@@ -259,6 +261,20 @@ fn nobody_else_can_publish_a_robots_commands() {
             eavesdropper.err(),
             Some(SubscriberCreateError::ExceedsMaxSupportedSubscribers),
             "a second reader of robot 1's commands was allowed"
+        );
+        // The futex path's command board: the agent holds its one writer, the world its one
+        // reader.
+        let board = swarm::transport::services::open_command_board(&node, 1)
+            .expect("open robot 1's command board");
+        assert_eq!(
+            board.writer_builder().create().err(),
+            Some(WriterCreateError::ExceedsMaxSupportedWriters),
+            "a second writer of robot 1's command board was allowed"
+        );
+        assert_eq!(
+            board.reader_builder().create().err(),
+            Some(ReaderCreateError::ExceedsMaxSupportedReaders),
+            "a second reader of robot 1's command board was allowed"
         );
         let observations = swarm::transport::services::open_observation(&node, 1)
             .expect("open robot 1's observations");

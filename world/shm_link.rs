@@ -13,6 +13,7 @@ use iceoryx2::port::{
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSet;
 use swarm::config::model::Scenario;
+use swarm::transport::command_board::BoardReader;
 use swarm::transport::link::{Flow, WaitMode, WorldLink};
 use swarm::transport::protocol::{agent_present, agent_ready};
 use swarm::transport::services::{CommandService, EventService, ObservationService};
@@ -26,6 +27,8 @@ struct AgentPorts {
     commands: Subscriber<ipc::Service, Command, ()>,
     /// Event path only: the agent's wake event.
     wake: Option<(Notifier<ipc::Service>, EventService)>,
+    /// Futex path only: the agent's command board.
+    board: Option<BoardReader>,
     observation_service: ObservationService,
     command_service: CommandService,
 }
@@ -52,6 +55,8 @@ pub struct ShmLink<'a> {
     ports: &'a ShmPorts,
     wakeup: Wakeup<'a>,
     mode: WaitMode,
+    /// The tick whose commands the world waits for.
+    tick: u64,
 }
 
 fn err(what: &str, e: impl std::fmt::Debug) -> anyhow::Error {
@@ -77,6 +82,11 @@ impl ShmPorts {
                 .subscriber_builder()
                 .create()
                 .map_err(|e| err("command subscriber", e))?;
+            let board = if events {
+                None
+            } else {
+                Some(BoardReader::create(node, robot.id)?)
+            };
             let wake = if events {
                 let service = swarm::transport::services::create_agent_wake(node, robot.id)?;
                 let notifier = service
@@ -91,6 +101,7 @@ impl ShmPorts {
                 observations,
                 commands,
                 wake,
+                board,
                 observation_service,
                 command_service,
             });
@@ -130,6 +141,7 @@ impl<'a> ShmLink<'a> {
             ports,
             wakeup,
             mode,
+            tick: 0,
         })
     }
 }
@@ -163,15 +175,23 @@ impl ShmPorts {
         self.take_until(i, None, on_command)
     }
 
-    /// Takes robot `i`'s commands, stopping after one for the tick whose low 16 bits are
-    /// `tag` (the one the world waits for: nothing newer can be queued behind it), or when
-    /// the queue is empty; true once `on_command` has what it needs.
+    /// Takes robot `i`'s command for `tick` (the one the world waits for) from its board,
+    /// or else its queued commands, stopping after the one for `tick` (nothing newer can be
+    /// queued behind it) or when the queue is empty; without `tick`, the whole queue. True
+    /// once `on_command` has what it needs.
     pub(crate) fn take_until(
         &self,
         i: usize,
-        tag: Option<u32>,
+        tick: Option<u64>,
         on_command: &mut dyn FnMut(usize, &Command) -> bool,
     ) -> Result<bool> {
+        if let (Some(tick), Some(board)) = (tick, &self.agents[i].board) {
+            let command = board.latest();
+            if command.tick == tick {
+                return Ok(on_command(i, &command));
+            }
+        }
+        let tag = tick.map(|t| t as u32 & 0xffff);
         while let Some(sample) = self.agents[i]
             .commands
             .receive()
@@ -190,11 +210,11 @@ impl ShmPorts {
     /// [`Self::take_until`] for every robot.
     pub(crate) fn take_all_until(
         &self,
-        tag: u32,
+        tick: u64,
         on_command: &mut dyn FnMut(usize, &Command) -> bool,
     ) -> Result<bool> {
         for i in 0..self.agents.len() {
-            if self.take_until(i, Some(tag), on_command)? {
+            if self.take_until(i, Some(tick), on_command)? {
                 return Ok(true);
             }
         }
@@ -294,6 +314,7 @@ impl WorldLink for ShmLink<'_> {
     }
 
     fn expect(&mut self, tick: u64, expected: usize) {
+        self.tick = tick;
         if let Wakeup::Futex(sync) = &self.wakeup {
             sync.expect(tick, expected);
         }
@@ -320,7 +341,7 @@ impl WorldLink for ShmLink<'_> {
         let ports = self.ports;
         match &mut self.wakeup {
             Wakeup::Futex(sync) => {
-                crate::shm_wait::futex(ports, sync, self.mode, until, stop, on_command)
+                crate::shm_wait::futex(ports, sync, self.tick, self.mode, until, stop, on_command)
             }
             Wakeup::Events(waiter) => {
                 // Check every agent once: a command may have arrived before its wake.

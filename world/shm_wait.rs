@@ -5,16 +5,19 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use swarm::transport::link::{Flow, WaitMode};
-use swarm::transport::ticksync::{remaining, tick_tag, TickSync, Waited};
+use swarm::transport::ticksync::{remaining, TickSync, Waited};
 use swarm::transport::waiter::{Pass, Waiter, Wake};
 use swarm::wire::messages::Command;
 
 use crate::shm_link::ShmPorts;
 
-/// Waits on the countdown word: the last agent to answer wakes the world once per tick.
+/// Waits on the countdown word: the last agent to answer wakes the world once per tick;
+/// then takes every robot's command for `tick` (the countdown is read, with acquire
+/// ordering, before the boards: see [`swarm::transport::command_board`]).
 pub(crate) fn futex(
     ports: &ShmPorts,
     sync: &TickSync,
+    tick: u64,
     mode: WaitMode,
     until: Instant,
     stop: &dyn Fn() -> bool,
@@ -28,7 +31,7 @@ pub(crate) fn futex(
         if now >= until {
             // A command whose agent died before counting itself off is still there: read
             // everything before giving up on this wait.
-            if ports.take_all_until(tick_tag(word), on_command)? {
+            if ports.take_all_until(tick, on_command)? {
                 return Ok(Flow::Done);
             }
             // iceoryx2's signal handler restarts an interrupted futex wait, so a stop
@@ -45,7 +48,7 @@ pub(crate) fn futex(
             WaitMode::Event => false,
         };
         // Every expected agent has published its command (or we poll anyway).
-        if (remaining(word) == 0 || spinning) && ports.take_all_until(tick_tag(word), on_command)? {
+        if (remaining(word) == 0 || spinning) && ports.take_all_until(tick, on_command)? {
             return Ok(Flow::Done);
         }
         if spinning {

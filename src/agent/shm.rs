@@ -5,6 +5,7 @@
 use std::time::{Duration, Instant};
 
 use crate::agent::error::AgentError;
+use crate::transport::command_board::BoardWriter;
 use crate::transport::iox;
 use crate::transport::link::{AgentLink, WaitMode, SPIN_BUDGET};
 use crate::transport::namespace::Namespace;
@@ -44,6 +45,8 @@ pub(crate) struct ShmAgent {
     _node: Node<ipc::Service>,
     observations: Subscriber<ipc::Service, [Neighbour], ObservationHeader>,
     commands: Publisher<ipc::Service, Command, ()>,
+    /// Futex path: the board the commands go to; `None` sends them through `commands`.
+    board: Option<BoardWriter>,
     wakeup: Wakeup,
     mode: WaitMode,
     _services: (ObservationService, CommandService),
@@ -67,8 +70,8 @@ fn port<E: std::error::Error + Send + Sync + 'static>(
 impl ShmAgent {
     /// Opens robot `id`'s services in the order of
     /// [`crate::transport::protocol::AGENT_OPEN_ORDER`] (on the futex path the tick-sync
-    /// file takes the place of the two events): the command publisher comes last, as the
-    /// world takes it for the sign that this agent is ready.
+    /// file takes the place of the two events, followed by the command board): the command
+    /// publisher comes last, as the world takes it for the sign that this agent is ready.
     pub(crate) fn open(
         ns: &Namespace,
         id: u32,
@@ -117,6 +120,14 @@ impl ShmAgent {
                     .map_err(|source| AgentError::TickSync { robot: id, source })?,
             ),
         };
+        let board = match wakeup {
+            Wakeup::Futex(_) => BoardWriter::open(&node, id).map_err(|e| AgentError::Port {
+                robot: id,
+                what: "command board",
+                source: Box::new(e),
+            })?,
+            Wakeup::Events(_) => None,
+        };
         let command_service =
             crate::transport::services::open_command(&node, id).map_err(service_error)?;
         let commands = command_service.publisher_builder().create().map_err(port(
@@ -127,6 +138,7 @@ impl ShmAgent {
             _node: node,
             observations,
             commands,
+            board,
             wakeup,
             mode,
             _services: (observation_service, command_service),
@@ -158,9 +170,15 @@ impl ShmAgent {
             .map_err(port(self.robot, "receive"))?
         {
             let command = respond(sample.user_header(), sample.payload())?;
-            self.commands
-                .send_copy(command)
-                .map_err(port(self.robot, "send command"))?;
+            match &self.board {
+                // Written before the countdown below: see crate::transport::command_board.
+                Some(board) => board.write(command),
+                None => {
+                    self.commands
+                        .send_copy(command)
+                        .map_err(port(self.robot, "send command"))?;
+                }
+            }
             match &self.wakeup {
                 Wakeup::Futex(sync) => {
                     sync.answered(command.tick);

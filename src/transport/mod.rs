@@ -1,8 +1,10 @@
 //! How the processes of a run reach each other: the run's iceoryx2 [`namespace`], its
 //! [`iox`] nodes (and the bounded removal of [`dead_nodes`]) and [`services`], the one [`waiter`] that owns the drain-then-wait rule,
 //! the world/agent [`link`] interface both transports implement, and the lockstep tick
-//! [`protocol`] both sides follow, woken through the futex words of [`ticksync`].
+//! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
+//! futex path's commands on a [`command_board`] per robot.
 
+pub mod command_board;
 pub mod dead_nodes;
 pub mod host_watch;
 pub mod iox;

@@ -7,7 +7,10 @@
 //! the run's own iceoryx2 prefix and root): `swarm/agent/i/obs` (world → agent: one
 //! [`crate::wire::messages::ObservationHeader`] user header and a slice of
 //! [`crate::wire::messages::Neighbour`]),
-//! `swarm/agent/i/cmd` (agent → world: one [`Command`], at most one publisher),
+//! `swarm/agent/i/cmd` (agent → world: one [`Command`], at most one publisher), on the
+//! futex path `swarm/agent/i/cmd-board` (agent → world: the latest [`Command`], at most one
+//! writer; [`crate::transport::command_board`], which also says when an agent falls back
+//! to the queue),
 //! and the state stream `swarm/world/state` with its event `swarm/world/state-wake` (world
 //! → supervisor and tools). Wake-ups go through the run's tick-sync file
 //! ([`crate::transport::ticksync`]: one futex word the world bumps for all agents, one
@@ -20,8 +23,9 @@
 //! limits, before any agent starts; the state service comes last, so its existence tells
 //! the supervisor that the world is ready for agents; the tick-sync file exists before any
 //! agent starts. An agent only opens, in the order of [`AGENT_OPEN_ORDER`]: (event path)
-//! its wake listener, its observation subscriber, (futex path: the tick-sync file; event
-//! path: a notifier of the world's wake event), and last its command publisher.
+//! its wake listener, its observation subscriber, (futex path: the tick-sync file and its
+//! command board's writer; event path: a notifier of the world's wake event), and last its
+//! command publisher.
 //!
 //! **Readiness.** The world takes robot i's agent as connected when the command service has
 //! its publisher and the observation service a subscriber ([`agent_ready`]); it starts tick
@@ -31,8 +35,8 @@
 //! ([`agent_present`]) and arms the countdown with tick k and that count; it publishes every
 //! observation (header `tick = k`), then bumps the generation and wakes all agents at once
 //! (event path: one notification per agent). (2) Each agent, woken, takes its observation,
-//! computes its velocity, publishes a [`Command`] echoing `tick = k` and
-//! counts itself off the countdown; the last one wakes the world (event path: every agent
+//! computes its velocity, publishes a [`Command`] echoing `tick = k` (futex path: writes it
+//! to its board) and counts itself off the countdown; the last one wakes the world (event path: every agent
 //! notifies the world's wake event with its index). (3) The world collects commands in a [`TickLedger`] until every expected robot
 //! answered or the tick's deadline (`run.deadline_ms`) passed; a robot without an answer
 //! holds still that tick (`missed`). A command for another tick is ignored. (4) The world

@@ -5,11 +5,12 @@
 
 use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
 use iceoryx2::prelude::*;
+use iceoryx2::service::builder::blackboard::{BlackboardCreateError, BlackboardOpenError};
 use iceoryx2::service::builder::event::{EventCreateError, EventOpenError};
 use iceoryx2::service::builder::publish_subscribe::{
     PublishSubscribeCreateError, PublishSubscribeOpenError,
 };
-use iceoryx2::service::port_factory::{event, publish_subscribe};
+use iceoryx2::service::port_factory::{blackboard, event, publish_subscribe};
 use iceoryx2::service::service_name::ServiceNameError;
 
 use crate::wire::messages::{Command, Neighbour, ObservationHeader, RobotState, StateHeader};
@@ -20,6 +21,11 @@ pub type ObservationService =
     publish_subscribe::PortFactory<ipc::Service, [Neighbour], ObservationHeader>;
 /// The port factory of an agent's command service.
 pub type CommandService = publish_subscribe::PortFactory<ipc::Service, Command, ()>;
+/// The port factory of an agent's command board (futex path): one `Command` under key
+/// [`COMMAND_KEY`].
+pub type CommandBoard = blackboard::PortFactory<ipc::Service, u64>;
+/// The one key of a command board.
+pub const COMMAND_KEY: u64 = 0;
 /// The port factory of the world state service.
 pub type StateService = publish_subscribe::PortFactory<ipc::Service, [RobotState], StateHeader>;
 /// The port factory of an event service.
@@ -60,6 +66,24 @@ pub enum ServiceError {
         /// What iceoryx2 said.
         #[source]
         source: PublishSubscribeOpenError,
+    },
+    /// A blackboard service could not be created.
+    #[error("create {service}")]
+    CreateBlackboard {
+        /// The service name.
+        service: String,
+        /// What iceoryx2 said.
+        #[source]
+        source: BlackboardCreateError,
+    },
+    /// A blackboard service could not be opened.
+    #[error("open {service}")]
+    OpenBlackboard {
+        /// The service name.
+        service: String,
+        /// What iceoryx2 said.
+        #[source]
+        source: BlackboardOpenError,
     },
     /// An event service could not be created.
     #[error("create {service}")]
@@ -140,6 +164,37 @@ pub fn open_command(node: &Node<ipc::Service>, id: u32) -> Result<CommandService
         .publish_subscribe::<Command>()
         .open()
         .map_err(|source| ServiceError::OpenPublishSubscribe { service: n, source })
+}
+
+/// Creates (world) agent `id`'s command board, the futex path's way for commands: one
+/// writer (the agent) and one reader (the world), holding the latest `Command`. A write is
+/// a store into a lock-free cell and a read a load of it, where the command queue costs a
+/// loan, a send and a reclaim on the agent's side and a receive and a release on the
+/// world's (measured in BENCHMARKS.md, 2026-12-21).
+pub fn create_command_board(
+    node: &Node<ipc::Service>,
+    id: u32,
+) -> Result<CommandBoard, ServiceError> {
+    let n = service::command_board(id);
+    node.service_builder(&name(&n)?)
+        .blackboard_creator::<u64>()
+        .max_readers(1)
+        .max_nodes(4)
+        .add::<Command>(COMMAND_KEY, Command::default())
+        .create()
+        .map_err(|source| ServiceError::CreateBlackboard { service: n, source })
+}
+
+/// Opens (agent) agent `id`'s command board.
+pub fn open_command_board(
+    node: &Node<ipc::Service>,
+    id: u32,
+) -> Result<CommandBoard, ServiceError> {
+    let n = service::command_board(id);
+    node.service_builder(&name(&n)?)
+        .blackboard_opener::<u64>()
+        .open()
+        .map_err(|source| ServiceError::OpenBlackboard { service: n, source })
 }
 
 /// Creates (world) the event service that wakes agent `id`.

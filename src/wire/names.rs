@@ -14,6 +14,10 @@ pub mod service {
     pub(crate) fn command(id: u32) -> String {
         format!("swarm/agent/{id}/cmd")
     }
+    /// Agent `id`'s latest command on the futex path, written by that agent alone.
+    pub(crate) fn command_board(id: u32) -> String {
+        format!("swarm/agent/{id}/cmd-board")
+    }
     /// Wakes agent `id` when its observation is ready.
     pub fn agent_wake(id: u32) -> String {
         format!("swarm/agent/{id}/wake")

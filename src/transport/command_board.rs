@@ -1,0 +1,229 @@
+//! The futex path's commands: each agent writes its latest [`Command`] into a blackboard of
+//! its own (`swarm/agent/i/cmd-board`, one writer, one reader), and the world, woken by the
+//! countdown once every expected agent has answered, reads each board once. A write is a
+//! store into a lock-free cell and a read a load of it; the command queue it replaces cost a
+//! loan, a send and a reclaim per command in the agent and a receive and a release in the
+//! world (the A/B is in BENCHMARKS.md, 2026-12-21).
+//!
+//! **Ordering.** The agent writes its board (a release store) before it counts itself off
+//! the countdown (an acquire-release compare-and-swap), and the world reads the countdown
+//! (acquire) before it reads the boards, so a world that sees an agent counted off sees
+//! that agent's command.
+//!
+//! **Restarts.** A board's cell admits one writing handle at a time, marked by a flag in
+//! shared memory that only the handle's drop clears. An agent killed with SIGKILL leaves it
+//! set, so its restarted successor cannot write that board: it sends its commands through
+//! the command queue (`swarm/agent/i/cmd`) instead, which the world reads for every robot
+//! whose board holds nothing for the tick it waits for. A program built against a library
+//! without boards also takes the queue.
+
+use iceoryx2::port::reader::{EntryHandle, Reader};
+use iceoryx2::port::writer::{EntryHandleMut, EntryHandleMutError, Writer, WriterCreateError};
+use iceoryx2::prelude::*;
+
+use crate::transport::services::{self, CommandBoard, ServiceError, COMMAND_KEY};
+use crate::wire::messages::Command;
+
+/// Why the world could not set up a robot's command board.
+#[derive(Debug, thiserror::Error)]
+pub enum BoardError {
+    /// The blackboard service could not be created or opened.
+    #[error(transparent)]
+    Service(#[from] ServiceError),
+    /// The reader or its entry handle could not be created.
+    #[error("reader of {service}: {what}")]
+    Reader {
+        /// The service name.
+        service: String,
+        /// iceoryx2's error, as text (the reader's errors are two unrelated types).
+        what: String,
+    },
+    /// Another process already holds the board's one writer: it writes as this robot.
+    #[error("writer of robot {robot}'s command board (is another process writing as this robot?)")]
+    Writer {
+        /// The robot id.
+        robot: u32,
+        /// What iceoryx2 said.
+        #[source]
+        source: WriterCreateError,
+    },
+}
+
+/// The world's end of one robot's board: the latest command its agent wrote.
+pub struct BoardReader {
+    // Dropped in this order: the entry before the reader before the service.
+    entry: EntryHandle<ipc::Service, u64, Command>,
+    _reader: Reader<ipc::Service, u64>,
+    _service: CommandBoard,
+}
+
+impl BoardReader {
+    /// Creates robot `id`'s board (world, before any agent starts) and its one reader.
+    pub fn create(node: &Node<ipc::Service>, id: u32) -> Result<Self, BoardError> {
+        let service = services::create_command_board(node, id)?;
+        let reader_error = |what: String| BoardError::Reader {
+            service: crate::wire::names::service::command_board(id),
+            what,
+        };
+        let reader = service
+            .reader_builder()
+            .create()
+            .map_err(|e| reader_error(format!("{e:?}")))?;
+        let entry = reader
+            .entry::<Command>(&COMMAND_KEY)
+            .map_err(|e| reader_error(format!("{e:?}")))?;
+        Ok(Self {
+            entry,
+            _reader: reader,
+            _service: service,
+        })
+    }
+
+    /// The latest command written (all zeros before the first).
+    pub fn latest(&self) -> Command {
+        *self.entry.get()
+    }
+}
+
+/// An agent's end of its board.
+pub struct BoardWriter {
+    // Dropped in this order: the entry (clearing the writing flag) before the writer.
+    entry: EntryHandleMut<ipc::Service, u64, Command>,
+    _writer: Writer<ipc::Service, u64>,
+    _service: CommandBoard,
+}
+
+impl BoardWriter {
+    /// Opens robot `id`'s board for writing. `Ok(None)` when the agent must use the command
+    /// queue instead: the run has no board (an event-path world or an older one) or a killed
+    /// predecessor still marks the board's cell as written. Fails when another live process
+    /// holds the writer.
+    pub fn open(node: &Node<ipc::Service>, id: u32) -> Result<Option<Self>, BoardError> {
+        let service = match services::open_command_board(node, id) {
+            Ok(service) => service,
+            Err(e) => {
+                tracing::info!(robot = id, error = %e, "no command board; commands go through the queue");
+                return Ok(None);
+            }
+        };
+        let writer = service
+            .writer_builder()
+            .create()
+            .map_err(|source| BoardError::Writer { robot: id, source })?;
+        match writer.entry::<Command>(&COMMAND_KEY) {
+            Ok(entry) => Ok(Some(Self {
+                entry,
+                _writer: writer,
+                _service: service,
+            })),
+            Err(EntryHandleMutError::HandleAlreadyExists) => {
+                tracing::info!(
+                    robot = id,
+                    "command board still held by a killed predecessor; commands go through the queue"
+                );
+                Ok(None)
+            }
+            Err(e) => {
+                tracing::warn!(robot = id, error = ?e, "command board unusable; commands go through the queue");
+                Ok(None)
+            }
+        }
+    }
+
+    /// Makes `command` the board's latest.
+    pub fn write(&self, command: Command) {
+        self.entry.update_with_copy(command);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transport::namespace::Namespace;
+
+    /// A node of its own namespace (no signal handlers: the test process keeps Ctrl-C).
+    fn node(ns: &Namespace, name: &str) -> Node<ipc::Service> {
+        NodeBuilder::new()
+            .name(&NodeName::new(name).unwrap())
+            .config(&ns.config().unwrap())
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>()
+            .unwrap()
+    }
+
+    /// A namespace of this test's own, removed when dropped, even by a failing assertion.
+    struct Scratch(Namespace);
+
+    impl Drop for Scratch {
+        fn drop(&mut self) {
+            for f in self.0.shm_files() {
+                let _ = std::fs::remove_file(f);
+            }
+            let _ = std::fs::remove_dir_all(&self.0.root);
+        }
+    }
+
+    fn command(tick: u64) -> Command {
+        Command {
+            tick,
+            velocity: [tick as f64, -1.0],
+            observation_received_ns: 0,
+            sent_ns: 0,
+        }
+    }
+
+    #[test]
+    fn the_world_reads_what_the_one_writer_wrote_and_a_second_writer_is_refused() {
+        let id = std::process::id();
+        let scratch = Scratch(Namespace {
+            prefix: format!("swt_board{id}_"),
+            root: std::env::temp_dir().join(format!("swt_board{id}")),
+        });
+        let ns = &scratch.0;
+        {
+            let world = node(ns, "world");
+            let agent = node(ns, "agent-7");
+            let reader = BoardReader::create(&world, 7).unwrap();
+            assert_eq!(
+                reader.latest(),
+                Command::default(),
+                "before the first write"
+            );
+            let writer = BoardWriter::open(&agent, 7)
+                .unwrap()
+                .expect("the board is free");
+            writer.write(command(41));
+            writer.write(command(42));
+            assert_eq!(reader.latest(), command(42));
+
+            let impostor = node(ns, "impostor");
+            assert!(
+                matches!(
+                    BoardWriter::open(&impostor, 7),
+                    Err(BoardError::Writer {
+                        robot: 7,
+                        source: WriterCreateError::ExceedsMaxSupportedWriters
+                    })
+                ),
+                "a second writer was allowed"
+            );
+            // A writer that went away cleanly frees the board for its successor.
+            drop(writer);
+            let successor = BoardWriter::open(&agent, 7)
+                .unwrap()
+                .expect("freed on drop");
+            successor.write(command(43));
+            assert_eq!(reader.latest(), command(43));
+            // A run without boards (the event path) sends commands through the queue.
+            assert!(BoardWriter::open(&agent, 8).unwrap().is_none());
+        }
+        // Every service file went with its last handle; iceoryx2 keeps the prefix's global
+        // management file until the namespace is removed (as the supervisor does at the end).
+        let left: Vec<_> = ns
+            .shm_files()
+            .into_iter()
+            .filter(|f| !f.to_string_lossy().ends_with(".global_mgmt"))
+            .collect();
+        assert!(left.is_empty(), "left in /dev/shm: {left:?}");
+    }
+}
