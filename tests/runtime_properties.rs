@@ -52,6 +52,37 @@ fn processes_and_in_process_simulation_agree_to_the_last_bit() {
     }
 }
 
+#[test]
+fn a_slow_agent_is_waited_for_and_no_unanswered_board_counts_as_its_answer() {
+    // Robot 2 answers each observation 8 ms late: the world looks at every robot's command
+    // (board, then queue) each 5 ms while it waits, so it reads robot 2's board before its
+    // agent wrote tick 0. The board's first value must not pass for an answer (an all-zero
+    // command did: robot 2 held still at tick 0 and the trajectory left the simulation's).
+    let name = "paper-fig2-d-small.toml";
+    let cfg = common::ConfigCopy::edited(name, &[("max_ticks = 200000", "max_ticks = 200")]);
+    let mut slow = Sandbox::new("slow-agent");
+    let done = slow.run(&["run", cfg.arg(), "--agent-delay", "2:8000"]);
+    assert!(done.code == 0 || done.code == 1, "{}", done.stderr);
+    slow.assert_clean();
+    let misses: u64 = slow.report()["agents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["deadline_misses"].as_u64().unwrap())
+        .sum();
+    assert_eq!(
+        misses, 0,
+        "an 8 ms answer is well inside the lockstep deadline"
+    );
+    let mut sim = Sandbox::new("slow-agent-sim");
+    let done = sim.run(&["simulate", cfg.arg()]);
+    assert!(done.code == 0 || done.code == 1, "{}", done.stderr);
+    assert!(
+        csv(&slow) == csv(&sim),
+        "a slow agent's run differs from the in-process simulation"
+    );
+}
+
 /// One row of an agent's observation log.
 struct Seen {
     tick: u64,

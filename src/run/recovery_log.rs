@@ -13,8 +13,9 @@ pub struct RestartRecord {
     pub cause: String,
     /// "exit" (the process ended) or "missed deadlines" (alive but silent; it was killed).
     pub detected_by: String,
-    /// iceoryx2 listed the agent's node as dead.
-    pub iceoryx2_dead_node: bool,
+    /// Whether iceoryx2 listed the agent's node as dead (`null` when its clean-up was given
+    /// up before it could tell).
+    pub iceoryx2_dead_node: Option<bool>,
     /// The dead node's stale iceoryx2 resources were removed before the restart.
     pub stale_resources_removed: bool,
     /// Newest tick the supervisor had seen when it detected the failure.

@@ -79,7 +79,7 @@ impl BoardReader {
         })
     }
 
-    /// The latest command written (all zeros before the first).
+    /// The latest command written ([`services::NO_COMMAND_YET`] before the first).
     pub fn latest(&self) -> Command {
         *self.entry.get()
     }
@@ -185,9 +185,9 @@ mod tests {
             let agent = node(ns, "agent-7");
             let reader = BoardReader::create(&world, 7).unwrap();
             assert_eq!(
-                reader.latest(),
-                Command::default(),
-                "before the first write"
+                reader.latest().tick,
+                u64::MAX,
+                "before the first write: no answer to any tick, tick 0 included"
             );
             let writer = BoardWriter::open(&agent, 7)
                 .unwrap()

@@ -134,8 +134,9 @@ fn node_label<V: NodeView>(view: &V) -> String {
 /// What became of a dead process's iceoryx2 node.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct DeadNodeCleanup {
-    /// iceoryx2 listed a node of that name as dead.
-    pub found_dead: bool,
+    /// Whether iceoryx2 listed a node of that name as dead; `None` when the clean-up was
+    /// given up (it stalled, or its thread could not run) before it could tell.
+    pub found_dead: Option<bool>,
     /// Its stale resources (ports in every service's dynamic config, its samples, its
     /// files) were removed, so a successor can take the same ports.
     pub removed: bool,
@@ -159,14 +160,14 @@ pub fn remove_dead_node(ns: &Namespace, name: &str) -> Result<DeadNodeCleanup, C
                 );
             }
             Ok(DeadNodeCleanup {
-                found_dead: pass.found > 0,
+                found_dead: Some(pass.found > 0),
                 removed: pass.found > 0 && pass.removed == pass.found,
             })
         }
         Err(e @ (CleanupError::Stuck { .. } | CleanupError::Thread(_))) => {
             tracing::warn!(node = name, "gave up removing a dead node's resources: {e}");
             Ok(DeadNodeCleanup {
-                found_dead: true,
+                found_dead: None,
                 removed: false,
             })
         }

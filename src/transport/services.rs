@@ -26,6 +26,15 @@ pub type CommandService = publish_subscribe::PortFactory<ipc::Service, Command, 
 pub type CommandBoard = blackboard::PortFactory<ipc::Service, u64>;
 /// The one key of a command board.
 pub const COMMAND_KEY: u64 = 0;
+/// A command board's value before its agent's first write: for a tick no run reaches, so
+/// that the world, reading a board while it waits, never takes it for an answer (an
+/// all-zero command would be a valid answer to tick 0).
+pub const NO_COMMAND_YET: Command = Command {
+    tick: u64::MAX,
+    velocity: [0.0; 2],
+    observation_received_ns: 0,
+    sent_ns: 0,
+};
 /// The port factory of the world state service.
 pub type StateService = publish_subscribe::PortFactory<ipc::Service, [RobotState], StateHeader>;
 /// The port factory of an event service.
@@ -180,7 +189,7 @@ pub fn create_command_board(
         .blackboard_creator::<u64>()
         .max_readers(1)
         .max_nodes(4)
-        .add::<Command>(COMMAND_KEY, Command::default())
+        .add::<Command>(COMMAND_KEY, NO_COMMAND_YET)
         .create()
         .map_err(|source| ServiceError::CreateBlackboard { service: n, source })
 }
