@@ -334,7 +334,11 @@ fn wait_for_world(
             );
         }
         if start.elapsed() > Duration::from_secs(30) {
-            anyhow::bail!("world did not create its services within 30 s");
+            anyhow::bail!(
+                "world did not create its services within 30 s (a root on disk is slow: \
+                 iceoryx2 syncs every service file it writes there; the default root is on \
+                 tmpfs, /dev/shm)"
+            );
         }
         if node.wait(Duration::from_millis(2)).is_err() {
             anyhow::bail!("interrupted while waiting for the world");
