@@ -137,28 +137,38 @@ fn both_transports_give_byte_identical_trajectories() {
     );
 }
 
-#[test]
-fn real_time_mode_counts_a_slow_agents_commands_as_stale() {
-    // Robot 1 answers 20 ms late at a 200 Hz tick (5 ms period): its commands are stale and
-    // it holds still; the other robots keep moving.
+/// `paper-fig2-d-large` for 300 ticks in real time at 200 Hz (5 ms period) with `extra`
+/// options; such a run ends in timeout (exit 1).
+fn fig2_at_200_hz(tag: &str, extra: &[&str]) -> Sandbox {
     let cfg = ConfigCopy::edited(
         "paper-fig2-d-large.toml",
         &[("max_ticks = 100000", "max_ticks = 300")],
     );
-    let mut sb = Sandbox::new("realtime");
-    let done = sb.run(&[
-        "run",
-        cfg.arg(),
-        "--rate",
-        "200",
-        "--agent-delay",
-        "1:20000",
-    ]);
+    let mut sb = Sandbox::new(tag);
+    let mut args = vec!["run", cfg.arg(), "--rate", "200"];
+    args.extend_from_slice(extra);
+    let done = sb.run(&args);
     assert_eq!(
         done.code, 1,
         "a 300-tick run ends in timeout: {}",
         done.stderr
     );
+    sb
+}
+
+/// How far robot 1 is from where it started, at the end of the run.
+fn robot_1_travel(sb: &Sandbox) -> f64 {
+    let rows = common::trajectory(&sb.out);
+    let first = rows.iter().find(|r| r.id == 1).unwrap();
+    let last = rows.iter().rev().find(|r| r.id == 1).unwrap();
+    ((first.x - last.x).powi(2) + (first.y - last.y).powi(2)).sqrt()
+}
+
+#[test]
+fn real_time_mode_counts_a_slow_agents_commands_as_stale() {
+    // Robot 1 answers 20 ms late at a 200 Hz tick (5 ms period): its commands are stale and
+    // it holds still; the other robots keep moving.
+    let sb = fig2_at_200_hz("realtime", &["--agent-delay", "1:20000"]);
     let report = sb.report();
     assert_eq!(report["outcome"]["verdict"], "timeout");
     // The real-time world stops on the supervisor's SIGTERM like the lockstep one.
@@ -176,13 +186,28 @@ fn real_time_mode_counts_a_slow_agents_commands_as_stale() {
         misses[1..].iter().all(|&m| m < 150),
         "the others answer in time: {misses:?}"
     );
-    let rows = common::trajectory(&sb.out);
-    let first = rows.iter().find(|r| r.id == 1).unwrap();
-    let last = rows.iter().rev().find(|r| r.id == 1).unwrap();
-    assert!(
-        ((first.x - last.x).powi(2) + (first.y - last.y).powi(2)).sqrt() < 1e-3,
-        "stale robot 1 moved"
+    assert!(robot_1_travel(&sb) < 1e-3, "stale robot 1 moved");
+    sb.assert_clean();
+}
+
+#[test]
+fn real_time_mode_applies_a_late_answer_that_is_young_enough() {
+    // Robot 1 answers 6 ms late at 200 Hz (5 ms period): each answer arrives during a later
+    // tick than its own, but within the 40 ms maximum age, so the world must apply it.
+    // (On the futex path such an answer is on the robot's command board when the world
+    // looks for the next tick's; dropping it because its tick is not the current one
+    // made robot 1 hold still every tick.)
+    let sb = fig2_at_200_hz(
+        "realtime-late",
+        &["--agent-delay", "1:6000", "--max-age-us", "40000"],
     );
+    let report = sb.report();
+    let late = report["agents"][0]["deadline_misses"].as_u64().unwrap();
+    assert!(
+        late < 100,
+        "robot 1's late answers must be applied, {late} of 300 ticks held still"
+    );
+    assert!(robot_1_travel(&sb) > 1e-3, "robot 1 held still");
     sb.assert_clean();
 }
 

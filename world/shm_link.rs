@@ -3,6 +3,7 @@
 //! futex words ([`swarm::transport::ticksync`]) or, on the event path, through one iceoryx2
 //! event per agent and one WaitSet.
 
+use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Result};
@@ -16,7 +17,9 @@ use swarm::config::model::Scenario;
 use swarm::transport::command_board::BoardReader;
 use swarm::transport::link::{Flow, WaitMode, WorldLink};
 use swarm::transport::protocol::{agent_present, agent_ready};
-use swarm::transport::services::{CommandService, EventService, ObservationService};
+use swarm::transport::services::{
+    CommandService, EventService, ObservationService, NO_COMMAND_YET,
+};
 use swarm::transport::ticksync::TickSync;
 use swarm::transport::waiter::Waiter;
 use swarm::wire::messages::{Command, Neighbour, ObservationHeader};
@@ -27,8 +30,9 @@ struct AgentPorts {
     commands: Subscriber<ipc::Service, Command, ()>,
     /// Event path only: the agent's wake event.
     wake: Option<(Notifier<ipc::Service>, EventService)>,
-    /// Futex path only: the agent's command board.
-    board: Option<BoardReader>,
+    /// Futex path only: the agent's command board, and the tick of the last command taken
+    /// from it (each written command is handed on once).
+    board: Option<(BoardReader, Cell<u64>)>,
     observation_service: ObservationService,
     command_service: CommandService,
 }
@@ -85,7 +89,10 @@ impl ShmPorts {
             let board = if events {
                 None
             } else {
-                Some(BoardReader::create(node, robot.id)?)
+                Some((
+                    BoardReader::create(node, robot.id)?,
+                    Cell::new(NO_COMMAND_YET.tick),
+                ))
             };
             let wake = if events {
                 let service = swarm::transport::services::create_agent_wake(node, robot.id)?;
@@ -175,20 +182,28 @@ impl ShmPorts {
         self.take_until(i, None, on_command)
     }
 
-    /// Takes robot `i`'s command for `tick` (the one the world waits for) from its board,
-    /// or else its queued commands, stopping after the one for `tick` (nothing newer can be
-    /// queued behind it) or when the queue is empty; without `tick`, the whole queue. True
-    /// once `on_command` has what it needs.
+    /// Takes robot `i`'s newest command from its board if not taken before, then, unless
+    /// that is the one for `tick` (the tick the world waits for), its queued commands,
+    /// stopping after the one for `tick` (nothing newer can be queued behind it) or when
+    /// the queue is empty; without `tick`, the whole queue. A late answer to an earlier
+    /// tick is handed on too (the real-time world may still use it). True once
+    /// `on_command` has what it needs.
     pub(crate) fn take_until(
         &self,
         i: usize,
         tick: Option<u64>,
         on_command: &mut dyn FnMut(usize, &Command) -> bool,
     ) -> Result<bool> {
-        if let (Some(tick), Some(board)) = (tick, &self.agents[i].board) {
+        if let (Some(tick), Some((board, taken))) = (tick, &self.agents[i].board) {
             let command = board.latest();
+            if command.tick != taken.get() {
+                taken.set(command.tick);
+                if on_command(i, &command) {
+                    return Ok(true);
+                }
+            }
             if command.tick == tick {
-                return Ok(on_command(i, &command));
+                return Ok(false);
             }
         }
         let tag = tick.map(|t| t as u32 & 0xffff);

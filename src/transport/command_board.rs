@@ -1,6 +1,8 @@
 //! The futex path's commands: each agent writes its latest [`Command`] into a blackboard of
 //! its own (`swarm/agent/i/cmd-board`, one writer, one reader), and the world, woken by the
-//! countdown once every expected agent has answered, reads each board once. A write is a
+//! countdown once every expected agent has answered, reads each board once and hands on a
+//! command it has not taken before, whatever its tick (the real-time world may still apply
+//! a late answer). A write is a
 //! store into a lock-free cell and a read a load of it; the command queue it replaces cost a
 //! loan, a send and a reclaim per command in the agent and a receive and a release in the
 //! world (the A/B is in BENCHMARKS.md, 2026-12-21).
