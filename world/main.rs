@@ -6,6 +6,7 @@
 mod measure;
 mod realtime;
 mod shm_link;
+mod shm_publish;
 mod shm_wait;
 mod state;
 mod tick;

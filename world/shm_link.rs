@@ -8,9 +8,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Result};
 use iceoryx2::port::update_connections::UpdateConnections;
-use iceoryx2::port::{
-    listener::Listener, notifier::Notifier, publisher::Publisher, subscriber::Subscriber,
-};
+use iceoryx2::port::{listener::Listener, notifier::Notifier, subscriber::Subscriber};
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSet;
 use swarm::config::model::Scenario;
@@ -24,9 +22,11 @@ use swarm::transport::ticksync::TickSync;
 use swarm::transport::waiter::Waiter;
 use swarm::wire::messages::{Command, Neighbour, ObservationHeader};
 
+use crate::shm_publish::{send_exact, Loans, ObservationPublisher};
+
 /// One agent's ends, seen from the world.
 struct AgentPorts {
-    observations: Publisher<ipc::Service, [Neighbour], ObservationHeader>,
+    observations: ObservationPublisher,
     commands: Subscriber<ipc::Service, Command, ()>,
     /// Event path only: the agent's wake event.
     wake: Option<(Notifier<ipc::Service>, EventService)>,
@@ -42,6 +42,9 @@ pub struct ShmPorts {
     agents: Vec<AgentPorts>,
     /// The robots' ids, in index order (for messages).
     ids: Vec<u32>,
+    /// The longest observation of the run (robots and obstacles); each sample has room
+    /// for it.
+    max_entries: usize,
     /// Event path only: the world's wake event.
     world_wake: Option<(Listener<ipc::Service>, EventService)>,
 }
@@ -57,6 +60,8 @@ enum Wakeup<'a> {
 /// The ports with what wakes the world.
 pub struct ShmLink<'a> {
     ports: &'a ShmPorts,
+    /// Futex path: each agent's next observation sample ([`crate::shm_publish`]).
+    loans: Option<Loans>,
     wakeup: Wakeup<'a>,
     mode: WaitMode,
     /// The tick whose commands the world waits for.
@@ -124,6 +129,7 @@ impl ShmPorts {
             None
         };
         Ok(Self {
+            max_entries: max_entries.max(1),
             agents,
             ids: scn.robots.iter().map(|r| r.id).collect(),
             world_wake,
@@ -145,6 +151,8 @@ impl<'a> ShmLink<'a> {
             None => Wakeup::Futex(TickSync::create(sync)?),
         };
         Ok(Self {
+            loans: matches!(wakeup, Wakeup::Futex(_))
+                .then(|| Loans::new(ports.agents.len(), ports.max_entries)),
             ports,
             wakeup,
             mode,
@@ -312,16 +320,14 @@ impl WorldLink for ShmLink<'_> {
         entries: &[Neighbour],
     ) -> Result<()> {
         let agent = &self.ports.agents[i];
-        let mut sample = agent
-            .observations
-            .loan_slice_uninit(entries.len())
-            .map_err(|e| err("loan observation", e))?;
-        *sample.user_header_mut() = ObservationHeader {
+        let header = ObservationHeader {
             sent_ns: swarm::ops::clock::now_ns(),
             ..*header
         };
-        let sample = sample.write_from_fn(|k| entries[k]);
-        sample.send().map_err(|e| err("send observation", e))?;
+        match &mut self.loans {
+            Some(loans) => loans.send(i, &agent.observations, header, entries)?,
+            None => send_exact(&agent.observations, header, entries)?,
+        }
         if let Some((wake, _)) = &agent.wake {
             wake.notify().map_err(|e| err("wake agent", e))?;
         }
@@ -338,6 +344,9 @@ impl WorldLink for ShmLink<'_> {
     fn observations_sent(&mut self) {
         if let Wakeup::Futex(sync) = &self.wakeup {
             sync.publish();
+            if let Some(loans) = &mut self.loans {
+                loans.refill(self.ports.agents.iter().map(|a| &a.observations));
+            }
         }
     }
 

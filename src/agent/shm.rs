@@ -169,7 +169,12 @@ impl ShmAgent {
             .receive()
             .map_err(port(self.robot, "receive"))?
         {
-            let command = respond(sample.user_header(), sample.payload())?;
+            // On the futex path the world's sample has room for the longest observation:
+            // the header says how many entries are this tick's (PROTOCOL.md §3).
+            let header = sample.user_header();
+            let entries =
+                &sample.payload()[..(header.entries as usize).min(sample.payload().len())];
+            let command = respond(header, entries)?;
             match &self.board {
                 // Written before the countdown below: see crate::transport::command_board.
                 Some(board) => board.write(command),

@@ -27,7 +27,9 @@ pub struct ObservationHeader {
     pub goal: [f64; 2],
     /// 1 for a navigation robot, 0 for a formation robot.
     pub has_goal: u32,
-    /// Number of entries in the payload, repeated for readers of the header alone.
+    /// Number of this tick's entries: the first `entries` of the payload. On the futex path
+    /// the world's sample has room for the run's longest observation (it is loaned before
+    /// the entries are known), so the payload can be longer: read only these.
     pub entries: u32,
     /// When the world sent it ([`crate::ops::clock::now_ns`]); for latency measurement only.
     pub sent_ns: u64,
