@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::config::model::Scenario;
 use crate::math::bounds::GainBound;
+use crate::run::float_text::push_f64;
 use crate::run::verdict::{Measures, Outcome};
 use crate::wire::messages::RobotState;
 
@@ -162,6 +163,8 @@ pub(crate) struct TrajectoryWriter {
     out: BufWriter<File>,
     dt: f64,
     path: PathBuf,
+    /// One tick's rows, built before they are written.
+    rows: Vec<u8>,
 }
 
 impl TrajectoryWriter {
@@ -173,25 +176,39 @@ impl TrajectoryWriter {
             out,
             dt: scn.dt,
             path: path.to_path_buf(),
+            rows: Vec::new(),
         })
     }
 
-    /// Appends one tick's rows.
+    /// Appends one tick's rows: `{tick},{time:?},{id},{x:?},{y:?},{vx:?},{vy:?}`, the floats
+    /// through [`crate::run::float_text`] (the same bytes as `{:?}`, without its cost).
     pub(crate) fn write_tick(
         &mut self,
         tick: u64,
         robots: &[RobotState],
     ) -> Result<(), WriteError> {
-        let time = tick as f64 * self.dt;
+        let mut prefix = itoa::Buffer::new();
+        let mut rows = std::mem::take(&mut self.rows);
+        rows.clear();
+        let tick_text = prefix.format(tick).as_bytes();
+        let mut time = Vec::with_capacity(24);
+        push_f64(&mut time, tick as f64 * self.dt);
+        let mut id = itoa::Buffer::new();
         for r in robots {
-            writeln!(
-                self.out,
-                "{tick},{time:?},{},{:?},{:?},{:?},{:?}",
-                r.id, r.position[0], r.position[1], r.velocity[0], r.velocity[1]
-            )
-            .map_err(WriteError::at(&self.path))?;
+            rows.extend_from_slice(tick_text);
+            rows.push(b',');
+            rows.extend_from_slice(&time);
+            rows.push(b',');
+            rows.extend_from_slice(id.format(r.id).as_bytes());
+            for v in [r.position[0], r.position[1], r.velocity[0], r.velocity[1]] {
+                rows.push(b',');
+                push_f64(&mut rows, v);
+            }
+            rows.push(b'\n');
         }
-        Ok(())
+        let written = self.out.write_all(&rows);
+        self.rows = rows;
+        written.map_err(WriteError::at(&self.path))
     }
 
     /// Flushes the file.
