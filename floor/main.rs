@@ -1,5 +1,5 @@
 //! `floor`: the lockstep wake cost this machine allows one process per robot, with nothing
-//! else. `floor lead --agents N --ticks T --dir D` creates a tick-sync file in D, starts N
+//! else. `floor lead --agents N --ticks T --file F` creates the tick-sync file F, starts N
 //! `floor follow` processes, and runs T ticks: one futex broadcast wakes every follower,
 //! each answers by decrementing the shared countdown, and the last one wakes the leader. No
 //! payload, no sensing, no pinning, no spinning: the same futex words the iceoryx2 runtime
@@ -34,9 +34,11 @@ enum Role {
         /// Ticks to run.
         #[arg(long)]
         ticks: u64,
-        /// Directory for the tick-sync file (removed afterwards).
+        /// The tick-sync file to create (removed afterwards). The bench names it as a file of
+        /// the case's iceoryx2 namespace, so that `supervisor clean` removes it if the
+        /// leader is killed.
         #[arg(long)]
-        dir: PathBuf,
+        file: PathBuf,
     },
     /// Answer every tick of the tick-sync file `file` (started by the leader).
     Follow {
@@ -51,7 +53,11 @@ const JOIN_TAG: u64 = 0xffff;
 
 fn main() -> ExitCode {
     match Args::parse().role {
-        Role::Lead { agents, ticks, dir } => match lead(agents, ticks, &dir) {
+        Role::Lead {
+            agents,
+            ticks,
+            file,
+        } => match lead(agents, ticks, &file) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("floor: {e:#}");
@@ -103,17 +109,16 @@ impl Drop for Followers {
     }
 }
 
-fn lead(agents: usize, ticks: u64, dir: &std::path::Path) -> anyhow::Result<()> {
+fn lead(agents: usize, ticks: u64, file: &std::path::Path) -> anyhow::Result<()> {
     anyhow::ensure!(
         (1..ticksync::MAX_AGENTS).contains(&agents),
         "--agents must be 1 to {}",
         ticksync::MAX_AGENTS - 1
     );
-    let file = dir.join("floor-ticksync");
-    let _ = std::fs::remove_file(&file);
-    let sync = TickSync::create(&file)?;
-    let result = run_ticks(&sync, &file, agents, ticks);
-    let _ = std::fs::remove_file(&file);
+    let _ = std::fs::remove_file(file);
+    let sync = TickSync::create(file)?;
+    let result = run_ticks(&sync, file, agents, ticks);
+    let _ = std::fs::remove_file(file);
     let (elapsed, mut ticks_ns) = result?;
     ticks_ns.sort_unstable();
     let q = |p: f64| ticks_ns[((ticks_ns.len() - 1) as f64 * p).round() as usize];

@@ -11,8 +11,9 @@ use crate::bench::{BenchRow, Machine};
 use crate::bench_hosts::BenchTransport;
 use crate::children::sibling_binary;
 
-/// Runs `floor lead` with `n` followers for `ticks` ticks in a directory of `namespace`'s
-/// root (removed afterwards) and turns its line into a row.
+/// Runs `floor lead` with `n` followers for `ticks` ticks through a tick-sync file of
+/// `namespace` (in its root, which is removed afterwards; named as the namespace's own, so
+/// that `supervisor clean` removes it after a killed bench) and turns its line into a row.
 pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> Result<BenchRow> {
     let dir = &namespace.root;
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
@@ -24,8 +25,8 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
             "--ticks",
             &ticks.to_string(),
         ])
-        .arg("--dir")
-        .arg(dir)
+        .arg("--file")
+        .arg(swarm::transport::ticksync::path(namespace))
         .output()
         .context("run the floor benchmark");
     let _ = std::fs::remove_dir_all(dir);

@@ -1,0 +1,99 @@
+//! A benchmark SIGKILLed while it measures the floor leaves only what `supervisor clean`
+//! removes: the floor's tick-sync file is named as a file of the case's namespace. (It was
+//! named `floor-ticksync`, which `clean` refused as not the namespace's own, so the root
+//! stayed behind for good.)
+
+mod common;
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use common::procs::{alive, collect_descendants, Stat};
+use common::{namespace_files, Finished, Proc, Sandbox};
+
+/// `supervisor clean`, failing the test when it takes more than a minute.
+fn clean() -> Finished {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_supervisor"));
+    cmd.arg("clean");
+    Proc::spawn("supervisor clean", cmd).wait(Duration::from_secs(60))
+}
+
+#[test]
+fn a_bench_killed_during_the_floor_leaves_only_what_clean_removes() {
+    let mut sb = Sandbox::new("bench-killed");
+    let out = sb.out.to_str().unwrap().to_string();
+    sb.spawn(&[
+        "bench",
+        "--agents",
+        "4",
+        "--ticks",
+        "1000000000",
+        "--transport",
+        "limit",
+        "--no-realtime",
+        "--no-payload",
+        "--out",
+        &out,
+    ]);
+    let start = Instant::now();
+    let sync_file = loop {
+        let found = namespace_files(&sb.prefix, &sb.root)
+            .into_iter()
+            .filter(|p| p.is_dir())
+            .flat_map(|d| std::fs::read_dir(d).into_iter().flatten().flatten())
+            .map(|e| e.path())
+            .find(|p| p.to_string_lossy().ends_with("ticksync"));
+        if let Some(f) = found {
+            break f;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the floor never created its tick-sync file"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    // Everything of the bench dies at once: the supervisor, the floor's leader and its
+    // followers, none of which gets to remove anything.
+    let pid = sb.child().pid();
+    let mut procs: Vec<(i32, String, Stat)> = Vec::new();
+    collect_descendants(pid, &mut procs);
+    assert!(
+        procs.iter().any(|p| p.1 == "floor"),
+        "the floor runs: {procs:?}"
+    );
+    for p in &procs {
+        // SAFETY: kill(2) on processes this test's supervisor started, found by parent.
+        unsafe {
+            libc::kill(p.0, libc::SIGKILL);
+        }
+    }
+    sb.child().kill();
+    while procs.iter().any(|p| alive(p.0, p.2.start, pid)) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the floor outlived the kill"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(sync_file.exists(), "the kill left the floor's file behind");
+    let name = sync_file
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    assert!(
+        name.starts_with(&sb.prefix),
+        "{name} is named as a file of the bench's namespace"
+    );
+
+    let done = clean();
+    assert_eq!(done.code, 0, "{}{}", done.stdout, done.stderr);
+    assert!(
+        done.stdout
+            .lines()
+            .any(|l| l.starts_with(&format!("removed {}", sb.prefix))),
+        "clean removed the floor's namespace:\n{}",
+        done.stdout
+    );
+    sb.assert_clean();
+}
