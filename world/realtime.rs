@@ -71,21 +71,24 @@ pub fn realtime(
         let expected = (0..n).filter(|&i| link.present(i)).count();
         link.expect(tick, expected);
         for i in 0..n {
-            let header = stepper.observe(i, &mut entries);
+            let header = swarm::wire::messages::ObservationHeader {
+                sent_ns: now_ns(),
+                ..stepper.observe(i, &mut entries)
+            };
             link.send_observation(i, &header, &entries)?;
         }
         link.observations_sent();
         let boundary_ns = scheduled_ns + period_ns;
         arrived.fill(false);
         let mut answered = 0;
-        let mut take = |i: usize, command: &swarm::wire::messages::Command| {
+        let mut take = |i: usize, command: &swarm::wire::messages::Command, taken_ns: u64| {
             arrived[i] = true;
             if let Some(&sent) = sent_ns.get(command.tick as usize) {
                 measure.command(
                     sent,
                     command.observation_received_ns,
                     command.sent_ns,
-                    now_ns(),
+                    taken_ns,
                 );
             }
             if command.tick == tick && newest[i].is_none_or(|(t, _)| t < tick) {

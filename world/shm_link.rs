@@ -12,8 +12,9 @@ use iceoryx2::port::{listener::Listener, notifier::Notifier, subscriber::Subscri
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSet;
 use swarm::config::model::Scenario;
+use swarm::ops::clock::now_ns;
 use swarm::transport::command_board::BoardReader;
-use swarm::transport::link::{Flow, WaitMode, WorldLink};
+use swarm::transport::link::{Flow, OnCommand, WaitMode, WorldLink};
 use swarm::transport::protocol::{agent_present, agent_ready};
 use swarm::transport::services::{
     CommandService, EventService, ObservationService, NO_COMMAND_YET,
@@ -168,12 +169,10 @@ impl ShmPorts {
     }
 
     /// Takes every command waiting, robot by robot; true once `on_command` has what it needs.
-    pub(crate) fn take_all(
-        &self,
-        on_command: &mut dyn FnMut(usize, &Command) -> bool,
-    ) -> Result<bool> {
+    pub(crate) fn take_all(&self, on_command: &mut OnCommand<'_>) -> Result<bool> {
+        let taken_ns = now_ns();
         for i in 0..self.agents.len() {
-            if self.take(i, on_command)? {
+            if self.take_until(i, None, taken_ns, on_command)? {
                 return Ok(true);
             }
         }
@@ -182,12 +181,8 @@ impl ShmPorts {
 
     /// Takes robot `i`'s commands until its queue is empty; true once `on_command` has what it
     /// needs.
-    pub(crate) fn take(
-        &self,
-        i: usize,
-        on_command: &mut dyn FnMut(usize, &Command) -> bool,
-    ) -> Result<bool> {
-        self.take_until(i, None, on_command)
+    pub(crate) fn take(&self, i: usize, on_command: &mut OnCommand<'_>) -> Result<bool> {
+        self.take_until(i, None, now_ns(), on_command)
     }
 
     /// Takes robot `i`'s newest command from its board if not taken before, then, unless
@@ -195,18 +190,19 @@ impl ShmPorts {
     /// stopping after the one for `tick` (nothing newer can be queued behind it) or when
     /// the queue is empty; without `tick`, the whole queue. A late answer to an earlier
     /// tick is handed on too (the real-time world may still use it). True once
-    /// `on_command` has what it needs.
+    /// `on_command` has what it needs; it is told the commands were taken at `taken_ns`.
     pub(crate) fn take_until(
         &self,
         i: usize,
         tick: Option<u64>,
-        on_command: &mut dyn FnMut(usize, &Command) -> bool,
+        taken_ns: u64,
+        on_command: &mut OnCommand<'_>,
     ) -> Result<bool> {
         if let (Some(tick), Some((board, taken))) = (tick, &self.agents[i].board) {
             let command = board.latest();
             if command.tick != taken.get() {
                 taken.set(command.tick);
-                if on_command(i, &command) {
+                if on_command(i, &command, taken_ns) {
                     return Ok(true);
                 }
             }
@@ -220,7 +216,7 @@ impl ShmPorts {
             .receive()
             .map_err(|e| err("receive command", e))?
         {
-            if on_command(i, &sample) {
+            if on_command(i, &sample, taken_ns) {
                 return Ok(true);
             }
             if tag == Some(sample.tick as u32 & 0xffff) {
@@ -231,13 +227,10 @@ impl ShmPorts {
     }
 
     /// [`Self::take_until`] for every robot.
-    pub(crate) fn take_all_until(
-        &self,
-        tick: u64,
-        on_command: &mut dyn FnMut(usize, &Command) -> bool,
-    ) -> Result<bool> {
+    pub(crate) fn take_all_until(&self, tick: u64, on_command: &mut OnCommand<'_>) -> Result<bool> {
+        let taken_ns = now_ns();
         for i in 0..self.agents.len() {
-            if self.take_until(i, Some(tick), on_command)? {
+            if self.take_until(i, Some(tick), taken_ns, on_command)? {
                 return Ok(true);
             }
         }
@@ -320,13 +313,9 @@ impl WorldLink for ShmLink<'_> {
         entries: &[Neighbour],
     ) -> Result<()> {
         let agent = &self.ports.agents[i];
-        let header = ObservationHeader {
-            sent_ns: swarm::ops::clock::now_ns(),
-            ..*header
-        };
         match &mut self.loans {
-            Some(loans) => loans.send(i, &agent.observations, header, entries)?,
-            None => send_exact(&agent.observations, header, entries)?,
+            Some(loans) => loans.send(i, &agent.observations, *header, entries)?,
+            None => send_exact(&agent.observations, *header, entries)?,
         }
         if let Some((wake, _)) = &agent.wake {
             wake.notify().map_err(|e| err("wake agent", e))?;
@@ -360,7 +349,7 @@ impl WorldLink for ShmLink<'_> {
         &mut self,
         until: Instant,
         stop: &dyn Fn() -> bool,
-        on_command: &mut dyn FnMut(usize, &Command) -> bool,
+        on_command: &mut OnCommand<'_>,
     ) -> Result<Flow> {
         let ports = self.ports;
         match &mut self.wakeup {

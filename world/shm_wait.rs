@@ -4,10 +4,9 @@
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use swarm::transport::link::{Flow, WaitMode};
+use swarm::transport::link::{Flow, OnCommand, WaitMode};
 use swarm::transport::ticksync::{remaining, TickSync, Waited};
 use swarm::transport::waiter::{Pass, Waiter, Wake};
-use swarm::wire::messages::Command;
 
 use crate::shm_link::ShmPorts;
 
@@ -21,7 +20,7 @@ pub(crate) fn futex(
     mode: WaitMode,
     until: Instant,
     stop: &dyn Fn() -> bool,
-    on_command: &mut dyn FnMut(usize, &Command) -> bool,
+    on_command: &mut OnCommand<'_>,
 ) -> Result<Flow> {
     let mut spins = 0u32;
     let spin_until = Instant::now() + swarm::transport::link::SPIN_BUDGET;
@@ -82,7 +81,7 @@ pub(crate) fn events(
     mode: WaitMode,
     until: Instant,
     stop: &dyn Fn() -> bool,
-    on_command: &mut dyn FnMut(usize, &Command) -> bool,
+    on_command: &mut OnCommand<'_>,
 ) -> Result<Flow> {
     let n = ports.robots();
     let mut spins = 0u32;

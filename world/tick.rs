@@ -9,7 +9,7 @@ use swarm::ops::clock::now_ns;
 use swarm::run::stepper::{Input, Stepper};
 use swarm::transport::link::{Flow, WorldLink};
 use swarm::transport::protocol::{Slot, TickLedger, PRESENCE_POLL};
-use swarm::wire::messages::vector;
+use swarm::wire::messages::{vector, ObservationHeader};
 
 use crate::measure::Measurements;
 use crate::state::StatePorts;
@@ -49,7 +49,13 @@ pub fn lockstep(
         link.expect(tick, ledger.pending());
         for (i, sent) in sent_at.iter_mut().enumerate() {
             let header = stepper.observe(i, &mut entries);
+            // One clock read per observation, for its header and for the hop measured when
+            // its command comes back.
             *sent = now_ns();
+            let header = ObservationHeader {
+                sent_ns: *sent,
+                ..header
+            };
             link.send_observation(i, &header, &entries)?;
         }
         link.observations_sent();
@@ -63,13 +69,13 @@ pub fn lockstep(
         let deadline = Instant::now() + scn.deadline;
         while ledger.pending() > 0 {
             let until = deadline.min(Instant::now() + PRESENCE_POLL);
-            let flow = link.receive_commands(until, stop, &mut |i, command| {
+            let flow = link.receive_commands(until, stop, &mut |i, command, taken_ns| {
                 if ledger.accept(i, command) {
                     measure.command(
                         sent_at[i],
                         command.observation_received_ns,
                         command.sent_ns,
-                        now_ns(),
+                        taken_ns,
                     );
                 }
                 ledger.pending() == 0

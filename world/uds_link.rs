@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 use swarm::transport::link;
-use swarm::transport::link::{Flow, WaitMode, WorldLink};
-use swarm::wire::messages::{Command, Neighbour, ObservationHeader};
+use swarm::transport::link::{Flow, OnCommand, WaitMode, WorldLink};
+use swarm::wire::messages::{Neighbour, ObservationHeader};
 use swarm::wire::uds::FromAgent;
 
 /// The world's socket and its agents' addresses.
@@ -231,11 +231,7 @@ impl WorldLink for UdsLink {
         header: &ObservationHeader,
         entries: &[Neighbour],
     ) -> Result<()> {
-        let header = ObservationHeader {
-            sent_ns: swarm::ops::clock::now_ns(),
-            ..*header
-        };
-        swarm::wire::uds::encode_observation(&mut self.send_buf, &header, entries);
+        swarm::wire::uds::encode_observation(&mut self.send_buf, header, entries);
         match self.sender.send_to(&self.send_buf, &self.agents[i]) {
             Ok(_) => Ok(()),
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
@@ -267,7 +263,7 @@ impl WorldLink for UdsLink {
         &mut self,
         until: Instant,
         stop: &dyn Fn() -> bool,
-        on_command: &mut dyn FnMut(usize, &Command) -> bool,
+        on_command: &mut OnCommand<'_>,
     ) -> Result<Flow> {
         loop {
             let mut slice = (Instant::now() + SLICE).min(until);
@@ -279,7 +275,8 @@ impl WorldLink for UdsLink {
             }
             match self.receive(slice)? {
                 Some(FromAgent::Command(i, command)) => {
-                    if i < self.agents.len() && on_command(i, &command) {
+                    if i < self.agents.len() && on_command(i, &command, swarm::ops::clock::now_ns())
+                    {
                         return Ok(Flow::Done);
                     }
                 }

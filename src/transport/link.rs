@@ -88,7 +88,8 @@ pub trait WorldLink {
     fn refused(&self) -> Option<&crate::wire::refusals::Refusals> {
         None
     }
-    /// Sends robot index `i` its observation (and, on the event path, wakes its agent).
+    /// Sends robot index `i` its observation (and, on the event path, wakes its agent). The
+    /// caller has stamped `header.sent_ns` (`clock::now_ns`, just before this call).
     fn send_observation(
         &mut self,
         i: usize,
@@ -102,16 +103,22 @@ pub trait WorldLink {
     fn observations_sent(&mut self) {}
     /// `k` of the agents expected for `tick` vanished: stop counting on them.
     fn forget(&mut self, _tick: u64, _k: usize) {}
-    /// Hands each command that arrives to `on_command(robot index, command)` until that
+    /// Hands each command that arrives to `on_command(robot index, command, taken_ns)` until that
     /// returns true (the world has what it needs) or `until` passes; `stop()` tells whether
     /// the process was asked to terminate.
     fn receive_commands(
         &mut self,
         until: Instant,
         stop: &dyn Fn() -> bool,
-        on_command: &mut dyn FnMut(usize, &Command) -> bool,
+        on_command: &mut OnCommand<'_>,
     ) -> Result<Flow, Self::Error>;
 }
+
+/// What a world's link hands each command it takes to: the robot's index, the command, and
+/// when the link took it (`clock::now_ns`, read once for every command taken in one pass over
+/// the agents, not once per command: at 64 agents those reads were a measurable part of the
+/// world's tick).
+pub type OnCommand<'a> = dyn FnMut(usize, &Command, u64) -> bool + 'a;
 
 /// What an agent answers each observation with: its command, or an error `E` that ends the
 /// serving (see [`AgentLink::serve`]).
