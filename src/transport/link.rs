@@ -103,9 +103,9 @@ pub trait WorldLink {
     fn observations_sent(&mut self) {}
     /// `k` of the agents expected for `tick` vanished: stop counting on them.
     fn forget(&mut self, _tick: u64, _k: usize) {}
-    /// Hands each command that arrives to `on_command(robot index, command, taken_ns)` until that
-    /// returns true (the world has what it needs) or `until` passes; `stop()` tells whether
-    /// the process was asked to terminate.
+    /// Hands each command that arrives to `on_command(robot index, command, taken_ns)`
+    /// until that returns true (the world has what it needs) or `until` passes; `stop()`
+    /// tells whether the process was asked to terminate.
     fn receive_commands(
         &mut self,
         until: Instant,
