@@ -18,7 +18,7 @@
 //! The two differ in one more place: a value exactly halfway between two shortest candidates
 //! (`-16578756928526.3125`, between `…6.312` and `…6.313`), where ryu rounds to even and
 //! Rust rounds up. Such a value has few binary digits after the point, which
-//! [`may_be_a_tie`] tells from its bits; those (0.5, 1.25 and the like: a config's starts,
+//! `may_be_a_tie` tells from its bits; those (0.5, 1.25 and the like: a config's starts,
 //! rarely anything integrated), and every value of 2⁵³ or more, are written by `core::fmt`
 //! itself.
 //!
