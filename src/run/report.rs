@@ -165,6 +165,8 @@ pub(crate) struct TrajectoryWriter {
     path: PathBuf,
     /// One tick's rows, built before they are written.
     rows: Vec<u8>,
+    /// The start every row of the tick shares (tick and time).
+    prefix: Vec<u8>,
 }
 
 impl TrajectoryWriter {
@@ -177,6 +179,7 @@ impl TrajectoryWriter {
             dt: scn.dt,
             path: path.to_path_buf(),
             rows: Vec::new(),
+            prefix: Vec::new(),
         })
     }
 
@@ -187,28 +190,27 @@ impl TrajectoryWriter {
         tick: u64,
         robots: &[RobotState],
     ) -> Result<(), WriteError> {
-        let mut prefix = itoa::Buffer::new();
-        let mut rows = std::mem::take(&mut self.rows);
-        rows.clear();
-        let tick_text = prefix.format(tick).as_bytes();
-        let mut time = Vec::with_capacity(24);
-        push_f64(&mut time, tick as f64 * self.dt);
+        // `{tick},{time:?},` is the same on every row of the tick: written once.
+        self.prefix.clear();
+        self.prefix
+            .extend_from_slice(itoa::Buffer::new().format(tick).as_bytes());
+        self.prefix.push(b',');
+        push_f64(&mut self.prefix, tick as f64 * self.dt);
+        self.prefix.push(b',');
+        self.rows.clear();
         let mut id = itoa::Buffer::new();
         for r in robots {
-            rows.extend_from_slice(tick_text);
-            rows.push(b',');
-            rows.extend_from_slice(&time);
-            rows.push(b',');
-            rows.extend_from_slice(id.format(r.id).as_bytes());
+            self.rows.extend_from_slice(&self.prefix);
+            self.rows.extend_from_slice(id.format(r.id).as_bytes());
             for v in [r.position[0], r.position[1], r.velocity[0], r.velocity[1]] {
-                rows.push(b',');
-                push_f64(&mut rows, v);
+                self.rows.push(b',');
+                push_f64(&mut self.rows, v);
             }
-            rows.push(b'\n');
+            self.rows.push(b'\n');
         }
-        let written = self.out.write_all(&rows);
-        self.rows = rows;
-        written.map_err(WriteError::at(&self.path))
+        self.out
+            .write_all(&self.rows)
+            .map_err(WriteError::at(&self.path))
     }
 
     /// Flushes the file.
