@@ -58,6 +58,10 @@ struct Args {
     /// How to wait for observations.
     #[arg(long, value_enum, default_value_t = WaitMode::Event)]
     wait: WaitMode,
+    /// Seconds to wait for the world's services to appear (the supervisor starts agents
+    /// while the world is still creating them); 0 fails at once when they are missing.
+    #[arg(long, default_value_t = 0.0, value_parser = non_negative_seconds)]
+    await_world_s: f64,
     /// Wait this many microseconds before answering each observation: a deliberately slow
     /// agent, for tests and demonstrations of the real-time mode.
     #[arg(long, default_value_t = 0)]
@@ -157,6 +161,7 @@ fn run(args: &Args) -> Result<()> {
         transport: args.transport,
         wait: args.wait,
         dt: args.dt,
+        await_world: std::time::Duration::from_secs_f64(args.await_world_s),
     };
     swarm::agent::serve(&options, &mut |obs: &Observation<'_>| {
         if args.delay_us > 0 {
@@ -178,4 +183,12 @@ fn run(args: &Args) -> Result<()> {
         log.finish()?;
     }
     Ok(())
+}
+
+/// Parses a finite, non-negative number of seconds.
+fn non_negative_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if (0.0..1e9).contains(&s) => Ok(s),
+        _ => Err(format!("{text:?} is not a number of seconds from 0 up")),
+    }
 }

@@ -60,6 +60,12 @@ impl AgentSpawner {
         })
     }
 
+    /// Whether every robot runs the built-in agent, which waits for the world's services
+    /// when started before they exist.
+    pub fn all_built_in(&self) -> bool {
+        self.launches.iter().all(|l| l.built_in)
+    }
+
     /// Starts robot `index`'s agent; `generation` 0 is the first start, n the n-th restart
     /// (logged to `agent-<id>.restart<n>.log`, recording to `agent-<id>.restart<n>.csv`).
     pub fn spawn(&self, index: usize, generation: u32) -> Result<RunChild> {

@@ -65,9 +65,12 @@ pub fn print(rows: &[BenchRow]) {
         } else {
             let (tps, each) = list(&|r| r.ticks_per_second, 0);
             let (floor, floors) = list(&|r| 100.0 * r.floor_fraction.unwrap_or(f64::NAN), 0);
-            println!(
-                "  {label:<28} {n:>5} agents: {tps:.0} ticks/s [{each}], floor {floor:.0} % [{floors}]"
-            );
+            let floor = if floor.is_nan() {
+                "not measured (no `limit` row)".to_string()
+            } else {
+                format!("{floor:.0} % [{floors}]")
+            };
+            println!("  {label:<28} {n:>5} agents: {tps:.0} ticks/s [{each}], floor {floor}");
         }
     }
 }

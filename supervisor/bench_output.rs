@@ -138,11 +138,11 @@ pub fn print_table(rows: &[BenchRow], m: &Machine) {
     );
     for r in rows.iter().filter(|r| is_scaling(r)) {
         println!(
-            "{:<28} {:>6} {:>10.0} {:>5.0}% {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>10.1} {:>9.1} {:>9.1}",
+            "{:<28} {:>6} {:>10.0} {:>6} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9.2} {:>9.1} {:>7} {:>10.1} {:>9.1} {:>9.1}",
             r.label(),
             r.agents,
             r.ticks_per_second,
-            100.0 * r.floor_fraction.unwrap_or(f64::NAN),
+            percent(r.floor_fraction),
             q(&r.tick_us, "p50"),
             q(&r.tick_us, "p99"),
             q(&r.tick_us, "p999"),
@@ -243,4 +243,12 @@ fn print_payloads(rows: &[BenchRow]) {
 /// A latency statistic of a row's summary (NaN when absent).
 pub(crate) fn q(v: &serde_json::Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or(f64::NAN)
+}
+
+/// A fraction as a whole percentage, or "—" without one (no `limit` row at that N).
+pub(crate) fn percent(fraction: Option<f64>) -> String {
+    match fraction {
+        Some(f) => format!("{:.0}%", 100.0 * f),
+        None => "—".into(),
+    }
 }

@@ -37,6 +37,7 @@ mod test_suite;
 mod transport_choice;
 mod verdict;
 mod world_args;
+mod world_progress;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -20,6 +20,7 @@ use crate::agents::AgentSpawner;
 use crate::children::{sibling_binary, stop_all, RunChild, Usage};
 use crate::progress::Progress;
 use crate::supervision::Supervision;
+use crate::world_progress::WorldProgress;
 use std::sync::Arc;
 use swarm::run::live::LiveServer;
 
@@ -156,6 +157,14 @@ const RESTRICT_PERIOD: Duration = Duration::from_millis(500);
 /// States taken in one pass before the health check runs again.
 const STATE_BATCH: usize = 256;
 
+/// The agents, started before the world is ready or to be started once it is.
+enum Agents<'a> {
+    /// Started, and watched.
+    Started(Supervision<'a>),
+    /// Not started yet.
+    Later(AgentSpawner),
+}
+
 /// Spawns, follows and judges the run.
 fn drive(
     scn: &Scenario,
@@ -183,6 +192,11 @@ fn drive(
         }
         None => None,
     };
+    let spawner = AgentSpawner::new(scn, opts, logs)?;
+    let local = |index: usize| {
+        let id = scn.robots[index].id;
+        scn.hosts.as_ref().is_none_or(|p| p.is_local(id))
+    };
     children.push(RunChild::spawn(
         "world".into(),
         &sibling_binary("world")?,
@@ -190,6 +204,30 @@ fn drive(
         logs.join("world.log"),
         opts.pin.then_some(0),
     )?);
+    let rate = opts.realtime.map(|(rate, _)| rate);
+    // On the futex path each agent starts as soon as its robot's services exist, while the
+    // world creates the next ones (a 1,024-robot run spends about a second in each phase).
+    // Other programs, split runs and the other transports start once the world is done.
+    let early =
+        scn.hosts.is_none() && opts.transport == Transport::Iceoryx2 && spawner.all_built_in();
+    let agents = if early {
+        let progress = WorldProgress::open(&opts.namespace, &mut children[0])?;
+        let mut gate = |index: usize, children: &mut [RunChild]| -> Result<bool> {
+            progress.wait_for(index + 1, &mut children[0])?;
+            Ok(true)
+        };
+        Agents::Started(Supervision::start(
+            scn,
+            &opts.namespace,
+            spawner,
+            started,
+            rate,
+            &mut gate,
+            children,
+        )?)
+    } else {
+        Agents::Later(spawner)
+    };
     let state_service = wait_for_world(&node, &mut children[0])?;
     swarm::ops::owner_only::restrict(&opts.namespace);
     let states = state_service
@@ -202,19 +240,18 @@ fn drive(
         .listener_builder()
         .create()
         .map_err(|e| anyhow!("state listener: {e:?}"))?;
-    let spawner = AgentSpawner::new(scn, opts, logs)?;
-    let mut supervision = Supervision::start(
-        scn,
-        &opts.namespace,
-        spawner,
-        started,
-        opts.realtime.map(|(rate, _)| rate),
-        &|index| {
-            let id = scn.robots[index].id;
-            scn.hosts.as_ref().is_none_or(|p| p.is_local(id))
-        },
-        children,
-    )?;
+    let mut supervision = match agents {
+        Agents::Started(supervision) => supervision,
+        Agents::Later(spawner) => Supervision::start(
+            scn,
+            &opts.namespace,
+            spawner,
+            started,
+            rate,
+            &mut |index, _| Ok(local(index)),
+            children,
+        )?,
+    };
     crate::bridge::spawn(scn, opts, logs, children)?;
     tracing::info!(
         agents = scn.robots.len(),

@@ -56,6 +56,11 @@ struct Planned {
     record: FaultRecord,
 }
 
+/// Asked before robot `index`'s agent is started, with the run's children so far (the
+/// world first): whether it runs here (false: on another host). It may wait, for the world
+/// to create the robot's services, and fail when the world cannot.
+pub type SpawnGate<'g> = dyn FnMut(usize, &mut [RunChild]) -> Result<bool> + 'g;
+
 /// The agents' supervision for one run.
 pub struct Supervision<'a> {
     scn: &'a Scenario,
@@ -71,7 +76,7 @@ pub struct Supervision<'a> {
 }
 
 impl<'a> Supervision<'a> {
-    /// Spawns the agent of every robot that `local` accepts (appended to `children`) and
+    /// Spawns the agent of every robot that `gate` accepts (appended to `children`) and
     /// starts watching them; `rate` is the world's tick rate in real-time mode.
     ///
     /// In real-time mode a tick period is no deadline: an agent there is hung when nothing
@@ -82,7 +87,7 @@ impl<'a> Supervision<'a> {
         spawner: AgentSpawner,
         started: Instant,
         rate: Option<f64>,
-        local: &dyn Fn(usize) -> bool,
+        gate: &mut SpawnGate<'_>,
         children: &mut Vec<RunChild>,
     ) -> Result<Self> {
         let hang = u64::from(scn.recovery.hang_ticks);
@@ -93,8 +98,9 @@ impl<'a> Supervision<'a> {
         let now = Instant::now();
         let mut positions = Vec::with_capacity(scn.robots.len());
         for index in 0..scn.robots.len() {
-            positions.push(local(index).then_some(children.len()));
-            if local(index) {
+            let local = gate(index, children)?;
+            positions.push(local.then_some(children.len()));
+            if local {
                 children.push(spawner.spawn(index, 0)?);
             }
         }

@@ -76,17 +76,31 @@ fn err(what: &str, e: impl std::fmt::Debug) -> anyhow::Error {
 impl ShmPorts {
     /// Creates every agent's services with their final limits, and with `events` the wake
     /// events of the event path.
-    pub fn create(node: &Node<ipc::Service>, scn: &Scenario, events: bool) -> Result<Self> {
+    ///
+    /// The order lets agents start while the world is still creating (the supervisor starts
+    /// them early): the world's own wake event comes first, and of each robot's services
+    /// its observation service comes last, so an agent that finds its observation service
+    /// finds all it needs ([`swarm::transport::protocol`], "Who creates what"). After each
+    /// robot, `created` is told how many robots' services exist.
+    pub fn create(
+        node: &Node<ipc::Service>,
+        scn: &Scenario,
+        events: bool,
+        created: &dyn Fn(usize),
+    ) -> Result<Self> {
         let max_entries = scn.robots.len() + scn.obstacles().len();
+        let world_wake = if events {
+            let service = swarm::transport::services::create_world_wake(node, scn.robots.len())?;
+            let listener = service
+                .listener_builder()
+                .create()
+                .map_err(|e| err("world wake listener", e))?;
+            Some((listener, service))
+        } else {
+            None
+        };
         let mut agents = Vec::with_capacity(scn.robots.len());
         for robot in &scn.robots {
-            let observation_service =
-                swarm::transport::services::create_observation(node, robot.id)?;
-            let observations = observation_service
-                .publisher_builder()
-                .initial_max_slice_len(max_entries.max(1))
-                .create()
-                .map_err(|e| err("observation publisher", e))?;
             let command_service = swarm::transport::services::create_command(node, robot.id)?;
             let commands = command_service
                 .subscriber_builder()
@@ -110,6 +124,13 @@ impl ShmPorts {
             } else {
                 None
             };
+            let observation_service =
+                swarm::transport::services::create_observation(node, robot.id)?;
+            let observations = observation_service
+                .publisher_builder()
+                .initial_max_slice_len(max_entries.max(1))
+                .create()
+                .map_err(|e| err("observation publisher", e))?;
             agents.push(AgentPorts {
                 observations,
                 commands,
@@ -118,17 +139,8 @@ impl ShmPorts {
                 observation_service,
                 command_service,
             });
+            created(agents.len());
         }
-        let world_wake = if events {
-            let service = swarm::transport::services::create_world_wake(node, scn.robots.len())?;
-            let listener = service
-                .listener_builder()
-                .create()
-                .map_err(|e| err("world wake listener", e))?;
-            Some((listener, service))
-        } else {
-            None
-        };
         Ok(Self {
             max_entries: max_entries.max(1),
             agents,
@@ -139,17 +151,19 @@ impl ShmPorts {
 }
 
 impl<'a> ShmLink<'a> {
-    /// The link over `ports`: through the run's tick-sync file `sync` (created here) when
-    /// `ports` has no wake events, else waiting on `waitset`; polling in spin mode.
+    /// The link over `ports`: through the run's tick-sync file `sync` (created by the
+    /// caller before `ports`, so that early agents find it) when `ports` has no wake events,
+    /// else waiting on `waitset`; polling in spin mode.
     pub fn new(
         ports: &'a ShmPorts,
         waitset: &'a WaitSet<ipc::Service>,
-        sync: &std::path::Path,
+        sync: Option<TickSync>,
         mode: WaitMode,
     ) -> Result<Self> {
-        let wakeup = match &ports.world_wake {
-            Some((listener, _)) => Wakeup::Events(Waiter::new(waitset, &[listener])?),
-            None => Wakeup::Futex(TickSync::create(sync)?),
+        let wakeup = match (&ports.world_wake, sync) {
+            (Some((listener, _)), _) => Wakeup::Events(Waiter::new(waitset, &[listener])?),
+            (None, Some(sync)) => Wakeup::Futex(sync),
+            (None, None) => bail!("the futex path needs the run's tick-sync file"),
         };
         Ok(Self {
             loans: matches!(wakeup, Wakeup::Futex(_))

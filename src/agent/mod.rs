@@ -48,6 +48,7 @@
 //! }
 //! ```
 
+mod await_world;
 mod error;
 mod observation;
 mod options;

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 use std::str::FromStr;
+use std::time::Duration;
 
 use crate::agent::error::AgentError;
 use crate::transport::link::{Transport, WaitMode};
@@ -23,6 +24,9 @@ pub const ENV_TRANSPORT: &str = "SWARM_TRANSPORT";
 pub const ENV_WAIT: &str = "SWARM_WAIT";
 /// Seconds of simulated time per tick.
 pub const ENV_DT: &str = "SWARM_DT";
+/// Seconds an agent waits for the world's services to appear (iceoryx2 transports): the
+/// supervisor starts agents while the world is still creating them. Absent: no wait.
+pub const ENV_AWAIT_WORLD_S: &str = "SWARM_AWAIT_WORLD_S";
 /// Absolute path of the run's config file (for programs that read their own parameters).
 pub const ENV_CONFIG: &str = "SWARM_CONFIG";
 
@@ -54,6 +58,9 @@ pub struct AgentOptions {
     pub wait: WaitMode,
     /// Seconds of simulated time per tick (gives [`crate::agent::Observation::time`]).
     pub dt: f64,
+    /// How long to wait for the world's services to appear before failing (zero: fail at
+    /// once, as a program started by hand without a world should).
+    pub await_world: Duration,
 }
 
 impl AgentOptions {
@@ -79,6 +86,10 @@ impl AgentOptions {
                 None => WaitMode::Event,
             },
             dt: parse(ENV_DT, &text(ENV_DT)?)?,
+            await_world: match get(ENV_AWAIT_WORLD_S) {
+                Some(s) => seconds(ENV_AWAIT_WORLD_S, &s)?,
+                None => Duration::ZERO,
+            },
         })
     }
 
@@ -93,6 +104,10 @@ impl AgentOptions {
             (ENV_TRANSPORT, enum_name(self.transport)),
             (ENV_WAIT, enum_name(self.wait)),
             (ENV_DT, format!("{:?}", self.dt)),
+            (
+                ENV_AWAIT_WORLD_S,
+                format!("{:?}", self.await_world.as_secs_f64()),
+            ),
         ]
     }
 }
@@ -108,6 +123,16 @@ fn parse<T: FromStr>(name: &'static str, value: &str) -> Result<T, AgentError> {
         name,
         value: value.to_string(),
     })
+}
+
+/// A non-negative, finite number of seconds.
+fn seconds(name: &'static str, value: &str) -> Result<Duration, AgentError> {
+    let bad = || AgentError::BadEnv {
+        name,
+        value: value.to_string(),
+    };
+    let s: f64 = value.parse().map_err(|_| bad())?;
+    Duration::try_from_secs_f64(s).map_err(|_| bad())
 }
 
 fn parse_enum<T: clap::ValueEnum>(name: &'static str, value: &str) -> Result<T, AgentError> {

@@ -47,13 +47,17 @@ pub fn serve(
 ) -> Result<(), AgentError> {
     let robot = opts.id;
     let mut link: Box<dyn AgentLink<Error = AgentError>> = match opts.transport {
-        Transport::Iceoryx2 | Transport::Iceoryx2Events => Box::new(ShmAgent::open(
+        Transport::Iceoryx2 | Transport::Iceoryx2Events => match ShmAgent::open(
             &opts.namespace,
             robot,
             opts.index,
             opts.transport == Transport::Iceoryx2Events,
             opts.wait,
-        )?),
+            opts.await_world,
+        )? {
+            Some(agent) => Box::new(agent),
+            None => return Ok(()), // asked to stop while waiting for the world
+        },
         Transport::Uds => Box::new(UdsAgent::open(
             &opts.namespace.root,
             robot,

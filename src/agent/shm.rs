@@ -5,6 +5,7 @@
 use std::cell::Cell;
 use std::time::{Duration, Instant};
 
+use crate::agent::await_world::{open_when_created, Opened};
 use crate::agent::error::AgentError;
 use crate::transport::command_board::BoardWriter;
 use crate::transport::iox;
@@ -76,16 +77,30 @@ impl ShmAgent {
     /// [`crate::transport::protocol::AGENT_OPEN_ORDER`] (on the futex path the tick-sync
     /// file takes the place of the two events, followed by the command board): the command
     /// publisher comes last, as the world takes it for the sign that this agent is ready.
+    ///
+    /// The world creates a robot's observation service last of its services, after the
+    /// tick-sync file or the world's wake event: the agent opens it first, waiting up to
+    /// `patience` for it to appear ([`open_when_created`]), and then finds the rest.
+    /// `None`: a termination request came while it waited.
     pub(crate) fn open(
         ns: &Namespace,
         id: u32,
         index: usize,
         events: bool,
         mode: WaitMode,
-    ) -> Result<Self> {
+        patience: Duration,
+    ) -> Result<Option<Self>> {
         let node = iox::node(ns, &format!("agent-{id}"))
             .map_err(|source| AgentError::Node { robot: id, source })?;
         let service_error = |source| AgentError::Service { robot: id, source };
+        let observation_service = match open_when_created(
+            patience,
+            |pause| node.wait(pause).is_ok(),
+            || crate::transport::services::open_observation(&node, id),
+        ) {
+            Opened::Done(service) => service.map_err(service_error)?,
+            Opened::Stopped => return Ok(None),
+        };
         let wake = if events {
             let service = crate::transport::services::open_event(&node, &service::agent_wake(id))
                 .map_err(service_error)?;
@@ -97,8 +112,6 @@ impl ShmAgent {
         } else {
             None
         };
-        let observation_service =
-            crate::transport::services::open_observation(&node, id).map_err(service_error)?;
         let observations = observation_service
             .subscriber_builder()
             .create()
@@ -138,7 +151,7 @@ impl ShmAgent {
             id,
             "command publisher (is another process publishing as this robot?)",
         ))?;
-        Ok(Self {
+        Ok(Some(Self {
             _node: node,
             observations,
             commands,
@@ -148,7 +161,7 @@ impl ShmAgent {
             _services: (observation_service, command_service),
             robot: id,
             last_answer_ns: Cell::new(0),
-        })
+        }))
     }
 
     /// Answers every observation waiting; returns how many.

@@ -53,6 +53,9 @@ pub fn launch(scn: &Scenario, index: usize, place: RunPlace<'_>, built_in: &Path
         transport: place.transport,
         wait: place.wait,
         dt: scn.dt,
+        // The supervisor starts built-in agents while the world creates its services; an
+        // agent waits for them as long as the world waits for the agents.
+        await_world: scn.connect_timeout,
     };
     let mut env = options.to_env();
     let config = std::fs::canonicalize(place.config).unwrap_or(place.config.to_path_buf());
@@ -68,6 +71,8 @@ pub fn launch(scn: &Scenario, index: usize, place: RunPlace<'_>, built_in: &Path
                 enum_name(place.wait),
                 "--dt".into(),
                 format!("{:?}", scn.dt),
+                "--await-world-s".into(),
+                format!("{:?}", scn.connect_timeout.as_secs_f64()),
             ]);
             args.extend(controller_args(scn, index));
             AgentLaunch {

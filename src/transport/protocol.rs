@@ -19,10 +19,14 @@
 //! `swarm/world/wake` for all agents, whose event id is the robot's index in the config
 //! ([`world_wake_event`]).
 //!
-//! **Who creates what, in which order.** The world creates every service, with its final
-//! limits, before any agent starts; the state service comes last, so its existence tells
-//! the supervisor that the world is ready for agents; the tick-sync file exists before any
-//! agent starts. An agent only opens, in the order of [`AGENT_OPEN_ORDER`]: (event path)
+//! **Who creates what, in which order.** The world creates every service with its final
+//! limits: first the tick-sync file (futex path) or its own wake event (event path); then,
+//! robot by robot, the robot's command service, its board or wake event, and last its
+//! observation service, after which it counts the robot in the tick-sync file's `created`
+//! word; the state service comes last of all, so its existence tells the supervisor that the
+//! world is ready. On the futex path the supervisor starts robot i's agent once `created`
+//! exceeds i; otherwise once the state service exists. An agent waits for its observation
+//! service (up to its `await_world`), and having found it finds the rest. An agent only opens, in the order of [`AGENT_OPEN_ORDER`]: (event path)
 //! its wake listener, its observation subscriber, (futex path: the tick-sync file and its
 //! command board's writer; event path: a notifier of the world's wake event), and last its
 //! command publisher.

@@ -114,6 +114,26 @@ pub enum ServiceError {
     },
 }
 
+impl ServiceError {
+    /// Whether the service does not exist (yet): the one failure an agent started before
+    /// the world finished creating its services waits out.
+    pub fn is_missing(&self) -> bool {
+        matches!(
+            self,
+            Self::OpenPublishSubscribe {
+                source: PublishSubscribeOpenError::DoesNotExist,
+                ..
+            } | Self::OpenBlackboard {
+                source: BlackboardOpenError::DoesNotExist,
+                ..
+            } | Self::OpenEvent {
+                source: EventOpenError::DoesNotExist,
+                ..
+            }
+        )
+    }
+}
+
 fn name(s: &str) -> Result<ServiceName, ServiceError> {
     ServiceName::new(s).map_err(|source| ServiceError::Name {
         service: s.to_string(),

@@ -17,6 +17,11 @@
 //! has to be drained. Every wait has a timeout, so a process killed mid-tick (which never
 //! bumps or decrements) costs a deadline, never a hang.
 //!
+//! - `created`: how many robots' services the world has created so far, in robot order
+//!   (it creates this file first). The supervisor starts robot i's agent once it exceeds i,
+//!   so agents start while the world is still creating and none has to look for a service
+//!   that is not there yet.
+//!
 //! The file lives in the run's iceoryx2 root, so the run's clean-up and `supervisor clean`
 //! remove it with the rest of the run.
 
@@ -57,6 +62,7 @@ pub fn path(ns: &Namespace) -> PathBuf {
 const LEN: usize = 256;
 const GENERATION: usize = 0;
 const COUNTDOWN: usize = 64;
+const CREATED: usize = 128;
 
 /// Most agents the countdown can count (its low 16 bits).
 pub const MAX_AGENTS: usize = 0xffff;
@@ -83,20 +89,32 @@ unsafe impl Send for TickSync {}
 unsafe impl Sync for TickSync {}
 
 impl TickSync {
-    /// Creates (world, benchmark floor) the file, owner-only, zeroed, and maps it.
+    /// Creates (world, benchmark floor) the file, owner-only, zeroed, and maps it; fails if
+    /// it exists.
+    ///
+    /// The file is sized under a name of its own (`<path>.creating`, the run's prefix
+    /// still in front) and then linked into place whole, since others open it as soon as it
+    /// appears: a mapping past a file's end faults when touched.
     pub fn create(path: &Path) -> Result<Self, TickSyncError> {
         use std::os::unix::fs::OpenOptionsExt;
+        let failed = |source| TickSyncError::File {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut staging = path.as_os_str().to_owned();
+        staging.push(".creating");
         let file = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
             .create_new(true)
             .mode(0o600)
-            .open(path)
+            .open(&staging)
             .and_then(|f| f.set_len(LEN as u64).map(|()| f))
-            .map_err(|source| TickSyncError::File {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            .map_err(failed)?;
+        let linked = std::fs::hard_link(&staging, path);
+        // Best effort: the run's clean-up removes a leftover with the rest of its files.
+        let _ = std::fs::remove_file(&staging);
+        linked.map_err(failed)?;
         Self::map(path, &file)
     }
 
@@ -197,6 +215,22 @@ impl TickSync {
         }
     }
 
+    /// World: the services of the first `robots` robots exist; wakes whoever waits for it.
+    pub fn set_created(&self, robots: usize) {
+        self.word(CREATED).store(robots as u32, Ordering::Release);
+        wake(self.word(CREATED), i32::MAX);
+    }
+
+    /// How many robots' services the world has created (see [`Self::set_created`]).
+    pub fn created(&self) -> usize {
+        self.word(CREATED).load(Ordering::Acquire) as usize
+    }
+
+    /// Supervisor: waits until [`Self::created`] is no longer `seen`, at most `timeout`.
+    pub fn wait_created(&self, seen: usize, timeout: Duration) -> Waited {
+        wait(self.word(CREATED), seen as u32, timeout)
+    }
+
     /// Agent: waits until the generation is no longer `seen`, at most `timeout`.
     pub fn wait_generation(&self, seen: u32, timeout: Duration) -> Waited {
         wait(self.word(GENERATION), seen, timeout)
@@ -283,108 +317,5 @@ fn wait(word: &AtomicU32, seen: u32, timeout: Duration) -> Waited {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::os::unix::fs::PermissionsExt;
-
-    /// A tick-sync file in a directory of its own, removed afterwards.
-    struct Scratch(PathBuf);
-
-    impl Scratch {
-        fn new(tag: &str) -> Self {
-            let dir =
-                std::env::temp_dir().join(format!("swarm-ticksync-{tag}-{}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&dir);
-            std::fs::create_dir_all(&dir).unwrap();
-            Self(dir)
-        }
-        fn file(&self) -> PathBuf {
-            self.0.join("ticksync")
-        }
-    }
-
-    impl Drop for Scratch {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-
-    #[test]
-    fn an_agent_is_caught_up_only_at_the_tick_its_generation_announced() {
-        assert!(caught_up(5, 6), "generation 6 announces tick 5");
-        assert!(
-            !caught_up(4, 6),
-            "an older tick: tick 5 may still be queued"
-        );
-        assert!(!caught_up(6, 6), "a tick newer than the generation read");
-        assert!(caught_up(u64::from(u32::MAX), 0), "the generation wraps");
-        assert!(caught_up(1 << 32, 1), "only the tick's low 32 bits count");
-    }
-
-    #[test]
-    fn only_answers_to_the_awaited_tick_count() {
-        let dir = Scratch::new("count");
-        let world = TickSync::create(&dir.file()).unwrap();
-        let agent = TickSync::open(&dir.file()).unwrap();
-        world.expect(70_000, 2);
-        assert!(
-            !agent.answered(69_999),
-            "a late answer to the previous tick"
-        );
-        assert!(
-            !agent.answered(70_000 + 0x1_0000 - 1),
-            "another tick's low bits"
-        );
-        assert!(agent.answered(70_000));
-        assert_eq!(remaining(world.countdown()), 1);
-        assert_eq!(tick_tag(world.countdown()), 70_000 & 0xffff);
-        world.forget(70_000, 5);
-        assert_eq!(
-            remaining(world.countdown()),
-            0,
-            "forgetting never goes below zero"
-        );
-        assert!(!agent.answered(70_000), "nothing left to count");
-        assert!(
-            std::fs::metadata(dir.file()).unwrap().permissions().mode() & 0o077 == 0,
-            "owner-only"
-        );
-    }
-
-    #[test]
-    fn a_publish_wakes_a_waiting_agent_and_the_last_answer_wakes_the_world() {
-        let dir = Scratch::new("wake");
-        let world = TickSync::create(&dir.file()).unwrap();
-        let file = dir.file();
-        world.expect(0, 1);
-        let seen = world.generation();
-        let agent = std::thread::spawn(move || {
-            let sync = TickSync::open(&file).unwrap();
-            // Waits until the world publishes, then answers; a lost wake-up would show as
-            // a wait that timed out.
-            let mut waits = Vec::new();
-            while sync.generation() == seen {
-                waits.push(sync.wait_generation(seen, Duration::from_secs(30)));
-            }
-            (sync.answered(0), waits)
-        });
-        std::thread::sleep(Duration::from_millis(20));
-        world.publish();
-        let mut waits = Vec::new();
-        while remaining(world.countdown()) != 0 {
-            let word = world.countdown();
-            waits.push(world.wait_countdown(word, Duration::from_secs(30)));
-        }
-        let (counted, agent_waits) = agent.join().unwrap();
-        assert!(counted);
-        assert!(!waits.contains(&Waited::TimedOut), "world: {waits:?}");
-        assert!(
-            !agent_waits.contains(&Waited::TimedOut),
-            "agent: {agent_waits:?}"
-        );
-        assert_eq!(
-            world.wait_countdown(world.countdown(), Duration::from_millis(1)),
-            Waited::TimedOut
-        );
-    }
-}
+#[path = "ticksync_tests.rs"]
+mod tests;
