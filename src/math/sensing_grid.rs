@@ -30,6 +30,11 @@ impl SensingGrid {
         }
     }
 
+    /// Makes the cells `reach` wide, as [`Self::new`] does, keeping the buffer.
+    pub(crate) fn set_reach(&mut self, reach: f64) {
+        self.cell = Self::new(reach).cell;
+    }
+
     fn key(&self, p: Point2<f64>) -> (i64, i64) {
         // `as` saturates: far-away robots share the outermost cells, which only adds
         // candidates.

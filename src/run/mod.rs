@@ -14,6 +14,7 @@ pub mod recorder;
 pub mod recovery_log;
 pub mod report;
 pub mod restart;
+pub(crate) mod separation;
 pub mod sim;
 pub mod stepper;
 pub mod verdict;

@@ -7,6 +7,7 @@ use nalgebra::Point2;
 use serde::Serialize;
 
 use crate::config::model::{Scenario, Task};
+use crate::run::separation::Separation;
 use crate::wire::messages::{point, vector, RobotState, STATUS_ABSENT};
 
 /// How a run ended.
@@ -103,6 +104,8 @@ pub(crate) struct Judge {
     still_for: u64,
     measures: Measures,
     positions: Vec<Point2<f64>>,
+    /// The closest approach's buffers.
+    separation: Separation,
 }
 
 impl Judge {
@@ -124,6 +127,7 @@ impl Judge {
                 ..Measures::default()
             },
             positions: Vec::with_capacity(scn.robots.len()),
+            separation: Separation::default(),
         }
     }
 
@@ -215,14 +219,13 @@ impl Judge {
                         }
                     }
                 }
-                for j in 0..self.positions.len() {
-                    for i in 0..j {
-                        let dist: f64 = (self.positions[i] - self.positions[j]).norm();
-                        self.measures.min_separation = self.measures.min_separation.min(dist);
-                        if dist <= 2.0 * robot_radius && hit.is_none() {
-                            hit = Some(format!("robots {} and {}", self.ids[i], self.ids[j]));
-                        }
-                    }
+                let touching = self.separation.scan(
+                    &self.positions,
+                    &mut self.measures.min_separation,
+                    2.0 * robot_radius,
+                );
+                if let (None, Some((i, j))) = (&hit, touching) {
+                    hit = Some(format!("robots {} and {}", self.ids[i], self.ids[j]));
                 }
                 hit
             }
