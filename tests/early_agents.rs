@@ -1,7 +1,8 @@
 //! Agents started before the world has created their services, through the real `agent`
 //! binary: the supervisor starts them while the world is still creating
 //! (`--await-world-s`, `SWARM_AWAIT_WORLD_S`), so an agent must wait for its services, stop
-//! cleanly when asked to while it waits, and fail at once when told not to wait.
+//! cleanly when asked to while it waits, and fail at once when told not to wait; a
+//! tick-sync file some earlier run left behind fails the run with a clear message.
 
 mod common;
 
@@ -94,5 +95,28 @@ fn a_negative_or_endless_wait_is_refused() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{bad}: {stderr}");
         assert!(stderr.contains("--await-world-s"), "{bad}: {stderr}");
+    }
+}
+
+#[test]
+fn a_tick_sync_file_left_in_the_namespace_fails_the_run_clearly() {
+    // The supervisor opens the tick-sync file as soon as it appears, to start agents while
+    // the world creates: a file some earlier run left there must neither crash it (a short
+    // file mapped would fault) nor start a run.
+    for (len, says) in [
+        (0, "is 0 bytes, not 256"),
+        (256, "world exited before it was ready"),
+    ] {
+        let mut sb = Sandbox::new("early-stale");
+        std::fs::create_dir_all(&sb.root).unwrap();
+        let ns = swarm::transport::namespace::Namespace {
+            prefix: sb.prefix.clone(),
+            root: sb.root.clone(),
+        };
+        std::fs::write(swarm::transport::ticksync::path(&ns), vec![0u8; len]).unwrap();
+        let done = sb.run(&["run", common::config("grid16.toml").to_str().unwrap()]);
+        assert_eq!(done.code, 3, "{len} bytes: {}", done.stderr);
+        assert!(done.stderr.contains(says), "{len} bytes: {}", done.stderr);
+        sb.assert_clean();
     }
 }

@@ -42,6 +42,17 @@ pub enum TickSyncError {
         /// What the OS said.
         source: std::io::Error,
     },
+    /// The file is shorter than a world makes it.
+    #[error(
+        "tick-sync file {} is {len} bytes, not {LEN}: no world of this run made it (left by a killed run? `supervisor clean` removes such files)",
+        path.display()
+    )]
+    Short {
+        /// The file.
+        path: PathBuf,
+        /// Its length.
+        len: u64,
+    },
     /// Mapping it failed.
     #[error("map tick-sync file {}: {source}", path.display())]
     Map {
@@ -118,16 +129,26 @@ impl TickSync {
         Self::map(path, &file)
     }
 
-    /// Opens (agents) the file the world created.
+    /// Opens (agents, supervisor) the file the world created. A file shorter than the
+    /// world makes it is refused, not mapped (touching a mapping past a file's end faults):
+    /// it is not a world's, e.g. one a killed run left half made.
     pub fn open(path: &Path) -> Result<Self, TickSyncError> {
+        let failed = |source| TickSyncError::File {
+            path: path.to_path_buf(),
+            source,
+        };
         let file = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
             .open(path)
-            .map_err(|source| TickSyncError::File {
+            .map_err(failed)?;
+        let len = file.metadata().map_err(failed)?.len();
+        if len < LEN as u64 {
+            return Err(TickSyncError::Short {
                 path: path.to_path_buf(),
-                source,
-            })?;
+                len,
+            });
+        }
         Self::map(path, &file)
     }
 

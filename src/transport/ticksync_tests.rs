@@ -136,3 +136,15 @@ fn the_file_appears_whole_once_and_says_how_many_robots_are_created() {
     assert!(!waits.contains(&Waited::TimedOut), "{waits:?}");
     assert_eq!(supervisor.created(), 3);
 }
+
+#[test]
+fn a_short_file_is_refused_not_mapped() {
+    let dir = Scratch::new("short");
+    std::fs::write(dir.file(), [0u8; 16]).unwrap();
+    match TickSync::open(&dir.file()) {
+        Err(e @ TickSyncError::Short { len: 16, .. }) => {
+            assert!(e.to_string().contains("supervisor clean"), "{e}")
+        }
+        other => panic!("{:?}", other.map(|_| ())),
+    }
+}
