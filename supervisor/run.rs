@@ -4,7 +4,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context, Result};
-use iceoryx2::prelude::*;
 use swarm::config::model::Scenario;
 use swarm::run::recorder::{Recorder, RunFacts};
 use swarm::run::recovery_log::RecoveryLog;
@@ -205,15 +204,17 @@ fn drive(
         opts.pin.then_some(0),
     )?);
     let rate = opts.realtime.map(|(rate, _)| rate);
+    let mut progress = Progress::new(scn, started);
     // On the futex path each agent starts as soon as its robot's services exist, while the
     // world creates the next ones (a 1,024-robot run spends about a second in each phase).
     // Other programs, split runs and the other transports start once the world is done.
     let early =
         scn.hosts.is_none() && opts.transport == Transport::Iceoryx2 && spawner.all_built_in();
     let agents = if early {
-        let progress = WorldProgress::open(&opts.namespace, &mut children[0])?;
+        let world = WorldProgress::open(&opts.namespace, &mut children[0])?;
         let mut gate = |index: usize, children: &mut [RunChild]| -> Result<bool> {
-            progress.wait_for(index + 1, &mut children[0])?;
+            progress.starting(index);
+            world.wait_for(index + 1, &mut children[0])?;
             Ok(true)
         };
         Agents::Started(Supervision::start(
@@ -228,7 +229,7 @@ fn drive(
     } else {
         Agents::Later(spawner)
     };
-    let state_service = wait_for_world(&node, &mut children[0])?;
+    let state_service = crate::world_progress::wait_for_state(&node, &mut children[0])?;
     swarm::ops::owner_only::restrict(&opts.namespace);
     let states = state_service
         .subscriber_builder()
@@ -248,7 +249,10 @@ fn drive(
             spawner,
             started,
             rate,
-            &mut |index, _| Ok(local(index)),
+            &mut |index, _| {
+                progress.starting(index);
+                Ok(local(index))
+            },
             children,
         )?,
     };
@@ -261,7 +265,6 @@ fn drive(
 
     let waitset = waiter::waitset()?;
     let agent_slots = supervision.agent_positions();
-    let mut progress = Progress::new(scn);
     let mut expected_tick = 0u64;
     let mut counts = (0u64, 0u64);
     let mut last_health_check = Instant::now();
@@ -336,6 +339,9 @@ fn drive(
                 break Outcome::Failed { reason };
             }
         }
+        if expected_tick == 0 {
+            progress.connecting();
+        }
         let timeout = if pass == Pass::Idle {
             HEALTH_PERIOD
         } else {
@@ -352,35 +358,6 @@ fn drive(
     followed.agents = supervision.agent_positions();
     followed.recovery = supervision.finish();
     Ok(followed)
-}
-
-/// Waits until the world has created every service (the state service comes last).
-fn wait_for_world(
-    node: &Node<ipc::Service>,
-    world: &mut RunChild,
-) -> Result<swarm::transport::services::StateService> {
-    let start = Instant::now();
-    loop {
-        if let Ok(service) = swarm::transport::services::open_state(node) {
-            return Ok(service);
-        }
-        if let Some(status) = world.exited() {
-            anyhow::bail!(
-                "world exited before it was ready ({status}):\n{}",
-                world.log_tail(20)
-            );
-        }
-        if start.elapsed() > Duration::from_secs(30) {
-            anyhow::bail!(
-                "world did not create its services within 30 s (a root on disk is slow: \
-                 iceoryx2 syncs every service file it writes there; the default root is on \
-                 tmpfs, /dev/shm)"
-            );
-        }
-        if node.wait(Duration::from_millis(2)).is_err() {
-            anyhow::bail!("interrupted while waiting for the world");
-        }
-    }
 }
 
 /// The bridge's `hosts.json` of a split run (written when it stops), if it is there.

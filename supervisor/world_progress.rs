@@ -2,12 +2,15 @@
 //! its own services exist: through the `created` word of the run's tick-sync file
 //! ([`swarm::transport::ticksync`]), which the world creates first and bumps after each
 //! robot. The world's creating and the agents' starting then overlap; without it a
-//! 1,024-robot run spent about a second in each, one after the other.
+//! 1,024-robot run spent about a second in each, one after the other. Also the wait for
+//! the state service, which the world creates last of all.
 
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Result};
+use iceoryx2::prelude::*;
 use swarm::transport::namespace::Namespace;
+use swarm::transport::services::{open_state, StateService};
 use swarm::transport::ticksync::{self, TickSync};
 
 use crate::children::RunChild;
@@ -35,7 +38,7 @@ impl WorldProgress {
                     sync: TickSync::open(&path)?,
                 });
             }
-            alive(world, start, "create its tick-sync file")?;
+            alive(world, start, "create its tick-sync file", "")?;
             std::thread::sleep(Duration::from_micros(500));
         }
     }
@@ -48,14 +51,35 @@ impl WorldProgress {
             if created >= robots {
                 return Ok(());
             }
-            alive(world, start, "create the next robot's services")?;
+            alive(world, start, "create the next robot's services", "")?;
             self.sync.wait_created(created, LOOK);
         }
     }
 }
 
-/// Fails when the world has exited, or has not done `what` within [`PATIENCE`] of `start`.
-fn alive(world: &mut RunChild, start: Instant, what: &str) -> Result<()> {
+/// Waits until the world has created every service (the state service comes last).
+pub fn wait_for_state(node: &Node<ipc::Service>, world: &mut RunChild) -> Result<StateService> {
+    let start = Instant::now();
+    loop {
+        if let Ok(service) = open_state(node) {
+            return Ok(service);
+        }
+        alive(
+            world,
+            start,
+            "create its services",
+            " (a root on disk is slow: iceoryx2 syncs every service file it writes there; \
+             the default root is on tmpfs, /dev/shm)",
+        )?;
+        if node.wait(Duration::from_millis(2)).is_err() {
+            bail!("interrupted while waiting for the world");
+        }
+    }
+}
+
+/// Fails when the world has exited, or has not done `what` within [`PATIENCE`] of `start`
+/// (the message ends with `hint`).
+fn alive(world: &mut RunChild, start: Instant, what: &str, hint: &str) -> Result<()> {
     if let Some(status) = world.exited() {
         bail!(
             "world exited before it was ready ({status}):\n{}",
@@ -63,7 +87,7 @@ fn alive(world: &mut RunChild, start: Instant, what: &str) -> Result<()> {
         );
     }
     if start.elapsed() > PATIENCE {
-        bail!("the world did not {what} within {PATIENCE:?}");
+        bail!("the world did not {what} within {PATIENCE:?}{hint}");
     }
     Ok(())
 }
