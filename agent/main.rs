@@ -60,8 +60,8 @@ struct Args {
     wait: WaitMode,
     /// Seconds to wait for the world's services to appear (the supervisor starts agents
     /// while the world is still creating them); 0 fails at once when they are missing.
-    #[arg(long, default_value_t = 0.0, value_parser = non_negative_seconds)]
-    await_world_s: f64,
+    #[arg(long, default_value = "0", value_parser = seconds)]
+    await_world_s: std::time::Duration,
     /// Wait this many microseconds before answering each observation: a deliberately slow
     /// agent, for tests and demonstrations of the real-time mode.
     #[arg(long, default_value_t = 0)]
@@ -161,7 +161,7 @@ fn run(args: &Args) -> Result<()> {
         transport: args.transport,
         wait: args.wait,
         dt: args.dt,
-        await_world: std::time::Duration::from_secs_f64(args.await_world_s),
+        await_world: args.await_world_s,
     };
     swarm::agent::serve(&options, &mut |obs: &Observation<'_>| {
         if args.delay_us > 0 {
@@ -185,10 +185,10 @@ fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Parses a finite, non-negative number of seconds.
-fn non_negative_seconds(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(s) if (0.0..1e9).contains(&s) => Ok(s),
-        _ => Err(format!("{text:?} is not a number of seconds from 0 up")),
-    }
+/// Parses a number of seconds from 0 up, as `SWARM_AWAIT_WORLD_S` is read.
+fn seconds(text: &str) -> Result<std::time::Duration, String> {
+    text.parse::<f64>()
+        .ok()
+        .and_then(|s| std::time::Duration::try_from_secs_f64(s).ok())
+        .ok_or_else(|| format!("{text:?} is not a number of seconds from 0 up"))
 }

@@ -37,23 +37,30 @@ impl Progress {
     /// Notes that robot `index`'s agent is about to start; prints when a second has passed
     /// since the last line (a thousand agents take seconds to start).
     pub fn starting(&mut self, index: usize) {
-        self.waiting(&format!("started {index} of {} agents", self.robots));
+        if self.due() {
+            self.waiting(&format!("started {index} of {} agents", self.robots));
+        }
     }
 
     /// Notes that no state has come yet; prints when a second has passed since the last
     /// line.
     pub fn connecting(&mut self) {
-        if self.ticking_since.is_none() {
+        if self.ticking_since.is_none() && self.due() {
             self.waiting(&format!("{} agents started, connecting", self.robots));
         }
     }
 
-    /// `what` with the time since the start, at most once a second.
-    fn waiting(&mut self, what: &str) {
+    /// Whether a second has passed since the last line; if so, a line is printed now.
+    fn due(&mut self) -> bool {
         if self.last.elapsed() < Duration::from_secs(1) {
-            return;
+            return false;
         }
         self.last = Instant::now();
+        true
+    }
+
+    /// Prints `what` with the time since the start.
+    fn waiting(&mut self, what: &str) {
         let line = format!("{what} ({:.0} s)", self.started.elapsed().as_secs_f64());
         self.print(&line);
     }
@@ -78,10 +85,9 @@ impl Progress {
                 now
             }
         };
-        if self.last.elapsed() < Duration::from_secs(1) {
+        if !self.due() {
             return;
         }
-        self.last = Instant::now();
         let speed = robots
             .iter()
             .map(|r| vector(r.velocity).norm())

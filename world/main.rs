@@ -20,7 +20,6 @@ use clap::Parser;
 use swarm::config::model::Scenario;
 use swarm::transport::link::{Transport, WaitMode, WorldLink};
 use swarm::transport::namespace::Namespace;
-use swarm::transport::ticksync::{self, TickSync};
 
 /// Command line of the world process.
 #[derive(Debug, Parser)]
@@ -101,20 +100,14 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let mut uds;
     let link: &mut dyn WorldLink<Error = anyhow::Error> = match args.transport {
         Transport::Iceoryx2 | Transport::Iceoryx2Events => {
-            let events = args.transport == Transport::Iceoryx2Events;
-            // The tick-sync file before the robots' services: agents started early wait for
-            // their own services only.
-            let sync = (!events)
-                .then(|| TickSync::create(&ticksync::path(&args.namespace)))
-                .transpose()?;
-            let created = |robots| {
-                if let Some(sync) = &sync {
-                    sync.set_created(robots);
-                }
-            };
-            shm_ports = shm_link::ShmPorts::create(&node, &scn, events, &created)?;
+            shm_ports = shm_link::ShmPorts::create(
+                &node,
+                &scn,
+                args.transport == Transport::Iceoryx2Events,
+                &swarm::transport::ticksync::path(&args.namespace),
+            )?;
             waitset = swarm::transport::waiter::waitset()?;
-            shm = shm_link::ShmLink::new(&shm_ports, &waitset, sync, args.wait)?;
+            shm = shm_link::ShmLink::new(&shm_ports, &waitset, args.wait)?;
             &mut shm
         }
         Transport::Uds => {

@@ -4,6 +4,7 @@
 //! event per agent and one WaitSet.
 
 use std::cell::Cell;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Result};
@@ -46,14 +47,23 @@ pub struct ShmPorts {
     /// The longest observation of the run (robots and obstacles); each sample has room
     /// for it.
     max_entries: usize,
-    /// Event path only: the world's wake event.
-    world_wake: Option<(Listener<ipc::Service>, EventService)>,
+    /// What wakes the world, created before any robot's services.
+    wake: WorldWake,
+}
+
+/// What the world is woken through, as created.
+enum WorldWake {
+    /// The futex path: the run's tick-sync file.
+    Futex(TickSync),
+    /// The event path: the world's wake event, its listener and its service (boxed: the
+    /// ports are large, the tick-sync file a pointer).
+    Events(Box<(Listener<ipc::Service>, EventService)>),
 }
 
 /// How the world is woken.
 enum Wakeup<'a> {
     /// By the last agent to answer, through the countdown word.
-    Futex(TickSync),
+    Futex(&'a TickSync),
     /// By every command's own event.
     Events(Waiter<'a>),
 }
@@ -74,19 +84,19 @@ fn err(what: &str, e: impl std::fmt::Debug) -> anyhow::Error {
 }
 
 impl ShmPorts {
-    /// Creates every agent's services with their final limits, and with `events` the wake
-    /// events of the event path.
+    /// Creates every agent's services with their final limits, and the run's tick-sync
+    /// file `sync` or, with `events`, the wake events of the event path.
     ///
     /// The order lets agents start while the world is still creating (the supervisor starts
-    /// them early): the world's own wake event comes first, and of each robot's services
-    /// its observation service comes last, so an agent that finds its observation service
-    /// finds all it needs ([`swarm::transport::protocol`], "Who creates what"). After each
-    /// robot, `created` is told how many robots' services exist.
+    /// them early): the tick-sync file or the world's own wake event comes first, and of
+    /// each robot's services its observation service comes last, so an agent that finds its
+    /// observation service finds all it needs ([`swarm::transport::protocol`], "Who creates
+    /// what"). After each robot the tick-sync file's `created` word counts it.
     pub fn create(
         node: &Node<ipc::Service>,
         scn: &Scenario,
         events: bool,
-        created: &dyn Fn(usize),
+        sync: &Path,
     ) -> Result<Self> {
         let max_entries = scn.robots.len() + scn.obstacles().len();
         let world_wake = if events {
@@ -95,9 +105,9 @@ impl ShmPorts {
                 .listener_builder()
                 .create()
                 .map_err(|e| err("world wake listener", e))?;
-            Some((listener, service))
+            WorldWake::Events(Box::new((listener, service)))
         } else {
-            None
+            WorldWake::Futex(TickSync::create(sync)?)
         };
         let mut agents = Vec::with_capacity(scn.robots.len());
         for robot in &scn.robots {
@@ -139,31 +149,30 @@ impl ShmPorts {
                 observation_service,
                 command_service,
             });
-            created(agents.len());
+            if let WorldWake::Futex(sync) = &world_wake {
+                sync.set_created(agents.len());
+            }
         }
         Ok(Self {
             max_entries: max_entries.max(1),
             agents,
             ids: scn.robots.iter().map(|r| r.id).collect(),
-            world_wake,
+            wake: world_wake,
         })
     }
 }
 
 impl<'a> ShmLink<'a> {
-    /// The link over `ports`: through the run's tick-sync file `sync` (created by the
-    /// caller before `ports`, so that early agents find it) when `ports` has no wake events,
-    /// else waiting on `waitset`; polling in spin mode.
+    /// The link over `ports`: through the run's tick-sync file when `ports` has one, else
+    /// waiting on `waitset`; polling in spin mode.
     pub fn new(
         ports: &'a ShmPorts,
         waitset: &'a WaitSet<ipc::Service>,
-        sync: Option<TickSync>,
         mode: WaitMode,
     ) -> Result<Self> {
-        let wakeup = match (&ports.world_wake, sync) {
-            (Some((listener, _)), _) => Wakeup::Events(Waiter::new(waitset, &[listener])?),
-            (None, Some(sync)) => Wakeup::Futex(sync),
-            (None, None) => bail!("the futex path needs the run's tick-sync file"),
+        let wakeup = match &ports.wake {
+            WorldWake::Futex(sync) => Wakeup::Futex(sync),
+            WorldWake::Events(events) => Wakeup::Events(Waiter::new(waitset, &[&events.0])?),
         };
         Ok(Self {
             loans: matches!(wakeup, Wakeup::Futex(_))

@@ -149,3 +149,48 @@ pub fn enum_name<T: clap::ValueEnum>(value: T) -> String {
         .map(|v| v.get_name().to_string())
         .unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    fn options() -> AgentOptions {
+        AgentOptions {
+            namespace: Namespace {
+                prefix: "swt_".into(),
+                root: PathBuf::from("/dev/shm/swt"),
+            },
+            id: 7,
+            index: 3,
+            transport: Transport::Iceoryx2,
+            wait: WaitMode::Event,
+            dt: 0.002,
+            await_world: Duration::from_millis(2500),
+        }
+    }
+
+    /// The environment the supervisor writes reads back to the same options; the wait for
+    /// the world is optional and must be a number of seconds from 0 up.
+    #[test]
+    fn the_environment_reads_back_and_a_bad_wait_is_refused() {
+        let mut env: HashMap<&str, String> = options().to_env().into_iter().collect();
+        let read = |env: &HashMap<&str, String>| AgentOptions::from_lookup(|n| env.get(n).cloned());
+        assert_eq!(read(&env).unwrap(), options());
+        env.remove(ENV_AWAIT_WORLD_S);
+        assert_eq!(read(&env).unwrap().await_world, Duration::ZERO);
+        for bad in ["-1", "NaN", "inf", "soon"] {
+            env.insert(ENV_AWAIT_WORLD_S, bad.into());
+            assert!(
+                matches!(
+                    read(&env),
+                    Err(AgentError::BadEnv {
+                        name: ENV_AWAIT_WORLD_S,
+                        ..
+                    })
+                ),
+                "{bad}"
+            );
+        }
+    }
+}
