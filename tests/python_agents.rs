@@ -252,3 +252,35 @@ fn garbage_observations_to_a_python_agent_are_dropped_and_the_run_goes_on() {
     );
     reference.assert_clean();
 }
+
+/// The supervisor's SIGTERM at the end of a run often reaches a Python agent that has just
+/// seen the world go away and is on its way out. That must still be a clean exit (status 0,
+/// stdout flushed), whether the stop comes right after `run` returns or while the
+/// interpreter tears down (CI once saw a Python agent of a converged run "killed by signal
+/// 15"). The fixture plays the world with a socket that takes the hello and goes away.
+#[test]
+fn a_stop_reaching_a_python_agent_on_its_way_out_is_a_clean_exit() {
+    let Some(python) = python() else { return };
+    let sb = Sandbox::new("py-stop-late");
+    std::fs::create_dir_all(&sb.root).unwrap();
+    let fixture =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/stop_after_run.py");
+    let out = std::process::Command::new(python)
+        .arg(fixture)
+        .arg(&sb.root)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{:?}\n{stdout}\n{stderr}",
+        out.status
+    );
+    assert!(
+        stdout.contains("SIGTERM after run: SystemExit(0)"),
+        "{stdout}\n{stderr}"
+    );
+    // The scratch root goes with the sandbox (its socket file stays, as a real agent's does).
+}

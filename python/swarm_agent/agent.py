@@ -1,6 +1,7 @@
 """``run(controller)``: join the run the supervisor started this process for, answer every
 observation with the controller's velocity, and return when the run is over."""
 
+import atexit
 import signal
 import time
 from typing import Callable, Optional, Sequence, Union
@@ -35,14 +36,41 @@ class _Stop:
     def _handle(self, signum, frame) -> None:
         self.requested = True
 
-    def restore(self) -> None:
-        """Puts the previous handlers back."""
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)
+    def finish(self, clean: bool) -> None:
+        """Hands the signals back when ``run`` ends: a handler the program had is put back.
+
+        SIGTERM where the program had none stays handled. A run usually ends because the
+        world went away, and the supervisor's SIGTERM follows a moment later, while this
+        process is on its way out. Python's default for SIGTERM would then turn a clean exit
+        into death by signal (and lose what stdout still buffers). So after a clean end,
+        SIGTERM exits with status 0 (``SystemExit``). After a failure it is ignored, so the
+        failure's own exit status reaches the supervisor. From the interpreter's exit on, it is
+        ignored in either case (:func:`_ignore_stop_while_exiting`).
+        """
+        for sig, previous in self._previous.items():
+            if sig == signal.SIGTERM and previous in (signal.SIG_DFL, None):
+                signal.signal(sig, _exit_on_stop if clean else signal.SIG_IGN)
+            elif previous is not None:
+                signal.signal(sig, previous)
         self._previous.clear()
 
     def __call__(self) -> bool:
         return self.requested
+
+
+def _exit_on_stop(signum, frame) -> None:
+    """SIGTERM after a clean end of ``run``: the supervisor's stop, so exit 0."""
+    raise SystemExit(0)
+
+
+@atexit.register
+def _ignore_stop_while_exiting() -> None:
+    """While the interpreter exits, SIGTERM is ignored instead of handled: Python puts the
+    default action back for signals with Python handlers as it tears down, and a stop in
+    that last moment would still kill a process that is ending anyway. Registered when the
+    module is imported, so it runs after the exit hooks registered later by the program."""
+    if signal.getsignal(signal.SIGTERM) is _exit_on_stop:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def _velocity_function(controller: Controller) -> Callable[[Observation], Sequence[float]]:
@@ -87,7 +115,7 @@ def run(controller: Controller, settings: Optional[Settings] = None) -> int:
     (CLOCK_MONOTONIC, the world's clock) and the world woken after each command.
 
     Returns normally when the process gets SIGTERM or SIGINT, or when the world stops;
-    raises an :class:`~swarm_agent.errors.AgentError` naming what failed otherwise (the
+    a SIGTERM after that exits the program with status 0 (see ``_Stop.finish``); raises an :class:`~swarm_agent.errors.AgentError` naming what failed otherwise (the
     controller's own exception becomes a :class:`ControllerError` naming robot and tick).
     """
     settings = Settings.from_env() if settings is None else settings
@@ -111,13 +139,15 @@ def run(controller: Controller, settings: Optional[Settings] = None) -> int:
 
     stop = _Stop()
     stop.install()
+    clean = False
     try:
         link = open_link(settings)
         try:
             link.serve(answer, stop)
         finally:
             link.close()
+        clean = True
     finally:
-        stop.restore()
+        stop.finish(clean)
     return answered
 
