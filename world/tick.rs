@@ -59,9 +59,9 @@ pub fn lockstep(
             link.send_observation(i, &header, &entries)?;
         }
         link.observations_sent();
-        // Look once per tick (a latch over iceoryx2's uncontended signal lock, no system
-        // call): when every agent answers at once, or none is to be waited for, no wait below
-        // would see the request.
+        // Look once per tick (a flag the signal handler sets, no system call): when every
+        // agent answers at once, or none is to be waited for, no wait below would see the
+        // request.
         if stop() {
             measure.run_ns = now_ns() - first;
             return Ok(());

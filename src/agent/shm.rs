@@ -2,7 +2,6 @@
 //! created and answers each observation, woken through the run's futex words
 //! ([`crate::transport::ticksync`]) or, on the event path, through its wake event.
 
-use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 use crate::agent::await_world::{open_when_created, Opened};
@@ -24,9 +23,6 @@ use iceoryx2::prelude::*;
 
 /// How long a futex wait lasts before the agent looks for a stop request anyway.
 const STOP_CHECK: Duration = Duration::from_millis(100);
-/// How often a ticking agent looks for a stop request, in nanoseconds of its answers'
-/// timestamps (`Command::sent_ns`, which it reads the clock for anyway).
-const STOP_POLL_NS: u64 = 10_000_000;
 
 /// How the agent is woken and wakes the world.
 enum Wakeup {
@@ -54,8 +50,6 @@ pub(crate) struct ShmAgent {
     mode: WaitMode,
     _services: (ObservationService, CommandService),
     robot: u32,
-    /// `sent_ns` of the last command answered (futex path: when to look for a stop).
-    last_answer_ns: Cell<u64>,
 }
 
 type Result<T> = std::result::Result<T, AgentError>;
@@ -160,7 +154,6 @@ impl ShmAgent {
             mode,
             _services: (observation_service, command_service),
             robot: id,
-            last_answer_ns: Cell::new(0),
         }))
     }
 
@@ -193,7 +186,6 @@ impl ShmAgent {
             let entries =
                 &sample.payload()[..(header.entries as usize).min(sample.payload().len())];
             let command = respond(header, entries)?;
-            self.last_answer_ns.set(command.sent_ns);
             match &self.board {
                 // Written before the countdown below: see crate::transport::command_board.
                 Some(board) => board.write(command),
@@ -223,7 +215,7 @@ impl ShmAgent {
         Ok(served)
     }
 
-    /// Whether the process was asked to stop (a latched flag: cheap enough for every pass).
+    /// Whether the process was asked to stop (a flag: cheap enough for every pass).
     fn stopped(&self) -> bool {
         crate::transport::iox::stop_requested()
     }
@@ -263,7 +255,6 @@ impl ShmAgent {
         sync: &TickSync,
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<()> {
-        let mut looked_ns = crate::ops::clock::now_ns();
         loop {
             // Read the generation before looking: a tick published after this read changes
             // it, so the wait below returns at once instead of sleeping through it.
@@ -272,18 +263,11 @@ impl ShmAgent {
             if self.mode == WaitMode::Adaptive && Self::spin_until(|| sync.generation() != seen) {
                 continue;
             }
-            let waited = sync.wait_generation(seen, STOP_CHECK);
-            // A stop request is a latch behind iceoryx2's mutex: look when a wait timed out
-            // (no world ticking) and otherwise every STOP_POLL_NS of answers, not on every
-            // tick; the answers' own timestamps save a clock read per tick.
-            let answered_ns = self.last_answer_ns.get();
-            if waited != ticksync::Waited::Changed
-                || answered_ns.saturating_sub(looked_ns) >= STOP_POLL_NS
-            {
-                if self.stopped() {
-                    return Ok(());
-                }
-                looked_ns = answered_ns.max(looked_ns);
+            sync.wait_generation(seen, STOP_CHECK);
+            // A flag set by the signal handler (crate::ops::signals::chain): one load, looked
+            // at on every pass.
+            if self.stopped() {
+                return Ok(());
             }
         }
     }

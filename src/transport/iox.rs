@@ -110,8 +110,14 @@ pub fn node(ns: &Namespace, name: &str) -> Result<Node<ipc::Service>, NodeError>
             source,
         })?;
     // iceoryx2 installs its SIGINT/SIGTERM handlers on the first wait: do it now, so that a
-    // signal during setup is a termination request and not the default kill.
-    let _ = node.wait(Duration::ZERO);
+    // signal during setup is a termination request and not the default kill. Then put the
+    // cheap flag in front of them (crate::ops::signals::chain). A request that came before
+    // the wait, or between it and the chain, is in iceoryx2's record: latch it.
+    if node.wait(Duration::ZERO).is_err() {
+        STOP_REQUESTED.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+    crate::ops::signals::chain();
+    ask_iceoryx2();
     Ok(node)
 }
 
@@ -161,17 +167,24 @@ pub fn remove_half_created(files: &[PathBuf]) -> Vec<PathBuf> {
 
 static STOP_REQUESTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// Whether this process was asked to stop (SIGINT or SIGTERM, caught by iceoryx2's signal
-/// handler, which [`node`] installs). iceoryx2 hands a caught signal out once; this latch
-/// keeps the answer, so every later caller sees it too.
+/// Whether this process was asked to stop (SIGINT or SIGTERM). Once [`node`] has put the
+/// flag of [`crate::ops::signals::chain`] in front of iceoryx2's handlers, two atomic loads:
+/// cheap enough for every tick. Before that (no node yet), iceoryx2's own record, behind its
+/// global signal mutex; iceoryx2 hands a caught signal out once, so a latch keeps the answer
+/// for every later caller.
 pub fn stop_requested() -> bool {
     use std::sync::atomic::Ordering;
-    if STOP_REQUESTED.load(Ordering::Relaxed) {
+    if STOP_REQUESTED.load(Ordering::Relaxed) || crate::ops::signals::stop_requested() {
         return true;
     }
+    !crate::ops::signals::chained() && ask_iceoryx2()
+}
+
+/// iceoryx2's record of a termination request, latched.
+fn ask_iceoryx2() -> bool {
     let asked = iceoryx2_bb_posix::signal::SignalHandler::termination_requested();
     if asked {
-        STOP_REQUESTED.store(true, Ordering::Relaxed);
+        STOP_REQUESTED.store(true, std::sync::atomic::Ordering::Relaxed);
     }
     asked
 }
