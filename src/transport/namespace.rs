@@ -8,6 +8,13 @@ use iceoryx2::prelude::*;
 /// Longest root + prefix: a listener's socket path adds ~35 bytes and must stay under 108.
 pub const MAX_NAMESPACE_LEN: usize = 60;
 
+/// How many connections of departed publishers a subscriber keeps until it has read what
+/// they left (iceoryx2's default is 128). Every service of a run has one publisher at a time
+/// (a restarted agent's comes after its predecessor's was removed), so a few suffice. Each
+/// slot is set up when the subscriber is created: at 128 that was a quarter of the world's
+/// CPU while it created 1,024 robots' ports (BENCHMARKS.md, 2026-12-21, fifth session).
+pub const EXPIRED_CONNECTIONS: usize = 8;
+
 /// Why a [`Namespace`] cannot be turned into an iceoryx2 config: every process of the run
 /// needs that config, so this is the first thing a bad `--iox-prefix`/`--iox-root` fails on.
 #[derive(Debug, thiserror::Error)]
@@ -113,6 +120,9 @@ impl Namespace {
         cfg.global.node.cleanup_dead_nodes_on_creation = false;
         cfg.global.node.cleanup_dead_nodes_on_destruction = false;
         cfg.global.service.cleanup_dead_nodes_on_open = false;
+        cfg.defaults
+            .publish_subscribe
+            .subscriber_expired_connection_buffer = EXPIRED_CONNECTIONS;
         Ok(cfg)
     }
 
