@@ -237,11 +237,9 @@ impl ShmAgent {
         &self,
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<()> {
-        let mut spins = 0u32;
         loop {
             if self.answer_all(respond)? == 0 {
-                spins = spins.wrapping_add(1);
-                if spins.is_multiple_of(4096) && self.stopped() {
+                if self.stopped() {
                     return Ok(());
                 }
                 std::hint::spin_loop();

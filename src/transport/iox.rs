@@ -168,8 +168,8 @@ pub fn remove_half_created(files: &[PathBuf]) -> Vec<PathBuf> {
 static STOP_REQUESTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Whether this process was asked to stop (SIGINT or SIGTERM). Once [`node`] has put the
-/// flag of [`crate::ops::signals::chain`] in front of iceoryx2's handlers, two atomic loads:
-/// cheap enough for every tick. Before that (no node yet), iceoryx2's own record, behind its
+/// flag of [`crate::ops::signals::chain`] in front of iceoryx2's handlers, three atomic
+/// loads: cheap enough for every tick. Before that (no node yet), iceoryx2's own record, behind its
 /// global signal mutex; iceoryx2 hands a caught signal out once, so a latch keeps the answer
 /// for every later caller.
 pub fn stop_requested() -> bool {
