@@ -157,6 +157,12 @@ impl RunChild {
         self.status
     }
 
+    /// Whether the child has already been reaped (by any check that asked [`Self::exited`]):
+    /// [`any_exited`] no longer reports it then.
+    pub fn reaped(&self) -> bool {
+        self.status.is_some()
+    }
+
     /// CPU time and peak memory, once the process has been reaped.
     pub fn usage(&self) -> Option<Usage> {
         self.usage

@@ -208,8 +208,9 @@ impl<'a> Supervision<'a> {
         Ok(None)
     }
 
-    /// Notices agents that exited (looked for only when `exits` says a child did) and
-    /// restarts those whose backoff is over. Returns a reason when the run must end.
+    /// Notices agents that exited (looked for when `exits` says a child did, or when another
+    /// check, such as the hang check, already reaped it: `exits` misses those) and restarts
+    /// those whose backoff is over. Returns a reason when the run must end.
     pub fn poll(&mut self, children: &mut [RunChild], exits: bool) -> Result<Option<String>> {
         let now = Instant::now();
         for i in 0..self.watches.len() {
@@ -218,7 +219,7 @@ impl<'a> Supervision<'a> {
             };
             let agent = &mut children[c];
             match self.watches[i].slot {
-                Slot::Running { .. } if exits => {
+                Slot::Running { .. } if exits || agent.reaped() => {
                     if let Some(status) = agent.exited() {
                         let cause = agent.exit_cause(status);
                         if let Some(reason) = self.down(i, cause, "exit", !status.success(), now)? {
