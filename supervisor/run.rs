@@ -150,9 +150,6 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     Ok((report, cost))
 }
 
-/// How often the run's files are made owner-only again while it goes.
-const RESTRICT_PERIOD: Duration = Duration::from_millis(500);
-
 /// States taken in one pass before the health check runs again.
 const STATE_BATCH: usize = 256;
 
@@ -268,7 +265,7 @@ fn drive(
     let mut expected_tick = 0u64;
     let mut counts = (0u64, 0u64);
     let mut last_health_check = Instant::now();
-    let mut last_restrict = Instant::now() - RESTRICT_PERIOD;
+    let mut restricting = swarm::ops::owner_only::RestrictPacing::default();
     let mut followed = Followed {
         outcome: Outcome::Interrupted,
         recorder,
@@ -286,10 +283,13 @@ fn drive(
         let mut ended = None;
         let pass = waiter.settle(|_| -> Result<Pass> {
             let mut got = 0;
-            // A bounded batch: a world that publishes as fast as the supervisor reads (robots
-            // absent, nothing to wait for) would otherwise keep this loop busy for the rest
-            // of the run, and no restart or hang check would ever run (seen under load).
-            while got < STATE_BATCH {
+            // A bounded batch, in states and in time: a world that publishes as fast as the
+            // supervisor reads (robots absent, nothing to wait for), or states that take long
+            // to record (a large swarm), would otherwise keep this loop busy for the rest of
+            // the run, and no restart or hang check would ever run (seen under load, and in
+            // every 1,024-robot run before the scene was written as text).
+            let batch_until = Instant::now() + HEALTH_PERIOD;
+            while got < STATE_BATCH && (got == 0 || Instant::now() < batch_until) {
                 let Some(sample) = states
                     .receive()
                     .map_err(|e| anyhow!("receive state: {e:?}"))?
@@ -324,10 +324,10 @@ fn drive(
         if let Some(outcome) = ended {
             break outcome;
         }
-        if expected_tick > 0 && last_restrict.elapsed() >= RESTRICT_PERIOD {
+        if expected_tick > 0 && restricting.due(Instant::now(), supervision.restarts_started()) {
             // New agents' and restarted agents' files, owner-only too.
-            swarm::ops::owner_only::restrict(&opts.namespace);
-            last_restrict = Instant::now();
+            let changed = swarm::ops::owner_only::restrict(&opts.namespace);
+            restricting.walked(Instant::now(), changed);
         }
         if last_health_check.elapsed() >= HEALTH_PERIOD {
             last_health_check = Instant::now();

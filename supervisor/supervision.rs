@@ -73,6 +73,7 @@ pub struct Supervision<'a> {
     restarts: Vec<RestartRecord>,
     newest_tick: u64,
     hang_ticks: u64,
+    restarts_started: u64,
 }
 
 impl<'a> Supervision<'a> {
@@ -143,6 +144,7 @@ impl<'a> Supervision<'a> {
             restarts: Vec::new(),
             newest_tick: 0,
             hang_ticks,
+            restarts_started: 0,
         })
     }
 
@@ -232,6 +234,7 @@ impl<'a> Supervision<'a> {
                     let watch = &mut self.watches[i];
                     watch.generation += 1;
                     *agent = self.spawner.spawn(i, watch.generation)?;
+                    self.restarts_started += 1;
                     watch.slot = Slot::Running {
                         since: Instant::now(),
                     };
@@ -365,6 +368,11 @@ impl<'a> Supervision<'a> {
     /// Where each robot's agent is in the run's children (robot order; `None`: remote).
     pub fn agent_positions(&self) -> Vec<Option<usize>> {
         self.watches.iter().map(|w| w.child).collect()
+    }
+
+    /// Agents restarted so far in the run (each restart makes new files).
+    pub fn restarts_started(&self) -> u64 {
+        self.restarts_started
     }
 
     /// Restarts per robot so far, in robot order.

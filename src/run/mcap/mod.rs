@@ -19,6 +19,7 @@
 mod observations;
 mod read;
 mod scene;
+mod scene_text;
 pub(crate) mod schemas;
 
 use std::collections::BTreeMap;
@@ -84,7 +85,9 @@ pub struct McapLog {
     live: Option<std::sync::Arc<crate::run::live::LiveServer>>,
     /// The static scenario entity, sent to the live view with every drawn tick (a client
     /// may join at any time).
-    scenario: serde_json::Value,
+    scenario: String,
+    /// The text of the drawn tick's messages, reused.
+    text: String,
 }
 
 /// Simulated time in nanoseconds, as MCAP log times.
@@ -155,15 +158,17 @@ impl McapLog {
             last_drawn: None,
             buf: Vec::new(),
             live: None,
-            scenario: serde_json::Value::Null,
+            scenario: String::new(),
+            text: String::new(),
         };
         me.json(
             me.channels.config,
             0.0,
             &json!({"text": config_text, "name": scn.name}),
         )?;
-        me.scenario = scene::static_entity(scn, &me.style);
-        let scenario = json!({"deletions": [], "entities": [me.scenario]});
+        let entity = scene::static_entity(scn, &me.style);
+        me.scenario = entity.to_string();
+        let scenario = json!({"deletions": [], "entities": [entity]});
         me.json(me.channels.scene, 0.0, &scenario)?;
         Ok(me)
     }
@@ -228,19 +233,26 @@ impl McapLog {
 
     fn draw(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
         let seconds = tick as f64 * self.scn.dt;
-        let entity = scene::robots_entity(&self.scn, &self.style, seconds, robots);
-        if self.live.is_some() {
-            let both = json!({"deletions": [], "entities": [self.scenario, entity]});
-            self.to_live("/scene", seconds, &both);
+        let mut text = std::mem::take(&mut self.text);
+        let (scn, style) = (&self.scn, &self.style);
+        if let Some(live) = &self.live {
+            text.clear();
+            let scenario = Some(self.scenario.as_str());
+            scene_text::robots_update(&mut text, scenario, scn, style, seconds, robots);
+            live.publish("/scene", nanos(seconds), text.as_bytes());
         }
-        self.json(
-            self.channels.scene,
-            seconds,
-            &json!({"deletions": [], "entities": [entity]}),
-        )?;
-        let poses = scene::poses(seconds, robots);
-        self.to_live("/poses", seconds, &poses);
-        self.json(self.channels.poses, seconds, &poses)?;
+        text.clear();
+        scene_text::robots_update(&mut text, None, scn, style, seconds, robots);
+        let written = self.write(self.channels.scene, seconds, text.as_bytes());
+        text.clear();
+        scene_text::poses(&mut text, seconds, robots);
+        if let Some(live) = &self.live {
+            live.publish("/poses", nanos(seconds), text.as_bytes());
+        }
+        let written =
+            written.and_then(|()| self.write(self.channels.poses, seconds, text.as_bytes()));
+        self.text = text;
+        written?;
         self.last_drawn = Some(tick);
         Ok(())
     }

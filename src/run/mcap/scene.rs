@@ -5,8 +5,9 @@
 
 use serde_json::{json, Value};
 
-use crate::config::model::{Scenario, Task};
-use crate::wire::messages::RobotState;
+use crate::config::model::Scenario;
+#[cfg(test)]
+use crate::{config::model::Task, wire::messages::RobotState};
 
 /// The frame every entity is drawn in.
 pub(crate) const FRAME: &str = "world";
@@ -54,11 +55,11 @@ fn entity(id: &str, seconds: f64, parts: Value) -> Value {
 /// How the scene is drawn: sizes derived once from the scenario.
 pub(crate) struct SceneStyle {
     /// Drawn body radius (the navigation robot is a point: drawn at 1 % of the scene).
-    body: f64,
+    pub(crate) body: f64,
     /// Radius at which two robots' centres sense each other (or a point robot senses).
-    sensing: f64,
+    pub(crate) sensing: f64,
     /// Seconds of motion an arrow shows (capped at a tenth of the scene).
-    extent: f64,
+    pub(crate) extent: f64,
 }
 
 impl SceneStyle {
@@ -131,7 +132,10 @@ pub(crate) fn static_entity(scn: &Scenario, style: &SceneStyle) -> Value {
     )
 }
 
-/// The robots at one tick: bodies, sensing discs, velocity arrows, ids, and the edges.
+/// The robots at one tick: bodies, sensing discs, velocity arrows, ids, and the edges. The
+/// run writes this text directly ([`super::scene_text`]); this value tree is what the text
+/// must parse to.
+#[cfg(test)]
 pub(crate) fn robots_entity(
     scn: &Scenario,
     style: &SceneStyle,
@@ -193,7 +197,9 @@ pub(crate) fn robots_entity(
     )
 }
 
-/// Every robot's pose at one tick (`foxglove.PosesInFrame`), heading along its velocity.
+/// Every robot's pose at one tick (`foxglove.PosesInFrame`), heading along its velocity
+/// (the value [`super::scene_text::poses`] writes as text).
+#[cfg(test)]
 pub(crate) fn poses(seconds: f64, robots: &[RobotState]) -> Value {
     let poses: Vec<Value> = robots
         .iter()
