@@ -73,7 +73,6 @@ pub struct Supervision<'a> {
     restarts: Vec<RestartRecord>,
     newest_tick: u64,
     hang_ticks: u64,
-    restarts_started: u64,
 }
 
 impl<'a> Supervision<'a> {
@@ -144,7 +143,6 @@ impl<'a> Supervision<'a> {
             restarts: Vec::new(),
             newest_tick: 0,
             hang_ticks,
-            restarts_started: 0,
         })
     }
 
@@ -234,7 +232,6 @@ impl<'a> Supervision<'a> {
                     let watch = &mut self.watches[i];
                     watch.generation += 1;
                     *agent = self.spawner.spawn(i, watch.generation)?;
-                    self.restarts_started += 1;
                     watch.slot = Slot::Running {
                         since: Instant::now(),
                     };
@@ -372,7 +369,7 @@ impl<'a> Supervision<'a> {
 
     /// Agents restarted so far in the run (each restart makes new files).
     pub fn restarts_started(&self) -> u64 {
-        self.restarts_started
+        self.watches.iter().map(|w| u64::from(w.generation)).sum()
     }
 
     /// Restarts per robot so far, in robot order.

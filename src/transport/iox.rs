@@ -169,9 +169,9 @@ static STOP_REQUESTED: std::sync::atomic::AtomicBool = std::sync::atomic::Atomic
 
 /// Whether this process was asked to stop (SIGINT or SIGTERM). Once [`node`] has put the
 /// flag of [`crate::ops::signals::chain`] in front of iceoryx2's handlers, three atomic
-/// loads: cheap enough for every tick. Before that (no node yet), iceoryx2's own record, behind its
-/// global signal mutex; iceoryx2 hands a caught signal out once, so a latch keeps the answer
-/// for every later caller.
+/// loads: cheap enough for every tick. Before that (no node yet), iceoryx2's own record,
+/// behind its global signal mutex; iceoryx2 hands a caught signal out once, so a latch keeps
+/// the answer for every later caller.
 pub fn stop_requested() -> bool {
     use std::sync::atomic::Ordering;
     if STOP_REQUESTED.load(Ordering::Relaxed) || crate::ops::signals::stop_requested() {

@@ -88,6 +88,8 @@ pub struct McapLog {
     scenario: String,
     /// The text of the drawn tick's messages, reused.
     text: String,
+    /// The live view's scene of the drawn tick (the scenario, then the robots), reused.
+    live_text: String,
 }
 
 /// Simulated time in nanoseconds, as MCAP log times.
@@ -160,6 +162,7 @@ impl McapLog {
             live: None,
             scenario: String::new(),
             text: String::new(),
+            live_text: String::new(),
         };
         me.json(
             me.channels.config,
@@ -234,15 +237,14 @@ impl McapLog {
     fn draw(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
         let seconds = tick as f64 * self.scn.dt;
         let mut text = std::mem::take(&mut self.text);
-        let (scn, style) = (&self.scn, &self.style);
-        if let Some(live) = &self.live {
-            text.clear();
-            let scenario = Some(self.scenario.as_str());
-            scene_text::robots_update(&mut text, scenario, scn, style, seconds, robots);
-            live.publish("/scene", nanos(seconds), text.as_bytes());
-        }
         text.clear();
-        scene_text::robots_update(&mut text, None, scn, style, seconds, robots);
+        scene_text::robots_update(&mut text, &self.scn, &self.style, seconds, robots);
+        if let Some(live) = &self.live {
+            let mut both = std::mem::take(&mut self.live_text);
+            scene_text::with_first_entity(&mut both, &self.scenario, &text);
+            live.publish("/scene", nanos(seconds), both.as_bytes());
+            self.live_text = both;
+        }
         let written = self.write(self.channels.scene, seconds, text.as_bytes());
         text.clear();
         scene_text::poses(&mut text, seconds, robots);

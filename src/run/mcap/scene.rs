@@ -14,9 +14,16 @@ pub(crate) const FRAME: &str = "world";
 
 /// A `foxglove.Time` (or `Duration`) of `seconds` simulated time.
 pub(crate) fn time(seconds: f64) -> Value {
+    let (sec, nsec) = time_parts(seconds);
+    json!({"sec": sec, "nsec": nsec})
+}
+
+/// The whole seconds and nanoseconds of a `foxglove.Time` of `seconds` (none before 0).
+pub(crate) fn time_parts(seconds: f64) -> (u64, u64) {
     let seconds = seconds.max(0.0);
     let sec = seconds.floor();
-    json!({"sec": sec as u64, "nsec": ((seconds - sec) * 1e9).round().min(999_999_999.0) as u64})
+    let nsec = ((seconds - sec) * 1e9).round().min(999_999_999.0);
+    (sec as u64, nsec as u64)
 }
 
 fn color(r: f64, g: f64, b: f64, a: f64) -> Value {

@@ -13,7 +13,7 @@
 use std::fmt::Write as _;
 
 use crate::config::model::{Scenario, Task};
-use crate::run::mcap::scene::{SceneStyle, FRAME};
+use crate::run::mcap::scene::{time_parts, SceneStyle, FRAME};
 use crate::wire::messages::RobotState;
 
 /// Appends a number as `serde_json` writes an `f64`.
@@ -27,10 +27,8 @@ fn num(out: &mut String, x: f64) {
 
 /// Appends a `foxglove.Time` of `seconds` (as [`super::scene::time`]).
 pub(crate) fn time(out: &mut String, seconds: f64) {
-    let seconds = seconds.max(0.0);
-    let sec = seconds.floor();
-    let nsec = ((seconds - sec) * 1e9).round().min(999_999_999.0) as u64;
-    let _ = write!(out, r#"{{"sec":{},"nsec":{nsec}}}"#, sec as u64);
+    let (sec, nsec) = time_parts(seconds);
+    let _ = write!(out, r#"{{"sec":{sec},"nsec":{nsec}}}"#);
 }
 
 fn color(out: &mut String, [r, g, b, a]: [f64; 4]) {
@@ -178,23 +176,34 @@ pub(crate) fn robots_entity(
     out.push_str("]}");
 }
 
-/// Appends one tick's `foxglove.SceneUpdate`: no deletions, the entities `before` (JSON
-/// text, e.g. the static scenario for the live view) and then the robots' entity.
+/// How every update of [`robots_update`] begins, up to its first entity.
+const UPDATE_HEAD: &str = r#"{"deletions":[],"entities":["#;
+
+/// Appends one tick's `foxglove.SceneUpdate`: no deletions, the robots' entity.
 pub(crate) fn robots_update(
     out: &mut String,
-    before: Option<&str>,
     scn: &Scenario,
     style: &SceneStyle,
     seconds: f64,
     robots: &[RobotState],
 ) {
-    out.push_str(r#"{"deletions":[],"entities":["#);
-    if let Some(before) = before {
-        out.push_str(before);
-        out.push(',');
-    }
+    out.push_str(UPDATE_HEAD);
     robots_entity(out, scn, style, seconds, robots);
     out.push_str("]}");
+}
+
+/// Writes into `out` the update `update` (made by [`robots_update`]) with the entity `first`
+/// (JSON text: the static scenario, for the live view) in front of its own, copied rather
+/// than drawn again.
+pub(crate) fn with_first_entity(out: &mut String, first: &str, update: &str) {
+    let rest = update
+        .strip_prefix(UPDATE_HEAD)
+        .expect("an update of robots_update");
+    out.clear();
+    out.push_str(UPDATE_HEAD);
+    out.push_str(first);
+    out.push(',');
+    out.push_str(rest);
 }
 
 /// Appends every robot's pose at one tick (`foxglove.PosesInFrame`), heading along its

@@ -86,14 +86,13 @@ fn the_text_is_the_value_tree_written_out() {
             let entity = scene::robots_entity(&scn, &style, seconds, &robots);
 
             let mut text = String::new();
-            robots_update(&mut text, None, &scn, &style, seconds, &robots);
+            robots_update(&mut text, &scn, &style, seconds, &robots);
             let want = json!({"deletions": [], "entities": [entity]});
             assert_text_is(&text, &want, &format!("{name} at {seconds} s"));
 
             let scenario = scene::static_entity(&scn, &style);
-            let mut live = String::new();
-            let before = scenario.to_string();
-            robots_update(&mut live, Some(&before), &scn, &style, seconds, &robots);
+            let mut live = String::from("left from the tick before");
+            with_first_entity(&mut live, &scenario.to_string(), &text);
             let want = json!({"deletions": [], "entities": [scenario, entity]});
             assert_text_is(&live, &want, &format!("{name} at {seconds} s, live"));
 
@@ -114,7 +113,7 @@ fn an_empty_swarm_and_a_still_one_are_valid_json() {
         s.velocity = [0.0, 0.0];
     }
     let mut text = String::new();
-    robots_update(&mut text, None, &scn, &style, 1.0, &still);
+    robots_update(&mut text, &scn, &style, 1.0, &still);
     let value = parse(&text);
     assert_eq!(value["entities"][0]["arrows"], json!([]), "{text}");
     assert_eq!(
