@@ -13,7 +13,7 @@ use swarm::transport::namespace::Namespace;
 use crate::bench_hosts::{self, BenchTransport};
 pub use crate::bench_machine::Machine;
 use crate::bench_output;
-use crate::bench_workload::{payload_workload, workload};
+use crate::bench_workload::workload;
 use crate::run::{run_costed, RunOptions};
 
 /// What the user asked for.
@@ -142,52 +142,37 @@ pub(crate) fn derived(opts: &BenchOptions, k: usize) -> Namespace {
     }
 }
 
-/// Lockstep with one agent and observations of each payload size, both transports, spinning
-/// (pinned) where two cores are free, else blocking.
-fn payload_sweep(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> Result<()> {
-    let wait = if machine.cores >= 2 {
-        WaitMode::Spin
-    } else {
-        WaitMode::Event
-    };
-    for &k in &opts.payloads {
-        let config = opts.out.join("configs").join(format!("payload-{k}.toml"));
-        std::fs::write(&config, payload_workload(k, opts.ticks))?;
-        let scn = Scenario::load(&config)?;
-        for &transport in opts
-            .transports
-            .iter()
-            .filter(|&&t| !matches!(t, BenchTransport::Zenoh | BenchTransport::Limit))
-        {
-            eprintln!(
-                "  {} payload {k} entries, {} ticks…",
-                name(transport, wait),
-                opts.ticks
-            );
-            let namespace = derived(opts, rows.len());
-            let mut row = case(
-                &scn,
-                &config,
-                1,
-                (transport, wait, None, false),
-                namespace,
-                opts,
-                machine,
-            )?;
-            row.payload_entries = k;
-            row.payload_bytes = std::mem::size_of::<swarm::wire::messages::ObservationHeader>()
-                + k * std::mem::size_of::<swarm::wire::messages::Neighbour>();
-            rows.push(row);
-        }
-    }
-    Ok(())
-}
-
-/// Runs every case, writes bench.json, bench.csv and the plots, prints the table.
+/// Runs every case, writes bench.json, bench.csv and the plots, prints the table. SIGINT or
+/// SIGTERM ends the bench after the running case (which is not counted): the rows measured
+/// before it are written all the same, and the error says so.
 pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
+    crate::bench_stop::watch();
     let machine = Machine::read();
     std::fs::create_dir_all(opts.out.join("configs"))?;
     let mut rows = Vec::new();
+    let measured = measure(opts, &machine, &mut rows);
+    if let Err(e) = measured {
+        if !e.is::<crate::bench_stop::Interrupted>() {
+            return Err(e);
+        }
+        if rows.is_empty() {
+            return Err(e.context("no case finished"));
+        }
+        publish(opts, &machine, &mut rows)?;
+        let done = format!(
+            "{} case{} measured, written to {}",
+            rows.len(),
+            if rows.len() == 1 { "" } else { "s" },
+            opts.out.join("bench.json").display()
+        );
+        return Err(e.context(done));
+    }
+    publish(opts, &machine, &mut rows)?;
+    Ok(rows)
+}
+
+/// Every case the options ask for, in order, appended to `rows`.
+fn measure(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> Result<()> {
     let rounds = opts.repeat.max(1);
     for round in 0..rounds {
         if rounds > 1 {
@@ -199,19 +184,24 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
             this.out = opts.out.join(format!("round{}", round + 1));
         }
         let first = rows.len();
-        scaling_round(&this, &opts.out.join("configs"), &machine, &mut rows)?;
+        let done = scaling_round(&this, &opts.out.join("configs"), machine, rows);
         rows[first..].iter_mut().for_each(|r| r.repeat = round);
+        done?;
     }
-    payload_sweep(opts, &machine, &mut rows)?;
-    crate::bench_python::cases(opts, &machine, &mut rows)?;
-    crate::bench_record::recording_cost(opts, &machine, &mut rows)?;
-    crate::bench_floor::fractions(&mut rows);
+    crate::bench_payload::payload_sweep(opts, machine, rows)?;
+    crate::bench_python::cases(opts, machine, rows)?;
+    crate::bench_record::recording_cost(opts, machine, rows)
+}
+
+/// Writes bench.json, bench.csv and the plots of `rows` and prints their table.
+fn publish(opts: &BenchOptions, machine: &Machine, rows: &mut [BenchRow]) -> Result<()> {
+    crate::bench_floor::fractions(rows);
     write_json(&opts.out.join("bench.json"), &rows)?;
-    bench_output::write_csv(&opts.out.join("bench.csv"), &rows)?;
-    bench_output::plots(&opts.out, &rows)?;
-    bench_output::print_table(&rows, &machine);
-    crate::bench_medians::print(&rows);
-    Ok(rows)
+    bench_output::write_csv(&opts.out.join("bench.csv"), rows)?;
+    bench_output::plots(&opts.out, rows)?;
+    bench_output::print_table(rows, machine);
+    crate::bench_medians::print(rows);
+    Ok(())
 }
 
 /// One round of the scaling cases (every agent count, transport and wait mode, lockstep
@@ -299,6 +289,7 @@ pub(crate) fn case(
     opts: &BenchOptions,
     machine: &Machine,
 ) -> Result<BenchRow> {
+    crate::bench_stop::check()?;
     let stem = config
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -334,6 +325,7 @@ pub(crate) fn case(
         _ => None,
     };
     let (report, cost) = run_costed(scn, &run_opts)?;
+    crate::bench_stop::check_case(&report.outcome)?;
     let text = std::fs::read_to_string(&measure)
         .with_context(|| format!("the world wrote no measurements ({})", report.summary))?;
     let m: serde_json::Value = serde_json::from_str(&text)?;

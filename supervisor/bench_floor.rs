@@ -15,6 +15,7 @@ use crate::children::sibling_binary;
 /// `namespace` (in its root, which is removed afterwards; named as the namespace's own, so
 /// that `supervisor clean` removes it after a killed bench) and turns its line into a row.
 pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> Result<BenchRow> {
+    crate::bench_stop::check()?;
     let dir = &namespace.root;
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
     let output = Command::new(sibling_binary("floor")?)
@@ -30,6 +31,8 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
         .output()
         .context("run the floor benchmark");
     let _ = std::fs::remove_dir_all(dir);
+    // Ctrl-C reaches the floor's processes too: that is the interruption, not a failure.
+    crate::bench_stop::check()?;
     let output = output?;
     if !output.status.success() {
         bail!(

@@ -12,8 +12,10 @@ mod bench_hosts;
 mod bench_machine;
 mod bench_medians;
 mod bench_output;
+mod bench_payload;
 mod bench_python;
 mod bench_record;
+mod bench_stop;
 mod bench_workload;
 mod bridge;
 #[cfg(feature = "zenoh")]

@@ -1,7 +1,8 @@
 //! A benchmark SIGKILLed while it measures the floor leaves only what `supervisor clean`
 //! removes: the floor's tick-sync file is named as a file of the case's namespace. (It was
 //! named `floor-ticksync`, which `clean` refused as not the namespace's own, so the root
-//! stayed behind for good.)
+//! stayed behind for good.) A benchmark sent SIGTERM stops as a whole, keeping the cases it
+//! finished. (It ended only the running case and went on with the next.)
 
 mod common;
 
@@ -53,7 +54,9 @@ fn a_bench_killed_during_the_floor_leaves_only_what_clean_removes() {
         std::thread::sleep(Duration::from_millis(20));
     };
     // Everything of the bench dies at once: the supervisor, the floor's leader and its
-    // followers, none of which gets to remove anything.
+    // followers, none of which gets to remove anything. The supervisor is stopped first:
+    // it would otherwise see the floor die and remove the case's root before its own kill.
+    sb.child().signal(libc::SIGSTOP);
     let pid = sb.child().pid();
     let mut procs: Vec<(i32, String, Stat)> = Vec::new();
     collect_descendants(pid, &mut procs);
@@ -95,5 +98,64 @@ fn a_bench_killed_during_the_floor_leaves_only_what_clean_removes() {
         "clean removed the floor's namespace:\n{}",
         done.stdout
     );
+    sb.assert_clean();
+}
+
+#[test]
+fn a_bench_sent_sigterm_stops_after_its_running_case_and_keeps_the_finished_ones() {
+    let mut sb = Sandbox::new("bench-stopped");
+    let out = sb.out.to_str().unwrap().to_string();
+    // A floor case, then an iceoryx2 case (seconds long: the signal comes within
+    // milliseconds of its agents' start), then a Unix-socket case that must never start.
+    sb.spawn(&[
+        "bench",
+        "--agents",
+        "2",
+        "--ticks",
+        "100000",
+        "--transport",
+        "limit,iceoryx2,uds",
+        "--no-realtime",
+        "--no-payload",
+        "--out",
+        &out,
+    ]);
+    let pid = sb.child().pid();
+    let start = Instant::now();
+    let iceoryx2_case = sb.out.join("cases").join("iceoryx2-event-ring-2");
+    loop {
+        let mut procs = Vec::new();
+        collect_descendants(pid, &mut procs);
+        if iceoryx2_case.exists() && procs.iter().any(|p| p.1 == "agent") {
+            break;
+        }
+        assert!(
+            sb.child().running() && start.elapsed() < Duration::from_secs(60),
+            "the iceoryx2 case never started"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    sb.child().signal(libc::SIGTERM);
+    let done = sb.wait(Duration::from_secs(60));
+    assert_eq!(done.code, 3, "{}{}", done.stdout, done.stderr);
+    assert!(
+        done.stderr.contains("interrupted") && done.stderr.contains("1 case measured"),
+        "the error says what was kept:\n{}",
+        done.stderr
+    );
+    let text = std::fs::read_to_string(sb.out.join("bench.json")).expect("bench.json");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    let transports: Vec<&str> = rows
+        .iter()
+        .map(|r| r["transport"].as_str().unwrap())
+        .collect();
+    assert_eq!(transports, ["limit"], "only the finished case is a row");
+    assert!(
+        !sb.out.join("cases").join("uds-event-ring-2").exists(),
+        "the case after the signal never started"
+    );
+    let mut procs = Vec::new();
+    collect_descendants(pid, &mut procs);
+    assert!(procs.is_empty(), "processes left: {procs:?}");
     sb.assert_clean();
 }
