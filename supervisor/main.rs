@@ -29,6 +29,7 @@ mod progress;
 mod replay;
 mod run;
 mod simulate;
+mod state_batch;
 mod supervision;
 mod sweep;
 mod sweep_output;

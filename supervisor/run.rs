@@ -18,6 +18,7 @@ use swarm::wire::names::service;
 use crate::agents::AgentSpawner;
 use crate::children::{sibling_binary, stop_all, RunChild, Usage};
 use crate::progress::Progress;
+use crate::state_batch::StateBatch;
 use crate::supervision::Supervision;
 use crate::world_progress::WorldProgress;
 use std::sync::Arc;
@@ -150,9 +151,6 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     Ok((report, cost))
 }
 
-/// States taken in one pass before the health check runs again.
-const STATE_BATCH: usize = 256;
-
 /// The agents, started before the world is ready or to be started once it is.
 enum Agents<'a> {
     /// Started, and watched.
@@ -282,21 +280,16 @@ fn drive(
         // never starves it; block only after a pass that found nothing.
         let mut ended = None;
         let pass = waiter.settle(|_| -> Result<Pass> {
-            let mut got = 0;
-            // A bounded batch, in states and in time: a world that publishes as fast as the
-            // supervisor reads (robots absent, nothing to wait for), or states that take long
-            // to record (a large swarm), would otherwise keep this loop busy for the rest of
-            // the run, and no restart or hang check would ever run (seen under load, and in
-            // every 1,024-robot run before the scene was written as text).
-            let batch_until = Instant::now() + HEALTH_PERIOD;
-            while got < STATE_BATCH && (got == 0 || Instant::now() < batch_until) {
+            // Bounded in states and in time (crate::state_batch says why).
+            let mut batch = StateBatch::start(Instant::now(), HEALTH_PERIOD);
+            while batch.more(Instant::now()) {
                 let Some(sample) = states
                     .receive()
                     .map_err(|e| anyhow!("receive state: {e:?}"))?
                 else {
                     break;
                 };
-                got += 1;
+                batch.took();
                 let tick = sample.user_header().tick;
                 if tick != expected_tick {
                     let reason =
@@ -319,7 +312,11 @@ fn drive(
                     return Ok(Pass::Done);
                 }
             }
-            Ok(if got > 0 { Pass::Done } else { Pass::Idle })
+            Ok(if batch.taken() > 0 {
+                Pass::Done
+            } else {
+                Pass::Idle
+            })
         })?;
         if let Some(outcome) = ended {
             break outcome;
