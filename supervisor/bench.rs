@@ -185,6 +185,8 @@ fn measure(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> 
         }
         let first = rows.len();
         let done = scaling_round(&this, &opts.out.join("configs"), machine, rows);
+        // Numbered before the error goes up: an interrupted round's finished cases are
+        // written too, under their own round.
         rows[first..].iter_mut().for_each(|r| r.repeat = round);
         done?;
     }
