@@ -90,7 +90,17 @@ fn four_robots_converge_through_a_kill_and_a_hang() {
     );
     // The crashed agent's log is kept beside its successor's.
     assert!(sb.out.join("logs/agent-2.log").exists());
-    assert!(sb.out.join("logs/agent-2.restart1.log").exists());
+    // Each successor writes its robot's command board in the next cell (the killed agent's
+    // cell stays marked), not through the slower command queue, and the world follows it:
+    // otherwise the successor's answers would go unread and the square would not form.
+    for robot in [2, 4] {
+        let log = std::fs::read_to_string(sb.out.join(format!("logs/agent-{robot}.restart1.log")))
+            .expect("the successor's log");
+        assert!(
+            log.contains("cell=1") && !log.contains("go through the queue"),
+            "robot {robot}'s successor:\n{log}"
+        );
+    }
 }
 
 #[test]

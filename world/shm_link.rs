@@ -222,7 +222,7 @@ impl ShmPorts {
         on_command: &mut OnCommand<'_>,
     ) -> Result<bool> {
         if let (Some(tick), Some((board, taken))) = (tick, &self.agents[i].board) {
-            let command = board.latest();
+            let command = board.latest(tick);
             if command.tick != taken.get() {
                 taken.set(command.tick);
                 if on_command(i, &command, taken_ns) {

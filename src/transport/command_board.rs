@@ -14,16 +14,21 @@
 //!
 //! **Restarts.** A board's cell admits one writing handle at a time, marked by a flag in
 //! shared memory that only the handle's drop clears. An agent killed with SIGKILL leaves it
-//! set, so its restarted successor cannot write that board: it sends its commands through
-//! the command queue (`swarm/agent/i/cmd`) instead, which the world reads for every robot
-//! whose board holds nothing for the tick it waits for. A program built against a library
-//! without boards also takes the queue.
+//! set, so a board has [`COMMAND_CELLS`] cells: an agent writes the first cell no
+//! predecessor holds, and the world, when the cell it reads holds nothing for the tick it
+//! waits for, moves on to the last cell that has been written (a successor's). Only an agent
+//! whose every cell is held by killed predecessors, or a program built against a library
+//! without boards, sends its commands through the command queue (`swarm/agent/i/cmd`),
+//! which the world reads for every robot whose board holds nothing for the tick it waits
+//! for.
 
 use iceoryx2::port::reader::{EntryHandle, Reader};
 use iceoryx2::port::writer::{EntryHandleMut, EntryHandleMutError, Writer, WriterCreateError};
 use iceoryx2::prelude::*;
 
-use crate::transport::services::{self, CommandBoard, ServiceError, COMMAND_KEY};
+use std::cell::Cell;
+
+use crate::transport::services::{self, CommandBoard, ServiceError, COMMAND_CELLS, NO_COMMAND_YET};
 use crate::wire::messages::Command;
 
 /// Why the world could not set up a robot's command board.
@@ -53,8 +58,11 @@ pub enum BoardError {
 
 /// The world's end of one robot's board: the latest command its agent wrote.
 pub struct BoardReader {
-    // Dropped in this order: the entry before the reader before the service.
-    entry: EntryHandle<ipc::Service, u64, Command>,
+    // Dropped in this order: the entries before the reader before the service.
+    /// One per cell, in key order.
+    cells: Vec<EntryHandle<ipc::Service, u64, Command>>,
+    /// The cell of the robot's current agent, as far as the world has seen.
+    current: Cell<usize>,
     _reader: Reader<ipc::Service, u64>,
     _service: CommandBoard,
 }
@@ -71,19 +79,36 @@ impl BoardReader {
             .reader_builder()
             .create()
             .map_err(|e| reader_error(format!("{e:?}")))?;
-        let entry = reader
-            .entry::<Command>(&COMMAND_KEY)
+        let cells = (0..COMMAND_CELLS)
+            .map(|cell| reader.entry::<Command>(&cell))
+            .collect::<Result<_, _>>()
             .map_err(|e| reader_error(format!("{e:?}")))?;
         Ok(Self {
-            entry,
+            cells,
+            current: Cell::new(0),
             _reader: reader,
             _service: service,
         })
     }
 
-    /// The latest command written ([`services::NO_COMMAND_YET`] before the first).
-    pub fn latest(&self) -> Command {
-        *self.entry.get()
+    /// The latest command of the robot's current agent ([`NO_COMMAND_YET`] before the
+    /// first), read while the world waits for the answers to tick `awaited`. One cell is
+    /// read when it holds that answer; otherwise the later cells are looked at, and the last
+    /// one written (a restarted agent's) becomes the current cell.
+    pub fn latest(&self, awaited: u64) -> Command {
+        let current = self.current.get();
+        let command = *self.cells[current].get();
+        if command.tick == awaited {
+            return command;
+        }
+        for later in (current + 1..self.cells.len()).rev() {
+            let successor = *self.cells[later].get();
+            if successor.tick != NO_COMMAND_YET.tick {
+                self.current.set(later);
+                return successor;
+            }
+        }
+        command
     }
 }
 
@@ -96,10 +121,10 @@ pub struct BoardWriter {
 }
 
 impl BoardWriter {
-    /// Opens robot `id`'s board for writing. `Ok(None)` when the agent must use the command
-    /// queue instead: the run has no board (an event-path world or an older one) or a killed
-    /// predecessor still marks the board's cell as written. Fails when another live process
-    /// holds the writer.
+    /// Opens robot `id`'s board for writing, in the first cell no killed predecessor still
+    /// holds. `Ok(None)` when the agent must use the command queue instead: the run has no
+    /// board (an event-path world or an older one) or every cell is held. Fails when another
+    /// live process holds the writer.
     pub fn open(node: &Node<ipc::Service>, id: u32) -> Result<Option<Self>, BoardError> {
         let service = match services::open_command_board(node, id) {
             Ok(service) => service,
@@ -112,21 +137,26 @@ impl BoardWriter {
             .writer_builder()
             .create()
             .map_err(|source| BoardError::Writer { robot: id, source })?;
-        match writer.entry::<Command>(&COMMAND_KEY) {
-            Ok(entry) => Ok(Some(Self {
-                entry,
-                _writer: writer,
-                _service: service,
-            })),
-            Err(EntryHandleMutError::HandleAlreadyExists) => {
+        match first_free_cell(&writer) {
+            Some((cell, entry)) => {
+                if cell > 0 {
+                    tracing::info!(
+                        robot = id,
+                        cell,
+                        "command board: the cells before this one are still held by killed predecessors"
+                    );
+                }
+                Ok(Some(Self {
+                    entry,
+                    _writer: writer,
+                    _service: service,
+                }))
+            }
+            None => {
                 tracing::info!(
                     robot = id,
-                    "command board still held by a killed predecessor; commands go through the queue"
+                    "every cell of the command board is held by a killed predecessor; commands go through the queue"
                 );
-                Ok(None)
-            }
-            Err(e) => {
-                tracing::warn!(robot = id, error = ?e, "command board unusable; commands go through the queue");
                 Ok(None)
             }
         }
@@ -136,6 +166,21 @@ impl BoardWriter {
     pub fn write(&self, command: Command) {
         self.entry.update_with_copy(command);
     }
+}
+
+/// The first cell of `writer`'s board that no handle holds, with its handle.
+fn first_free_cell(
+    writer: &Writer<ipc::Service, u64>,
+) -> Option<(u64, EntryHandleMut<ipc::Service, u64, Command>)> {
+    for cell in 0..COMMAND_CELLS {
+        match writer.entry::<Command>(&cell) {
+            Ok(entry) => return Some((cell, entry)),
+            Err(EntryHandleMutError::HandleAlreadyExists) => {}
+            // A board of fewer cells (an older world's).
+            Err(EntryHandleMutError::EntryDoesNotExist) => break,
+        }
+    }
+    None
 }
 
 #[cfg(test)]
@@ -187,7 +232,7 @@ mod tests {
             let agent = node(ns, "agent-7");
             let reader = BoardReader::create(&world, 7).unwrap();
             assert_eq!(
-                reader.latest().tick,
+                reader.latest(0).tick,
                 u64::MAX,
                 "before the first write: no answer to any tick, tick 0 included"
             );
@@ -196,7 +241,7 @@ mod tests {
                 .expect("the board is free");
             writer.write(command(41));
             writer.write(command(42));
-            assert_eq!(reader.latest(), command(42));
+            assert_eq!(reader.latest(42), command(42));
 
             let impostor = node(ns, "impostor");
             assert!(
@@ -215,7 +260,7 @@ mod tests {
                 .unwrap()
                 .expect("freed on drop");
             successor.write(command(43));
-            assert_eq!(reader.latest(), command(43));
+            assert_eq!(reader.latest(43), command(43));
             // A run without boards (the event path) sends commands through the queue.
             assert!(BoardWriter::open(&agent, 8).unwrap().is_none());
         }
@@ -227,5 +272,41 @@ mod tests {
             .filter(|f| !f.to_string_lossy().ends_with(".global_mgmt"))
             .collect();
         assert!(left.is_empty(), "left in /dev/shm: {left:?}");
+    }
+
+    #[test]
+    fn a_successor_writes_the_first_free_cell_and_the_world_follows_it() {
+        let id = std::process::id();
+        let scratch = Scratch(Namespace {
+            prefix: format!("swt_cells{id}_"),
+            root: std::env::temp_dir().join(format!("swt_cells{id}")),
+        });
+        let ns = &scratch.0;
+        let world = node(ns, "world");
+        let agent = node(ns, "agent-3");
+        let reader = BoardReader::create(&world, 3).unwrap();
+        let board = services::open_command_board(&agent, 3).unwrap();
+        let writer = board.writer_builder().create().unwrap();
+        // Each handle kept stands for a killed agent's cell: its mark is never cleared.
+        let mut held = Vec::new();
+        for cell in 0..COMMAND_CELLS {
+            let (free, entry) = first_free_cell(&writer).expect("a free cell");
+            assert_eq!(free, cell);
+            let tick = 100 * cell;
+            if cell > 0 {
+                // Opened, nothing written yet: the world still reads the killed agent's
+                // last command and does not take the empty cell for an answer.
+                assert_eq!(reader.latest(tick), command(tick - 99));
+            }
+            entry.update_with_copy(command(tick));
+            assert_eq!(reader.latest(tick), command(tick), "cell {cell}");
+            entry.update_with_copy(command(tick + 1));
+            assert_eq!(reader.latest(tick + 2), command(tick + 1), "cell {cell}");
+            held.push(entry);
+        }
+        assert!(first_free_cell(&writer).is_none(), "every cell is held");
+        // The world stays with the last cell written, even if an earlier one changes.
+        held[0].update_with_copy(command(7));
+        assert_eq!(reader.latest(500), command(301));
     }
 }

@@ -21,11 +21,15 @@ pub type ObservationService =
     publish_subscribe::PortFactory<ipc::Service, [Neighbour], ObservationHeader>;
 /// The port factory of an agent's command service.
 pub type CommandService = publish_subscribe::PortFactory<ipc::Service, Command, ()>;
-/// The port factory of an agent's command board (futex path): one `Command` under key
-/// [`COMMAND_KEY`].
+/// The port factory of an agent's command board (futex path): one `Command` under each of
+/// the keys `0..COMMAND_CELLS`.
 pub type CommandBoard = blackboard::PortFactory<ipc::Service, u64>;
-/// The one key of a command board.
-pub const COMMAND_KEY: u64 = 0;
+/// Cells of a command board, one per agent process of the robot: the first and up to three
+/// successors. A SIGKILLed agent leaves its cell marked as written (a cell admits one
+/// writing handle, and only the handle's drop clears the mark), so each successor writes
+/// the first cell no predecessor holds ([`crate::transport::command_board`]); once all are
+/// held, commands go through the queue. A cell costs a few hundred bytes of the board.
+pub const COMMAND_CELLS: u64 = 4;
 /// A command board's value before its agent's first write: for a tick no run reaches, so
 /// that the world, reading a board while it waits, never takes it for an answer (an
 /// all-zero command would be a valid answer to tick 0).
@@ -205,11 +209,15 @@ pub fn create_command_board(
     id: u32,
 ) -> Result<CommandBoard, ServiceError> {
     let n = service::command_board(id);
-    node.service_builder(&name(&n)?)
+    let mut creator = node
+        .service_builder(&name(&n)?)
         .blackboard_creator::<u64>()
         .max_readers(1)
-        .max_nodes(4)
-        .add::<Command>(COMMAND_KEY, NO_COMMAND_YET)
+        .max_nodes(4);
+    for cell in 0..COMMAND_CELLS {
+        creator = creator.add::<Command>(cell, NO_COMMAND_YET);
+    }
+    creator
         .create()
         .map_err(|source| ServiceError::CreateBlackboard { service: n, source })
 }
