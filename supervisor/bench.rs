@@ -261,9 +261,14 @@ fn scaling_round(
                 )?);
             }
             for &rate in &opts.rates {
+                let label = name(transport, WaitMode::Event);
+                if let Some(reached) = crate::bench_overload::too_slow_for(rows, transport, n, rate)
+                {
+                    eprintln!("  skip {label} real-time at {rate} Hz with {n} agents: lockstep reached {reached:.0} ticks/s, every tick would overrun");
+                    continue;
+                }
                 eprintln!(
-                    "  {} real-time at {rate} Hz with {n} agents, {} ticks…",
-                    name(transport, WaitMode::Event),
+                    "  {label} real-time at {rate} Hz with {n} agents, {} ticks…",
                     opts.ticks
                 );
                 let namespace = derived(opts, rows.len());

@@ -12,6 +12,7 @@ mod bench_hosts;
 mod bench_machine;
 mod bench_medians;
 mod bench_output;
+mod bench_overload;
 mod bench_payload;
 mod bench_python;
 mod bench_record;

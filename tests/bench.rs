@@ -26,10 +26,27 @@ fn bench(sb: &mut Sandbox, args: &str) -> (Finished, Vec<serde_json::Value>) {
 #[test]
 fn bench_writes_a_row_per_case_with_the_machine() {
     let mut sb = Sandbox::new("bench");
-    let (_, all) = bench(
+    // 200 Hz is within any machine's reach at these counts; 100 MHz is within none's, so
+    // its real-time cases are skipped (a lockstep case cannot tick 25 million times a
+    // second) and say so.
+    let (done, all) = bench(
         &mut sb,
-        "--agents 1,3 --ticks 40 --wait event --rate 2000 --payload 4",
+        "--agents 1,3 --ticks 40 --wait event --rate 200,100000000 --payload 4",
     );
+    assert!(
+        !all.iter().any(|r| r["rate_hz"] == 100_000_000.0),
+        "an unreachable rate was run"
+    );
+    for (transport, n) in [
+        ("iceoryx2-event", 1),
+        ("iceoryx2-event", 3),
+        ("uds-event", 1),
+        ("uds-event", 3),
+    ] {
+        let skip =
+            format!("skip {transport} real-time at 100000000 Hz with {n} agents: lockstep reached");
+        assert!(done.stderr.contains(&skip), "{skip}\n{}", done.stderr);
+    }
     let all = &all;
     let (floors, rows): (Vec<_>, Vec<_>) = all.iter().partition(|r| r["transport"] == "limit");
     assert_eq!(floors.len(), 2, "one floor row per agent count");
@@ -41,7 +58,7 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     assert_eq!(
         rows.len(),
         10,
-        "2 agent counts × 2 transports × (lockstep, 2 kHz real-time), plus 2 payload rows"
+        "2 agent counts × 2 transports × (lockstep, 200 Hz real-time), plus 2 payload rows"
     );
     for r in rows
         .iter()
@@ -58,7 +75,7 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     assert!(payload
         .iter()
         .all(|r| r["payload_bytes"].as_u64().unwrap() == 56 + 4 * 48 && r["deadline_misses"] == 0));
-    assert_eq!(rows.iter().filter(|r| r["rate_hz"] == 2000.0).count(), 4);
+    assert_eq!(rows.iter().filter(|r| r["rate_hz"] == 200.0).count(), 4);
     for r in &rows {
         assert_eq!(r["ticks"], 40, "{r}");
         assert_eq!(r["tick_us"]["samples"], 40);
@@ -97,9 +114,9 @@ fn bench_writes_a_row_per_case_with_the_machine() {
     let realtime: Vec<Vec<&str>> = lines[1..]
         .iter()
         .map(|l| l.split(',').collect::<Vec<_>>())
-        .filter(|f| f[rate] == "2000")
+        .filter(|f| f[rate] == "200")
         .collect();
-    let json_realtime = rows.iter().filter(|r| r["rate_hz"] == 2000.0).count();
+    let json_realtime = rows.iter().filter(|r| r["rate_hz"] == 200.0).count();
     assert!(
         json_realtime > 0 && realtime.len() == json_realtime,
         "{csv}"
