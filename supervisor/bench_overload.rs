@@ -4,9 +4,9 @@
 //! A real-time case runs the bench's tick count on an absolute schedule. When the same
 //! transport at the same agent count reached only a fraction of that rate in lockstep, with
 //! no schedule to keep, every real-time tick overruns: the row can only say "about 100 %
-//! missed", and the case can take far longer than its lockstep twin (UDS with 1,024 agents at
-//! 1 kHz ran at 2 ticks/s, over 15 minutes for 2,000 ticks, where its lockstep case took
-//! 40 s). Such a case is skipped, and says so.
+//! missed", and an overloaded case can take far longer than its lockstep twin (UDS with
+//! 1,024 agents at 1 kHz once ran at 2 ticks/s, over 15 minutes for 2,000 ticks, where its
+//! lockstep case took 40 s). Such a case is skipped, and says so.
 
 use crate::bench::BenchRow;
 use crate::bench_hosts::BenchTransport;

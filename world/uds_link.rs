@@ -27,6 +27,8 @@ pub struct UdsLink {
     /// agent's socket (a flood from another process, or an agent that fell behind for a
     /// moment) delays its observation instead of losing it.
     unsent: Vec<(usize, Vec<u8>)>,
+    /// When `unsent` is next offered again ([`RESEND_EVERY`] apart).
+    next_resend: Instant,
     /// Datagrams that did not decode (or named no robot of the run), dropped.
     pub refused: swarm::wire::refusals::Refusals,
     agents: Vec<PathBuf>,
@@ -65,6 +67,7 @@ impl UdsLink {
             sender,
             dropped: 0,
             unsent: Vec::new(),
+            next_resend: Instant::now(),
             refused: Default::default(),
             agents: (0..robots)
                 .map(|i| swarm::wire::names::uds_agent(root, i))
@@ -268,9 +271,15 @@ impl WorldLink for UdsLink {
         loop {
             let mut slice = (Instant::now() + SLICE).min(until);
             if !self.unsent.is_empty() {
-                self.resend()?;
+                // Once per RESEND_EVERY, not once per datagram received: with every agent's
+                // queue full (real time under overload) that was one send attempt per
+                // refused observation per command taken, N² a tick, and 1,024 agents at
+                // 1 kHz ticked twice a second.
+                if resend_due(&mut self.next_resend, Instant::now()) {
+                    self.resend()?;
+                }
                 if !self.unsent.is_empty() {
-                    slice = slice.min(Instant::now() + RESEND_EVERY);
+                    slice = slice.min(self.next_resend);
                 }
             }
             match self.receive(slice)? {
@@ -296,5 +305,43 @@ impl WorldLink for UdsLink {
                 }
             }
         }
+    }
+}
+
+/// Whether refused observations are to be offered again at `now`; if so, the next offer is
+/// due [`RESEND_EVERY`] later.
+fn resend_due(next: &mut Instant, now: Instant) -> bool {
+    if now < *next {
+        return false;
+    }
+    *next = now + RESEND_EVERY;
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refused_observations_are_offered_again_once_a_millisecond_however_many_datagrams_come() {
+        let start = Instant::now();
+        let mut next = start;
+        assert!(resend_due(&mut next, start), "the first offer is at once");
+        // Every command taken within the next millisecond finds no offer due.
+        for us in [0, 1, 10, 500, 999] {
+            assert!(
+                !resend_due(&mut next, start + Duration::from_micros(us)),
+                "{us} µs"
+            );
+        }
+        assert!(resend_due(&mut next, start + RESEND_EVERY));
+        assert!(!resend_due(
+            &mut next,
+            start + RESEND_EVERY + Duration::from_micros(1)
+        ));
+        // After a long wait the next offer is a period after that one, not a catch-up burst.
+        let late = start + Duration::from_millis(50);
+        assert!(resend_due(&mut next, late));
+        assert!(!resend_due(&mut next, late + Duration::from_micros(999)));
     }
 }
