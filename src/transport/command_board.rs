@@ -201,6 +201,17 @@ mod tests {
     /// A namespace of this test's own, removed when dropped, even by a failing assertion.
     struct Scratch(Namespace);
 
+    impl Scratch {
+        /// The namespace `swt_<tag><pid>_` (prefix) under the temporary directory (root).
+        fn new(tag: &str) -> Self {
+            let id = std::process::id();
+            Self(Namespace {
+                prefix: format!("swt_{tag}{id}_"),
+                root: std::env::temp_dir().join(format!("swt_{tag}{id}")),
+            })
+        }
+    }
+
     impl Drop for Scratch {
         fn drop(&mut self) {
             for f in self.0.shm_files() {
@@ -221,11 +232,7 @@ mod tests {
 
     #[test]
     fn the_world_reads_what_the_one_writer_wrote_and_a_second_writer_is_refused() {
-        let id = std::process::id();
-        let scratch = Scratch(Namespace {
-            prefix: format!("swt_board{id}_"),
-            root: std::env::temp_dir().join(format!("swt_board{id}")),
-        });
+        let scratch = Scratch::new("board");
         let ns = &scratch.0;
         {
             let world = node(ns, "world");
@@ -276,11 +283,7 @@ mod tests {
 
     #[test]
     fn a_successor_writes_the_first_free_cell_and_the_world_follows_it() {
-        let id = std::process::id();
-        let scratch = Scratch(Namespace {
-            prefix: format!("swt_cells{id}_"),
-            root: std::env::temp_dir().join(format!("swt_cells{id}")),
-        });
+        let scratch = Scratch::new("cells");
         let ns = &scratch.0;
         let world = node(ns, "world");
         let agent = node(ns, "agent-3");
