@@ -32,6 +32,18 @@ fn garbage(k: u32) -> Vec<u8> {
     }
 }
 
+/// The Unix-socket world's address in `sb`'s run, once the run is going (the agents are in).
+fn world_socket_mid_run(sb: &Sandbox) -> std::path::PathBuf {
+    let world = sb.root.join("uds").join("world");
+    let until = Instant::now() + Duration::from_secs(60);
+    while !world.exists() {
+        assert!(Instant::now() < until, "the world's socket never appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    world
+}
+
 #[test]
 fn garbage_datagrams_are_counted_and_the_run_goes_on() {
     let path = config("paper-fig2-d-large.toml");
@@ -48,13 +60,7 @@ fn garbage_datagrams_are_counted_and_the_run_goes_on() {
 
     let mut sb = Sandbox::new("hostile");
     common::spawn_paced_uds(&mut sb, &path);
-    let world = sb.root.join("uds").join("world");
-    let until = Instant::now() + Duration::from_secs(60);
-    while !world.exists() {
-        assert!(Instant::now() < until, "the world's socket never appeared");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(500)); // the agents are in, the run is going
+    let world = world_socket_mid_run(&sb);
     let rogue = UnixDatagram::unbound().unwrap();
     let sent = 100;
     for k in 0..sent {
@@ -99,4 +105,43 @@ fn garbage_observations_to_an_agent_are_dropped_and_the_run_goes_on() {
         "refused a malformed datagram",
     );
     reference.assert_clean();
+}
+
+/// A command for a tick the world has not reached (one forged datagram for tick 100,000, to
+/// robot index 1) in real-time mode over Unix sockets: the world refuses and counts it
+/// against robot 2, keeps ticking, and stops with exit 0 at the run's end.
+#[test]
+fn a_command_for_a_future_tick_is_refused_in_real_time() {
+    let cfg = common::ConfigCopy::edited(
+        "paper-fig2-d-large.toml",
+        &[("max_ticks = 100000", "max_ticks = 600")],
+    );
+    let mut sb = Sandbox::new("future-tick");
+    sb.spawn(&["run", cfg.arg(), "--transport", "uds", "--rate", "200"]);
+    let world = world_socket_mid_run(&sb);
+    let forged = swarm::wire::messages::Command {
+        tick: 100_000,
+        velocity: [0.5, 0.5],
+        observation_received_ns: 0,
+        sent_ns: 0,
+    };
+    let mut datagram = Vec::new();
+    swarm::wire::uds::encode_command(&mut datagram, 1, &forged);
+    let rogue = UnixDatagram::unbound().unwrap();
+    rogue
+        .send_to(&datagram, &world)
+        .expect("send the forged command");
+    let done = sb.wait(Duration::from_secs(120));
+    // 600 ticks at 200 Hz end in timeout (exit 1), not in a world that died (exit 3).
+    assert_eq!(done.code, 1, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "timeout", "{report:#}");
+    assert_eq!(report["world_exit"], "exit status: 0", "{report:#}");
+    let refused = &report["refused_input"];
+    assert_eq!(
+        refused["reasons"]["command for a tick not yet observed"], 1,
+        "{refused:#}"
+    );
+    assert_eq!(refused["robots"]["2"], 1, "{refused:#}");
+    sb.assert_clean();
 }

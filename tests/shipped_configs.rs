@@ -167,3 +167,44 @@ fn every_shipped_config_meets_its_expectations() {
     );
     sb.assert_clean();
 }
+
+/// Every process of a converged run ends with exit status 0 on every transport, run after
+/// run: over Unix sockets an agent whose last command met the world's closed socket used to
+/// exit 3 in about one run of three, so a single run would not catch it.
+#[test]
+fn every_process_exits_0_on_both_transports_run_after_run() {
+    // (config, transport, rounds): eight rounds over sockets miss a one-in-three race with
+    // probability (2/3)^8 < 4 %; grid16's sixteen agents each add a chance per run.
+    let cases = [
+        ("paper-fig2-d-large.toml", "uds", 8),
+        ("paper-fig2-d-large.toml", "iceoryx2", 2),
+        ("grid16.toml", "uds", 2),
+        ("grid16.toml", "iceoryx2", 2),
+    ];
+    for (name, transport, rounds) in cases {
+        let path = config(name);
+        for round in 0..rounds {
+            let mut sb = Sandbox::new(&format!("exits-{transport}-{round}"));
+            let done = sb.run(&[
+                "run",
+                path.to_str().unwrap(),
+                "--transport",
+                transport,
+                "--no-record",
+            ]);
+            let what = format!("{name} over {transport}, round {round}");
+            assert_eq!(done.code, 0, "{what}: {}", done.stderr);
+            let report = sb.report();
+            assert_eq!(report["outcome"]["verdict"], "converged", "{what}");
+            assert_eq!(report["world_exit"], "exit status: 0", "{what}: world");
+            for agent in report["agents"].as_array().unwrap() {
+                assert_eq!(
+                    agent["exit"], "exit status: 0",
+                    "{what}: agent {}",
+                    agent["id"]
+                );
+            }
+            sb.assert_clean();
+        }
+    }
+}

@@ -134,6 +134,9 @@ fn run(args: &Args) -> anyhow::Result<()> {
         })?;
         tracing::info!(priority, "ticking under SCHED_FIFO");
     }
+    // What the loop itself refused (commands for ticks not yet observed, in real time), on
+    // top of what the link refused while decoding.
+    let mut refused = swarm::wire::refusals::Refusals::default();
     let result = match args.rate {
         Some(rate) => {
             anyhow::ensure!(
@@ -142,7 +145,14 @@ fn run(args: &Args) -> anyhow::Result<()> {
             );
             let max_age =
                 Duration::from_secs_f64(args.max_age_us.map_or(1.0 / rate, |us| us * 1e-6));
-            realtime::realtime(&scn, link, &state, &stop, &mut measure, (rate, max_age))
+            realtime::realtime(
+                &scn,
+                link,
+                &state,
+                &stop,
+                (&mut measure, &mut refused),
+                (rate, max_age),
+            )
         }
         None => {
             if let Some(pace) = args.pace {
@@ -157,11 +167,15 @@ fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(path) = &args.measure {
         measure.write(path)?;
     }
-    if let (Some(path), Some(refused)) = (&args.refused_input, link.refused()) {
+    if let Some(decoding) = link.refused() {
+        refused.merge(decoding);
+    }
+    let written = link.refused().is_some() || refused.total > 0;
+    if let (Some(path), true) = (&args.refused_input, written) {
         if refused.total > 0 {
             tracing::warn!(total = refused.total, first = ?refused.first, "refused malformed input");
         }
-        let text = serde_json::to_string_pretty(refused)?;
+        let text = serde_json::to_string_pretty(&refused)?;
         std::fs::write(path, text).map_err(|e| anyhow::anyhow!("write {}: {e}", path.display()))?;
     }
     result

@@ -12,6 +12,7 @@ use swarm::ops::clock::now_ns;
 use swarm::run::stepper::{Input, Stepper};
 use swarm::transport::link::{Flow, WorldLink};
 use swarm::wire::messages::vector;
+use swarm::wire::refusals::Refusals;
 
 use crate::measure::Measurements;
 use crate::state::StatePorts;
@@ -22,14 +23,20 @@ use crate::state::StatePorts;
 /// 1 kHz, bring the tick start to within ~10 µs of its schedule (BENCHMARKS.md).
 const SPIN_LEAD_NS: u64 = 60_000;
 
+/// The reason a command for a tick the world has not reached is refused under (the report's
+/// `refused_input`).
+pub const FUTURE_TICK: &str = "command for a tick not yet observed";
+
 /// Ticks at `rate` Hz until `max_ticks` or a termination request. A command counts if the
-/// observation it answers was sent at most `max_age` before the tick boundary.
+/// observation it answers was sent at most `max_age` before the tick boundary; a command for
+/// a tick the world has not yet observed answers nothing and is counted in `refused`, against
+/// its robot, and dropped.
 pub fn realtime(
     scn: &Scenario,
     link: &mut dyn WorldLink<Error = anyhow::Error>,
     state: &StatePorts,
     stop: &dyn Fn() -> bool,
-    measure: &mut Measurements,
+    (measure, refused): (&mut Measurements, &mut Refusals),
     (rate, max_age): (f64, Duration),
 ) -> Result<()> {
     let n = scn.robots.len();
@@ -82,6 +89,18 @@ pub fn realtime(
         arrived.fill(false);
         let mut answered = 0;
         let mut take = |i: usize, command: &swarm::wire::messages::Command, taken_ns: u64| {
+            if command.tick > tick {
+                // No observation of that tick exists yet: it answers nothing (a forged
+                // datagram, or an agent that counts ticks itself). The robot's newest real
+                // command, if any, still stands.
+                refused.record_for(scn.robots[i].id, FUTURE_TICK, || {
+                    format!(
+                        "robot {}: command for tick {} while the world was at tick {tick}",
+                        scn.robots[i].id, command.tick
+                    )
+                });
+                return answered >= expected;
+            }
             arrived[i] = true;
             if let Some(&sent) = sent_ns.get(command.tick as usize) {
                 measure.command(

@@ -89,13 +89,23 @@ impl AgentLink for UdsAgent {
                     };
                     let command = respond(&header, &entries)?;
                     crate::wire::uds::encode_command(&mut out, self.index, &command);
-                    self.socket.send_to(&out, &self.world).map_err(|source| {
-                        AgentError::Socket {
-                            robot,
-                            what: "send command".into(),
-                            source,
+                    match self.socket.send_to(&out, &self.world) {
+                        Ok(_) => {}
+                        // The world answered an observation, so it was there: a socket no
+                        // one holds any more (or one removed) is the world's end, which the
+                        // supervisor judges; for the agent it is a normal end.
+                        Err(e) if world_gone(&e) => {
+                            tracing::info!(robot, cause = %e, "the world has gone; stopping");
+                            return Ok(());
                         }
-                    })?;
+                        Err(source) => {
+                            return Err(AgentError::Socket {
+                                robot,
+                                what: "send command".into(),
+                                source,
+                            })
+                        }
+                    }
                 }
                 Err(e) if crate::transport::socket::is_idle(&e) => {
                     if self.mode == WaitMode::Spin {
@@ -113,6 +123,15 @@ impl AgentLink for UdsAgent {
         }
         Ok(())
     }
+}
+
+/// Whether a failed send says that nothing listens at the world's address any more: the
+/// world closed its socket (`ECONNREFUSED`) or its directory was removed (`ENOENT`).
+fn world_gone(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::ConnectionRefused | std::io::ErrorKind::NotFound
+    )
 }
 
 /// Polls for up to the spin budget, then blocks (with the socket's read timeout).
