@@ -326,6 +326,7 @@ pub(crate) fn case(
         live: None,
         pace: None,
         world_priority: opts.world_priority,
+        stall: crate::world_stall::StallLimits::defaults(scn.deadline, std::time::Duration::ZERO),
     };
     let _far_host = match transport {
         BenchTransport::Zenoh => Some(bench_hosts::Daemon::start(config, &namespace, &dir)?),

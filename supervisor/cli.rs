@@ -118,6 +118,14 @@ pub struct RunArgs {
     /// per-robot policies).
     #[arg(long, value_enum)]
     pub restart: Option<swarm::config::schema::recovery::RestartMode>,
+    /// Warn when the world publishes no new state for this many seconds while it has ticks
+    /// left (default: twice the lockstep deadline or the paced tick, at least 5 s).
+    #[arg(long, value_name = "SECONDS", value_parser = crate::parse_seconds)]
+    pub world_stall_warn: Option<std::time::Duration>,
+    /// End the run as failed when the world publishes no new state for this many seconds
+    /// while it has ticks left (default: four times the warning, at least 60 s).
+    #[arg(long, value_name = "SECONDS", value_parser = crate::parse_seconds)]
+    pub world_stall_limit: Option<std::time::Duration>,
 }
 
 /// Run a config in-process (no processes, same maths) and write the same files.

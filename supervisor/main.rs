@@ -42,9 +42,11 @@ mod transport_choice;
 mod verdict;
 mod world_args;
 mod world_progress;
+mod world_stall;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 use clap::Parser;
 use cli::{BenchArgs, CheckArgs, Cli, Cmd, ReplayArgs, RunArgs, SimulateArgs, SweepArgs};
@@ -166,11 +168,29 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         .out
         .unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
     let namespace = namespace(args.iox_prefix, args.iox_root).unwrap_or_else(Namespace::unique);
+    if let Err(e) = namespace.root_is_free() {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
     // Leftovers of dead runs (a SIGKILLed supervisor) go before this run starts.
     swarm::ops::cleanup::clean_dead_runs(false, swarm::transport::iox::DEAD_NODE_STALL).log();
     check::print(&scn);
     // Real time: the world's own count beside the report (overruns, tick-start jitter).
     let timing = args.control.rate.map(|_| out.join(run::REALTIME_TIMING));
+    let tick_period = match (args.control.rate, args.pace) {
+        (Some(rate), _) => Duration::from_secs_f64(1.0 / rate),
+        (None, Some(pace)) => Duration::from_secs_f64(scn.dt / pace),
+        (None, None) => Duration::ZERO,
+    };
+    let mut stall = world_stall::StallLimits::defaults(scn.deadline, tick_period);
+    if let Some(warn) = args.world_stall_warn {
+        stall.warn = warn;
+        stall.fail = stall.fail.max(warn);
+    }
+    if let Some(fail) = args.world_stall_limit {
+        stall.fail = fail;
+        stall.warn = stall.warn.min(fail);
+    }
     let opts = run::RunOptions {
         config: args.config,
         out,
@@ -187,6 +207,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         live: args.live,
         pace: args.pace,
         world_priority: args.control.world_priority,
+        stall,
     };
     finished(run::run(&scn, &opts), &opts.out)
 }
@@ -383,6 +404,15 @@ fn parse_bad_agent(text: &str) -> Result<(u32, String), String> {
         id.parse().map_err(|e| format!("robot id {id:?}: {e}"))?,
         kind.to_string(),
     ))
+}
+
+/// Parses a number of seconds above 0 (`--world-stall-warn`, `--world-stall-limit`).
+fn parse_seconds(text: &str) -> Result<Duration, String> {
+    text.parse::<f64>()
+        .ok()
+        .filter(|s| *s > 0.0)
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+        .ok_or_else(|| format!("{text:?} is not a number of seconds above 0"))
 }
 
 /// Parses `ID:US` for `--agent-delay`.

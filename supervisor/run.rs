@@ -21,6 +21,7 @@ use crate::progress::Progress;
 use crate::state_batch::StateBatch;
 use crate::supervision::Supervision;
 use crate::world_progress::WorldProgress;
+use crate::world_stall::{StallCheck, StallLimits, StallWatch};
 use std::sync::Arc;
 use swarm::run::live::LiveServer;
 
@@ -55,6 +56,8 @@ pub struct RunOptions {
     pub live: Option<String>,
     /// Lockstep: run at most this many times real time (the world waits), for watching.
     pub pace: Option<f64>,
+    /// When a world without progress is warned about and when it fails the run.
+    pub stall: StallLimits,
     /// The world's SCHED_FIFO priority, if it is to run under one.
     pub world_priority: Option<u8>,
 }
@@ -95,6 +98,8 @@ struct Followed {
     agents: Vec<Option<usize>>,
     /// The live view, stopped once the report is written.
     live: Option<Arc<LiveServer>>,
+    /// The world's stalls.
+    stalls: Vec<swarm::run::report::WorldStall>,
 }
 
 /// [`run`], also returning what the processes cost.
@@ -134,6 +139,7 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         refused_input: std::fs::read_to_string(opts.out.join(crate::world_args::REFUSED_INPUT))
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok()),
+        world_stalls: followed.stalls,
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),
@@ -273,7 +279,9 @@ fn drive(
         recovery: RecoveryLog::default(),
         agents: Vec::new(),
         live,
+        stalls: Vec::new(),
     };
+    let mut stall = StallWatch::new(opts.stall);
     let mut waiter = Waiter::new(&waitset, &[&wake])?;
     let outcome = loop {
         // One batch of states per pass, then the health check, so that a world running fast
@@ -291,6 +299,7 @@ fn drive(
                 };
                 batch.took();
                 let tick = sample.user_header().tick;
+                stall.progressed(Instant::now(), tick);
                 if tick != expected_tick {
                     let reason =
                         format!("state of tick {expected_tick} never arrived (got tick {tick})");
@@ -335,6 +344,15 @@ fn drive(
             if let Some(reason) = supervision.poll(children, exits)? {
                 break Outcome::Failed { reason };
             }
+            match stall.check(Instant::now(), expected_tick < scn.max_ticks) {
+                StallCheck::Fine => {}
+                StallCheck::Stalled(quiet) => tracing::warn!(
+                    after_tick = expected_tick.saturating_sub(1),
+                    seconds = quiet.as_secs_f64(),
+                    "the world has made no progress (stopped, starved of CPU or blocked?)"
+                ),
+                StallCheck::Failed(reason) => break Outcome::Failed { reason },
+            }
         }
         if expected_tick == 0 {
             progress.connecting();
@@ -354,6 +372,7 @@ fn drive(
     followed.restarts = supervision.restart_counts();
     followed.agents = supervision.agent_positions();
     followed.recovery = supervision.finish();
+    followed.stalls = stall.finish(Instant::now());
     Ok(followed)
 }
 

@@ -115,6 +115,10 @@ pub fn replay(
             live: None,
             pace: None,
             world_priority: None,
+            stall: crate::world_stall::StallLimits::defaults(
+                replay_scn.deadline,
+                std::time::Duration::ZERO,
+            ),
         };
         let report = crate::run::run(&replay_scn, &run_opts)?;
         let expected = runs

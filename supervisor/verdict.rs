@@ -64,6 +64,12 @@ fn print_recovery(report: &Report) {
             h["refused_frames"]
         );
     }
+    for s in &report.world_stalls {
+        println!(
+            "  world stalled {:.1} s after tick {} (no new state: stopped, starved of CPU or blocked)",
+            s.seconds, s.after_tick
+        );
+    }
     for f in &report.faults {
         println!(
             "  fault {}: {}; detected in {}, recovered in {}",

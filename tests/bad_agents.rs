@@ -36,6 +36,23 @@ fn bad_commands_are_never_integrated() {
                 ticks,
                 "every robot-2 command is rejected"
             );
+            // Which robot, how many and why: in the report's agents and summary, and in the
+            // lines under the verdict.
+            assert_eq!(report["agents"][1]["id"], 2);
+            assert_eq!(report["agents"][1]["rejected_commands"], ticks);
+            assert_eq!(report["agents"][0]["rejected_commands"], 0);
+            let why = "commands rejected as not finite";
+            let which = format!("robot 2 {ticks}");
+            let summary = report["summary"].as_str().unwrap();
+            assert!(
+                summary.contains(why) && summary.contains(&which),
+                "{summary}"
+            );
+            assert!(
+                done.stdout.contains(why) && done.stdout.contains(&which),
+                "{}",
+                done.stdout
+            );
             assert!(
                 robot2
                     .iter()

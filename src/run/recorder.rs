@@ -14,7 +14,9 @@ use crate::run::report::{
     bound_statement, write_json, AgentReport, BoundReport, Report, TrajectoryWriter, WriteError,
 };
 use crate::run::verdict::{Judge, Outcome};
-use crate::wire::messages::{RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_STALE};
+use crate::wire::messages::{
+    RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_REJECTED, STATUS_STALE,
+};
 
 /// What the runner knows of a run besides its states.
 #[derive(Debug, Clone, Default)]
@@ -39,6 +41,8 @@ pub struct RunFacts {
     pub hosts: Option<serde_json::Value>,
     /// What the world refused from other processes (malformed datagrams), if it counted.
     pub refused_input: Option<crate::wire::refusals::Refusals>,
+    /// The world's stalls the supervisor saw.
+    pub world_stalls: Vec<crate::run::report::WorldStall>,
 }
 
 /// Why recording a run failed: its output directory, one of its files, or its picture.
@@ -83,6 +87,7 @@ pub struct Recorder {
     paths: Vec<Vec<[f64; 2]>>,
     misses: Vec<u64>,
     absent: Vec<u64>,
+    rejected: Vec<u64>,
     last: Vec<RobotState>,
     ticks: u64,
     mcap: Option<McapLog>,
@@ -105,6 +110,7 @@ impl Recorder {
             paths: vec![Vec::new(); n],
             misses: vec![0; n],
             absent: vec![0; n],
+            rejected: vec![0; n],
             last: Vec::new(),
             ticks: 0,
             mcap: None,
@@ -151,6 +157,7 @@ impl Recorder {
             self.paths[i].push(r.position);
             self.misses[i] += u64::from(r.status == STATUS_MISSED || r.status == STATUS_STALE);
             self.absent[i] += u64::from(r.status == STATUS_ABSENT);
+            self.rejected[i] += u64::from(r.status == STATUS_REJECTED);
         }
         self.last.clear();
         self.last.extend_from_slice(robots);
@@ -177,13 +184,15 @@ impl Recorder {
                 target: targets.as_ref().map(|t| [t[i].x, t[i].y]),
                 deadline_misses: self.misses[i],
                 absent_ticks: self.absent[i],
+                rejected_commands: self.rejected[i],
                 restarts: facts.restarts.get(i).copied().unwrap_or(0),
                 exit: facts.agent_exits.get(i).cloned().flatten(),
             })
             .collect();
         let measures = self.judge.measures().clone();
         let statement = bound_statement(&bound, &outcome);
-        let summary = summary(&self.scn, &outcome, self.ticks, measures.final_error);
+        let summary = summary(&self.scn, &outcome, self.ticks, measures.final_error)
+            + &rejections(&self.scn, &self.rejected);
         let report = Report {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
@@ -210,6 +219,7 @@ impl Recorder {
             faults: facts.recovery.faults.clone(),
             hosts: facts.hosts.clone(),
             refused_input: facts.refused_input.clone(),
+            world_stalls: facts.world_stalls.clone(),
         };
         write_json(&self.out_dir.join("report.json"), &report)?;
         self.write_svg(&report)?;
@@ -309,6 +319,26 @@ fn bound_line(b: &GainBound) -> String {
     format!(
         "bound {} {holds}: gain {} vs {:.4}",
         b.equation, b.configured, b.required
+    )
+}
+
+/// What the summary adds when the world rejected commands: which robots', how many and why,
+/// since a robot that held still for them can read as trapped or timed out. Empty if none.
+fn rejections(scn: &Scenario, rejected: &[u64]) -> String {
+    let robots: Vec<String> = scn
+        .robots
+        .iter()
+        .zip(rejected)
+        .filter(|(_, &n)| n > 0)
+        .map(|(r, n)| format!("robot {} {n}", r.id))
+        .collect();
+    if robots.is_empty() {
+        return String::new();
+    }
+    format!(
+        "; commands rejected as not finite (NaN or infinite velocity; the robot held still \
+         for those ticks): {}",
+        robots.join(", ")
     )
 }
 

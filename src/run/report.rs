@@ -26,6 +26,9 @@ pub struct AgentReport {
     pub(crate) deadline_misses: u64,
     /// Ticks at which no agent was connected for this robot (dead or restarting).
     pub(crate) absent_ticks: u64,
+    /// Ticks at which the world rejected this robot's command as not finite (NaN or
+    /// infinite): the robot held still for them.
+    pub(crate) rejected_commands: u64,
     /// Times the supervisor restarted this robot's agent.
     pub(crate) restarts: u32,
     /// How its process ended ("exit status: 0" after a clean stop); absent in-process.
@@ -95,6 +98,20 @@ pub struct Report {
     /// malformed datagrams), by reason; absent where nothing could be malformed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refused_input: Option<crate::wire::refusals::Refusals>,
+    /// Times the world made no progress for longer than the supervisor's warning limit
+    /// (stopped, starved of CPU, blocked); empty for a world that never stalled.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub world_stalls: Vec<WorldStall>,
+}
+
+/// A stretch of wall time in which the world published no new state although it had ticks
+/// left to run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WorldStall {
+    /// The last tick whose state had arrived before the stall.
+    pub after_tick: u64,
+    /// How long no state came, in wall-clock seconds.
+    pub seconds: f64,
 }
 
 /// The report's plain reading of bound (6)/(11) next to what the run measured.

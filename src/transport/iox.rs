@@ -134,11 +134,17 @@ pub fn remove_namespace(ns: &Namespace) -> Result<(), CleanupError> {
         std::fs::remove_file(&file)
             .map_err(|source| CleanupError::Remove { path: file, source })?;
     }
-    if ns.root.exists() {
-        std::fs::remove_dir_all(&ns.root).map_err(|source| CleanupError::Remove {
-            path: ns.root.clone(),
-            source,
-        })?;
+    let kept = ns.remove_root().map_err(|source| CleanupError::Remove {
+        path: ns.root.clone(),
+        source,
+    })?;
+    if let Some(file) = kept.first() {
+        tracing::warn!(
+            root = %ns.root.display(),
+            files = kept.len(),
+            example = %file.display(),
+            "the run's root holds files that are not the run's: they and the root are left"
+        );
     }
     Ok(())
 }

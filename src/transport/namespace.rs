@@ -140,6 +140,102 @@ impl Namespace {
     pub fn shm_files(&self) -> Vec<PathBuf> {
         files_with_prefix(StdPath::new("/dev/shm"), &self.prefix)
     }
+
+    /// Whether a run may take this namespace's root as its own: only if it does not exist
+    /// yet. The run creates the root and removes it at its end, so a directory that exists
+    /// (the user's, or another run's) is refused, naming what is in it, rather than removed.
+    pub fn root_is_free(&self) -> Result<(), RootTaken> {
+        let taken = |what: String| RootTaken {
+            root: self.root.clone(),
+            what,
+        };
+        let meta = match std::fs::symlink_metadata(&self.root) {
+            Ok(meta) => meta,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => return Err(taken(format!("cannot be read ({e})"))),
+        };
+        if !meta.is_dir() {
+            return Err(taken("exists and is not a directory".into()));
+        }
+        let first = std::fs::read_dir(&self.root)
+            .map_err(|e| taken(format!("cannot be read ({e})")))?
+            .flatten()
+            .next();
+        Err(taken(match first {
+            None => "exists (empty)".into(),
+            Some(entry) => format!("exists and holds {}", entry.path().display()),
+        }))
+    }
+
+    /// Files under the root that are neither iceoryx2's (name starting with the prefix) nor
+    /// the run's Unix datagram sockets (in [`uds_dir`](crate::wire::names::uds_dir));
+    /// directories do not count, symbolic links are not followed.
+    pub fn foreign_files(&self) -> Vec<PathBuf> {
+        let sockets = crate::wire::names::uds_dir(&self.root);
+        let mut found = Vec::new();
+        let mut stack = vec![self.root.clone()];
+        while let Some(dir) = stack.pop() {
+            let Ok(entries) = std::fs::read_dir(&dir) else {
+                continue;
+            };
+            for e in entries.filter_map(|e| e.ok()) {
+                let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+                if is_dir {
+                    stack.push(e.path());
+                } else if dir != sockets
+                    && !e.file_name().to_string_lossy().starts_with(&self.prefix)
+                {
+                    found.push(e.path());
+                }
+            }
+        }
+        found
+    }
+
+    /// Removes the root and what the namespace has in it. A root that also holds files that
+    /// are not the namespace's ([`Namespace::foreign_files`]) is not removed: only the
+    /// namespace's own files go, and the directories they leave empty; the foreign files are
+    /// returned, left as they were.
+    pub fn remove_root(&self) -> std::io::Result<Vec<PathBuf>> {
+        if !self.root.exists() {
+            return Ok(Vec::new());
+        }
+        let foreign = self.foreign_files();
+        if foreign.is_empty() {
+            std::fs::remove_dir_all(&self.root)?;
+            return Ok(foreign);
+        }
+        remove_own_files(&self.root, &foreign);
+        Ok(foreign)
+    }
+}
+
+/// Removes every file under `dir` but those in `keep`, then each directory left empty (`dir`
+/// too, if it is); errors are skipped: what cannot be removed stays.
+fn remove_own_files(dir: &StdPath, keep: &[PathBuf]) {
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let path = e.path();
+        if e.file_type().is_ok_and(|t| t.is_dir()) {
+            remove_own_files(&path, keep);
+        } else if !keep.contains(&path) {
+            let _ = std::fs::remove_file(&path);
+        }
+    }
+    let _ = std::fs::remove_dir(dir); // fails, as it should, where something is left
+}
+
+/// Why a run cannot take a namespace's root ([`Namespace::root_is_free`]).
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "--iox-root {}: {what}; a run creates its root and removes it at its end, so name a \
+     directory that does not exist yet",
+    root.display()
+)]
+pub struct RootTaken {
+    /// The root directory.
+    pub root: PathBuf,
+    /// What is there.
+    pub what: String,
 }
 
 /// Where run roots go: `/dev/shm` (tmpfs) when it exists, else the temp dir.
@@ -166,4 +262,86 @@ fn files_with_prefix(dir: &StdPath, prefix: &str) -> Vec<PathBuf> {
         .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
         .map(|e| e.path())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Namespace;
+
+    fn scratch(tag: &str) -> Namespace {
+        let root = std::env::temp_dir().join(format!("ns-unit-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        Namespace {
+            prefix: "P_".into(),
+            root,
+        }
+    }
+
+    #[test]
+    fn a_root_with_other_files_keeps_them_and_loses_only_the_namespaces() {
+        let ns = scratch("keep");
+        for dir in ["nodes/123", "services", "uds", "sub"] {
+            std::fs::create_dir_all(ns.root.join(dir)).unwrap();
+        }
+        for file in [
+            "P_1.event",
+            "nodes/P_2.node_monitor",
+            "nodes/123/P_node.details",
+            "uds/world",
+            "uds/a0",
+        ] {
+            std::fs::write(ns.root.join(file), b"").unwrap();
+        }
+        assert!(ns.foreign_files().is_empty());
+        std::fs::write(ns.root.join("precious.txt"), b"mine").unwrap();
+        std::fs::write(ns.root.join("nodes/notes.txt"), b"").unwrap();
+        let mut left = ns.remove_root().unwrap();
+        left.sort();
+        let mut remaining: Vec<_> = walk(&ns.root);
+        remaining.sort();
+        std::fs::remove_dir_all(&ns.root).unwrap();
+        assert_eq!(
+            left,
+            [
+                ns.root.join("nodes/notes.txt"),
+                ns.root.join("precious.txt")
+            ]
+        );
+        assert_eq!(
+            remaining,
+            [
+                ns.root.join("nodes"),
+                ns.root.join("nodes/notes.txt"),
+                ns.root.join("precious.txt")
+            ]
+        );
+    }
+
+    #[test]
+    fn only_a_missing_root_is_free() {
+        let ns = scratch("free");
+        assert!(ns.root_is_free().is_ok());
+        std::fs::create_dir_all(&ns.root).unwrap();
+        let empty = ns.root_is_free().unwrap_err().to_string();
+        assert!(empty.contains("exists (empty)"), "{empty}");
+        std::fs::create_dir(ns.root.join("sub")).unwrap();
+        let taken = ns.root_is_free().unwrap_err().to_string();
+        std::fs::remove_dir_all(&ns.root).unwrap();
+        assert!(taken.contains("holds") && taken.contains("sub"), "{taken}");
+        std::fs::write(&ns.root, b"a file").unwrap();
+        let taken = ns.root_is_free().unwrap_err().to_string();
+        std::fs::remove_file(&ns.root).unwrap();
+        assert!(taken.contains("not a directory"), "{taken}");
+    }
+
+    fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+        let mut all = Vec::new();
+        for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+            all.push(e.path());
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                all.extend(walk(&e.path()));
+            }
+        }
+        all
+    }
 }

@@ -50,7 +50,6 @@ use std::time::Duration;
 
 use crate::transport::iox;
 use crate::transport::namespace::Namespace;
-use crate::wire::names::uds_dir;
 
 mod evidence;
 mod names;
@@ -160,9 +159,7 @@ fn gather(
     let mut evidence = Evidence::default();
     for ns in namespaces {
         list_nodes(ns, &mut evidence);
-        evidence
-            .foreign_files
-            .extend(foreign_files(&ns.root, prefix));
+        evidence.foreign_files.extend(ns.foreign_files());
     }
     // A dead node whose lock another cleaner holds looks alive: tell them apart by the pid.
     let (alive, cleaning): (Vec<NodeInfo>, Vec<NodeInfo>) =
@@ -270,57 +267,5 @@ fn remove_dead(namespaces: &[Namespace], shm: &Path, stall: Duration, entry: &mu
     }
     for ns in namespaces {
         remove(ns.root.clone(), std::fs::remove_dir_all(&ns.root));
-    }
-}
-
-/// Files under `root` that are neither iceoryx2's (name starting with `prefix`) nor the
-/// run's Unix datagram sockets (in [`uds_dir`]); directories do not count, symbolic links
-/// are not followed.
-fn foreign_files(root: &Path, prefix: &str) -> Vec<PathBuf> {
-    let sockets = uds_dir(root);
-    let mut found = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for e in entries.filter_map(|e| e.ok()) {
-            let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
-            if is_dir {
-                stack.push(e.path());
-            } else if dir != sockets && !e.file_name().to_string_lossy().starts_with(prefix) {
-                found.push(e.path());
-            }
-        }
-    }
-    found
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_root_with_other_files_is_not_a_runs() {
-        let root = std::env::temp_dir().join(format!("cleanup-unit-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&root);
-        for dir in ["nodes/123", "services", "uds"] {
-            std::fs::create_dir_all(root.join(dir)).unwrap();
-        }
-        for file in [
-            "P_1.event",
-            "nodes/P_2.node_monitor",
-            "nodes/123/P_node.details",
-            "uds/world",
-            "uds/a0",
-        ] {
-            std::fs::write(root.join(file), b"").unwrap();
-        }
-        let clean = foreign_files(&root, "P_");
-        std::fs::write(root.join("nodes/notes.txt"), b"").unwrap();
-        let foreign = foreign_files(&root, "P_");
-        std::fs::remove_dir_all(&root).unwrap();
-        assert!(clean.is_empty(), "{clean:?}");
-        assert_eq!(foreign, [root.join("nodes/notes.txt")]);
     }
 }

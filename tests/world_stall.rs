@@ -1,0 +1,77 @@
+//! A world that makes no progress is noticed: SIGSTOP the world mid-run. Stopped past the
+//! warning limit and let go, the run still converges and the report records the stall;
+//! stopped past the failure limit, the run fails naming the stall.
+
+mod common;
+
+use std::time::Duration;
+
+use common::{runs, Sandbox};
+
+/// The world process of the supervisor `sb` runs.
+fn world_pid(sb: &mut Sandbox) -> i32 {
+    let supervisor = sb.child().pid();
+    common::procs::children_of(supervisor)
+        .into_iter()
+        .find(|(_, comm, _)| comm == "world")
+        .map(|(pid, _, _)| pid)
+        .expect("the run's world process")
+}
+
+fn signal(pid: i32, sig: libc::c_int) {
+    // SAFETY: kill only sends a signal to a process of this test's own run.
+    assert_eq!(unsafe { libc::kill(pid, sig) }, 0, "kill {pid} {sig}");
+}
+
+#[test]
+fn a_stopped_world_is_reported_and_past_the_limit_fails_the_run() {
+    let cfg = runs::slow_converging();
+    // Stopped for 3 s with a 1 s warning limit: reported, and the run converges.
+    let mut sb = Sandbox::new("stall-warn");
+    sb.spawn(&["run", cfg.arg(), "--no-record", "--world-stall-warn", "1"]);
+    runs::wait_until_ticking(&mut sb, 20_000);
+    let world = world_pid(&mut sb);
+    signal(world, libc::SIGSTOP);
+    std::thread::sleep(Duration::from_secs(3));
+    signal(world, libc::SIGCONT);
+    let done = sb.wait(Duration::from_secs(300));
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "converged");
+    let stalls = report["world_stalls"].as_array().expect("world_stalls");
+    assert_eq!(stalls.len(), 1, "{stalls:?}");
+    assert!(stalls[0]["seconds"].as_f64().unwrap() >= 2.5, "{stalls:?}");
+    assert!(
+        done.stderr.contains("the world has made no progress")
+            && done.stdout.contains("world stalled"),
+        "{}\n{}",
+        done.stdout,
+        done.stderr
+    );
+    sb.assert_clean();
+
+    // Stopped for good with a 2 s limit: the run fails, naming the stall.
+    let mut sb = Sandbox::new("stall-fail");
+    sb.spawn(&[
+        "run",
+        cfg.arg(),
+        "--no-record",
+        "--world-stall-warn",
+        "1",
+        "--world-stall-limit",
+        "2",
+    ]);
+    runs::wait_until_ticking(&mut sb, 20_000);
+    let world = world_pid(&mut sb);
+    signal(world, libc::SIGSTOP);
+    let done = sb.wait(Duration::from_secs(120));
+    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "failed");
+    let reason = report["outcome"]["reason"].as_str().unwrap_or_default();
+    assert!(
+        reason.contains("the world made no progress") && reason.contains("--world-stall-limit"),
+        "{report:#}"
+    );
+    sb.assert_clean();
+}
