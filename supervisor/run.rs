@@ -167,9 +167,8 @@ fn drive(
     children: &mut Vec<RunChild>,
     started: Instant,
 ) -> Result<Followed> {
+    // Makes the namespace private first (its root 0700, iceoryx2's management segment 0600).
     let node = iox::node(&opts.namespace, "supervisor")?;
-    // iceoryx2 gives its per-prefix management file mode 0666: owner-only from the start.
-    swarm::ops::owner_only::restrict(&opts.namespace);
     let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
     if opts.record {
         recorder = recorder.with_mcap()?;
@@ -225,7 +224,6 @@ fn drive(
         Agents::Later(spawner)
     };
     let state_service = crate::world_progress::wait_for_state(&node, &mut children[0])?;
-    swarm::ops::owner_only::restrict(&opts.namespace);
     let states = state_service
         .subscriber_builder()
         .buffer_size(swarm::transport::services::STATE_BUFFER)
@@ -263,7 +261,6 @@ fn drive(
     let mut expected_tick = 0u64;
     let mut counts = (0u64, 0u64);
     let mut last_health_check = Instant::now();
-    let mut restricting = swarm::ops::owner_only::RestrictPacing::default();
     let mut followed = Followed {
         outcome: Outcome::Interrupted,
         recorder,
@@ -320,11 +317,6 @@ fn drive(
         })?;
         if let Some(outcome) = ended {
             break outcome;
-        }
-        if expected_tick > 0 && restricting.due(Instant::now(), supervision.restarts_started()) {
-            // New agents' and restarted agents' files, owner-only too.
-            let changed = swarm::ops::owner_only::restrict(&opts.namespace);
-            restricting.walked(Instant::now(), changed);
         }
         if last_health_check.elapsed() >= HEALTH_PERIOD {
             last_health_check = Instant::now();

@@ -367,11 +367,6 @@ impl<'a> Supervision<'a> {
         self.watches.iter().map(|w| w.child).collect()
     }
 
-    /// Agents restarted so far in the run (each restart makes new files).
-    pub fn restarts_started(&self) -> u64 {
-        self.watches.iter().map(|w| u64::from(w.generation)).sum()
-    }
-
     /// Restarts per robot so far, in robot order.
     pub fn restart_counts(&self) -> Vec<u32> {
         self.watches.iter().map(|w| w.generation).collect()

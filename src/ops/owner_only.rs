@@ -1,14 +1,19 @@
-//! Nothing of a run readable or writable by another user. Every process of a run creates
-//! files with umask 077 ([`set_umask`]), and since iceoryx2 gives some of its files explicit
-//! modes (its per-prefix `…global_mgmt` file 0666, its directories 0750), the supervisor
-//! also takes the group and other bits off every file and directory of the run's namespace
-//! ([`restrict`]) as soon as they exist and again while the run goes.
+//! Nothing of a run reachable by another user, from the first instant. Every process of a
+//! run creates files with umask 077 ([`set_umask`]), and before any iceoryx2 node of a
+//! namespace exists, [`make_private`] makes its root a directory of this user alone (mode
+//! 0700: nothing under it can be opened, listed or connected to by another user, whatever
+//! mode iceoryx2 gives its own directories, 0750 and 0755, and files there) and creates
+//! iceoryx2's management segment in `/dev/shm` owner-only
+//! ([`mgmt_segment`]), the one file of a namespace outside
+//! its root that iceoryx2 would make world-writable. iceoryx2's other files in `/dev/shm` are
+//! created write-only by their owner and then made 0600 (or umask-masked), so there is no
+//! instant at which another user can open one, and no mode to correct afterwards.
 
-use std::os::unix::fs::PermissionsExt;
-use std::path::Path;
-use std::time::{Duration, Instant};
+use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+use std::path::PathBuf;
 
-use crate::transport::namespace::Namespace;
+use crate::transport::mgmt_segment;
+use crate::transport::namespace::{Namespace, NamespaceError};
 
 /// Makes every file this process (and its children) creates from now on owner-only.
 pub fn set_umask() {
@@ -18,110 +23,83 @@ pub fn set_umask() {
     }
 }
 
-/// Takes the group and other permission bits off every file of `ns` in `/dev/shm` and
-/// every file and directory under its root; returns how many it changed. Files that vanish
-/// meanwhile are skipped.
-pub fn restrict(ns: &Namespace) -> usize {
-    let mut changed = 0;
-    for file in ns.shm_files() {
-        changed += usize::from(owner_only(&file));
-    }
-    changed + restrict_tree(&ns.root)
+/// Why a namespace could not be made private ([`make_private`]): its processes then do not
+/// start, rather than run where another user can reach them.
+#[derive(Debug, thiserror::Error)]
+pub enum PrivateError {
+    /// The namespace gives no iceoryx2 config.
+    #[error(transparent)]
+    Namespace(#[from] NamespaceError),
+    /// The root or the management segment could not be created, read or made owner-only.
+    #[error("{what} {}", path.display())]
+    Io {
+        /// What was being done.
+        what: &'static str,
+        /// The directory or file.
+        path: PathBuf,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The root or the management segment exists and is not this user's alone.
+    #[error("iceoryx2 {what} {} {why}", path.display())]
+    NotPrivate {
+        /// `root` or `management segment`.
+        what: &'static str,
+        /// The directory or file.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
 }
 
-fn restrict_tree(dir: &Path) -> usize {
-    let mut changed = usize::from(owner_only(dir));
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return changed;
+/// Makes `ns` private to this user before iceoryx2 creates anything in it: its root made
+/// (mode 0700) or, if it exists, checked to be this user's directory and made owner-only,
+/// and iceoryx2's management segment created owner-only or checked to be. Every process of
+/// a namespace calls it before its node ([`crate::transport::iox::node`]); the first does
+/// the work, the others find it done.
+pub fn make_private(ns: &Namespace) -> Result<(), PrivateError> {
+    let cfg = ns.config()?;
+    let root = ns.root.clone();
+    let io = |what, path: &PathBuf| {
+        let path = path.clone();
+        move |source| PrivateError::Io { what, path, source }
     };
-    for entry in entries.flatten() {
-        let path = entry.path();
-        if entry.file_type().is_ok_and(|t| t.is_dir()) {
-            changed += restrict_tree(&path);
-        } else {
-            changed += usize::from(owner_only(&path));
-        }
-    }
-    changed
-}
-
-/// Clears `path`'s group and other bits if it has any; true if it changed.
-fn owner_only(path: &Path) -> bool {
-    let Ok(meta) = std::fs::symlink_metadata(path) else {
-        return false;
+    std::fs::DirBuilder::new()
+        .recursive(true)
+        .mode(0o700)
+        .create(&root)
+        .map_err(io("create iceoryx2 root", &root))?;
+    let meta = std::fs::metadata(&root).map_err(io("read iceoryx2 root", &root))?;
+    let not_private = |why: String| PrivateError::NotPrivate {
+        what: "root",
+        path: root.clone(),
+        why,
     };
-    let mode = meta.permissions().mode();
-    if mode & 0o077 == 0 || meta.file_type().is_symlink() {
-        return false;
+    // SAFETY: geteuid cannot fail.
+    let me = unsafe { libc::geteuid() };
+    if !meta.is_dir() {
+        return Err(not_private("is not a directory".into()));
     }
-    std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode & 0o700)).is_ok()
-}
-
-/// When the supervisor walks a run's files again with [`restrict`] while the run goes.
-///
-/// A walk costs one `statx` per file of the namespace: at 1,024 agents about 8,000 system
-/// calls, and walking every 500 ms was about 16,000 a second, on vCPUs the world and the
-/// agents need. New files come from (re)started processes; the processes create them
-/// owner-only (umask 077) except where iceoryx2 sets a mode of its own (its directories,
-/// its per-prefix management file). So walks come every [`RestrictPacing::FIRST`] while a
-/// walk finds something to change, or an agent was started since, and the period doubles,
-/// up to [`RestrictPacing::LONGEST`], once [`RestrictPacing::QUIET_WALKS`] walks in a row
-/// found nothing.
-#[derive(Debug, Clone)]
-pub struct RestrictPacing {
-    every: Duration,
-    last: Option<Instant>,
-    quiet: u32,
-    spawns: u64,
-}
-
-impl Default for RestrictPacing {
-    fn default() -> Self {
-        Self {
-            every: Self::FIRST,
-            last: None,
-            quiet: 0,
-            spawns: 0,
-        }
+    if meta.uid() != me {
+        return Err(not_private(format!(
+            "belongs to uid {}, not to this user ({me})",
+            meta.uid()
+        )));
     }
-}
-
-impl RestrictPacing {
-    /// The period while files may still be appearing.
-    pub const FIRST: Duration = Duration::from_millis(500);
-    /// The longest period between two walks.
-    pub const LONGEST: Duration = Duration::from_secs(4);
-    /// Walks in a row that changed nothing before the period starts to grow.
-    pub const QUIET_WALKS: u32 = 4;
-
-    /// Whether a walk is due at `now`, with `spawns` agents (re)started so far in the run.
-    pub fn due(&mut self, now: Instant, spawns: u64) -> bool {
-        if spawns != self.spawns {
-            self.spawns = spawns;
-            self.every = Self::FIRST;
-            self.quiet = 0;
-        }
-        self.last
-            .is_none_or(|last| now.duration_since(last) >= self.every)
+    if meta.mode() & 0o077 != 0 {
+        let owner_only = std::fs::Permissions::from_mode(meta.mode() & 0o700);
+        std::fs::set_permissions(&root, owner_only).map_err(io("chmod iceoryx2 root", &root))?;
     }
-
-    /// A walk ended at `now`, having changed `changed` files.
-    pub fn walked(&mut self, now: Instant, changed: usize) {
-        self.last = Some(now);
-        if changed > 0 {
-            self.every = Self::FIRST;
-            self.quiet = 0;
-            return;
-        }
-        self.quiet += 1;
-        if self.quiet >= Self::QUIET_WALKS {
-            self.every = (self.every * 2).min(Self::LONGEST);
-        }
-    }
-
-    /// The period between walks now.
-    pub fn period(&self) -> Duration {
-        self.every
+    let segment = mgmt_segment::path(&cfg);
+    mgmt_segment::create_owner_only(&cfg).map_err(io("create iceoryx2 segment", &segment))?;
+    match mgmt_segment::check(&segment).map_err(io("read iceoryx2 segment", &segment))? {
+        None => Ok(()),
+        Some(why) => Err(PrivateError::NotPrivate {
+            what: "management segment",
+            path: segment,
+            why,
+        }),
     }
 }
 
@@ -129,47 +107,34 @@ impl RestrictPacing {
 mod tests {
     use super::*;
 
-    /// Walks `pacing` from `t` over `steps` of 100 ms, each walk changing what `changes`
-    /// says; returns the times (ms after `t`) of the walks.
-    fn walks(
-        pacing: &mut RestrictPacing,
-        t: Instant,
-        steps: u64,
-        spawns: impl Fn(u64) -> u64,
-        changes: impl Fn(u64) -> usize,
-    ) -> Vec<u64> {
-        let mut at = Vec::new();
-        for k in 0..steps {
-            let now = t + Duration::from_millis(100 * k);
-            if pacing.due(now, spawns(k)) {
-                pacing.walked(now, changes(k));
-                at.push(100 * k);
-            }
-        }
-        at
-    }
-
     #[test]
-    fn quiet_walks_grow_the_period_and_changes_or_spawns_reset_it() {
-        let t = Instant::now();
-        let mut pacing = RestrictPacing::default();
-        // Four quiet walks 500 ms apart, then 1, 2 and 4 s, and 4 s from then on.
-        let quiet = walks(&mut pacing, t, 200, |_| 0, |_| 0);
-        assert_eq!(quiet, [0, 500, 1000, 1500, 2500, 4500, 8500, 12500, 16500]);
-        assert_eq!(pacing.period(), RestrictPacing::LONGEST);
-
-        // A restart (one more spawn) brings back the short period at once.
-        let later = t + Duration::from_millis(17_100);
-        assert!(!pacing.due(later, 0));
-        assert!(pacing.due(later + Duration::from_millis(400), 1));
-        assert_eq!(pacing.period(), RestrictPacing::FIRST);
-
-        // A walk that changed a file keeps the period short however many came before.
-        let mut changing = RestrictPacing::default();
-        let at = walks(&mut changing, t, 60, |_| 0, |k| usize::from(k % 10 == 0));
-        assert_eq!(
-            at,
-            [0, 500, 1000, 1500, 2000, 2500, 3000, 3500, 4000, 4500, 5000, 5500]
-        );
+    fn a_root_of_another_user_is_refused_and_an_open_one_is_closed() {
+        let root = std::env::temp_dir().join(format!("swu-private-{}", std::process::id()));
+        let ns = |root: PathBuf| Namespace {
+            prefix: format!("swu_{:x}p_", std::process::id()),
+            root,
+        };
+        std::fs::create_dir_all(&root).unwrap();
+        std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let made = make_private(&ns(root.clone()));
+        let mode = std::fs::metadata(&root).unwrap().mode() & 0o777;
+        let cleaned = crate::transport::iox::remove_namespace(&ns(root.clone()));
+        made.unwrap();
+        cleaned.unwrap();
+        assert_eq!(mode, 0o700);
+        // Another user's directory: one given away to `nobody` when this test runs as root,
+        // else `/` (root's).
+        // SAFETY: geteuid cannot fail.
+        let foreign = if unsafe { libc::geteuid() } == 0 {
+            std::fs::create_dir_all(&root).unwrap();
+            std::os::unix::fs::chown(&root, Some(65534), Some(65534)).unwrap();
+            root.clone()
+        } else {
+            PathBuf::from("/")
+        };
+        let refused = make_private(&ns(foreign));
+        let _ = std::fs::remove_dir(&root);
+        let refused = refused.unwrap_err().to_string();
+        assert!(refused.contains("not to this user"), "{refused}");
     }
 }

@@ -18,6 +18,10 @@ pub enum NodeError {
     /// The run's namespace gives no iceoryx2 config.
     #[error(transparent)]
     Namespace(#[from] NamespaceError),
+    /// The namespace could not be made private to this user (see
+    /// [`make_private`](crate::ops::owner_only::make_private)).
+    #[error(transparent)]
+    Private(#[from] crate::ops::owner_only::PrivateError),
     /// iceoryx2 refused the node name.
     #[error("node name {name:?}")]
     Name {
@@ -93,9 +97,12 @@ pub(crate) fn quiet_iceoryx2_log() {
     set_log_level(LogLevel::Error);
 }
 
-/// A node named `name` inside `ns`.
+/// A node named `name` inside `ns`, which it first makes private to this user
+/// ([`make_private`](crate::ops::owner_only::make_private)): the run's first node would
+/// otherwise create iceoryx2's files where another user can open them.
 pub fn node(ns: &Namespace, name: &str) -> Result<Node<ipc::Service>, NodeError> {
     let cfg = ns.config()?;
+    crate::ops::owner_only::make_private(ns)?;
     let node_name = NodeName::new(name).map_err(|source| NodeError::Name {
         name: name.to_string(),
         source,

@@ -1,4 +1,5 @@
-//! How the processes of a run reach each other: the run's iceoryx2 [`namespace`], its
+//! How the processes of a run reach each other: the run's iceoryx2 [`namespace`] (and its
+//! [`mgmt_segment`], made owner-only before iceoryx2 would make it world-writable), its
 //! [`iox`] nodes (and the bounded removal of [`dead_nodes`]) and [`services`], the one [`waiter`] that owns the drain-then-wait rule,
 //! the world/agent [`link`] interface both transports implement, and the lockstep tick
 //! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
@@ -9,6 +10,7 @@ pub mod dead_nodes;
 pub mod host_watch;
 pub mod iox;
 pub mod link;
+pub mod mgmt_segment;
 pub mod namespace;
 pub mod protocol;
 pub mod services;

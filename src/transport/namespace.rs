@@ -5,6 +5,10 @@ use std::path::{Path as StdPath, PathBuf};
 
 use iceoryx2::prelude::*;
 
+/// Where iceoryx2 keeps its shared-memory files (POSIX shared memory on Linux): flat, one
+/// directory for every user, so a namespace's files there are told apart by their prefix.
+pub const SHM_DIR: &str = "/dev/shm";
+
 /// Longest root + prefix: a listener's socket path adds ~35 bytes and must stay under 108.
 pub const MAX_NAMESPACE_LEN: usize = 60;
 
@@ -138,7 +142,7 @@ impl Namespace {
 
     /// Files of this namespace in `/dev/shm`.
     pub fn shm_files(&self) -> Vec<PathBuf> {
-        files_with_prefix(StdPath::new("/dev/shm"), &self.prefix)
+        files_with_prefix(StdPath::new(SHM_DIR), &self.prefix)
     }
 }
 

@@ -49,8 +49,7 @@ impl Daemon {
         let dir = PathBuf::from(format!("{}-{host}{tag}", sb.out.display()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(dir.join("logs")).unwrap();
-        let prefix = format!("{}h{tag}_", sb.prefix.trim_end_matches('_'));
-        let root = PathBuf::from(format!("{}h{tag}", sb.root.display()));
+        let (prefix, root) = daemon_namespace(sb, tag);
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_bridge"));
         cmd.args(["serve", "--config"])
             .arg(config)
@@ -76,6 +75,14 @@ impl Daemon {
     pub fn leftovers(&self) -> Vec<PathBuf> {
         namespace_files(&self.prefix, &self.root)
     }
+}
+
+/// The base namespace (prefix, root) of the daemon `tag` of `sb`'s test: named after the
+/// sandbox's, but not starting with its prefix.
+pub fn daemon_namespace(sb: &Sandbox, tag: u32) -> (String, PathBuf) {
+    let prefix = format!("{}h{tag}_", sb.prefix.trim_end_matches('_'));
+    let root = PathBuf::from(format!("{}h{tag}", sb.root.display()));
+    (prefix, root)
 }
 
 impl Deref for Daemon {

@@ -10,6 +10,7 @@ pub mod child;
 pub mod hosts;
 #[cfg(feature = "zenoh")]
 pub mod netns;
+pub mod other_user;
 pub mod procs;
 pub mod runs;
 

@@ -3,8 +3,7 @@
 
 use std::collections::BTreeMap;
 
-/// Where iceoryx2 keeps its shared-memory files on Linux.
-pub(crate) const SHM_DIR: &str = "/dev/shm";
+pub(crate) use crate::transport::namespace::SHM_DIR;
 
 /// How a prefix (and root directory name) of a swarm namespace starts: runs, then tests.
 pub(crate) const NAMESPACE_STARTS: [&str; 2] = ["sw_", "swt_"];
