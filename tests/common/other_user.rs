@@ -8,6 +8,7 @@
 
 use std::collections::BTreeSet;
 use std::ffi::CString;
+use std::io::Write;
 use std::os::unix::fs::{FileTypeExt, OpenOptionsExt, PermissionsExt};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
@@ -31,8 +32,11 @@ const LIMIT: Duration = Duration::from_secs(600);
 pub fn other_user() -> Option<(libc::uid_t, libc::gid_t)> {
     // SAFETY: geteuid cannot fail.
     if unsafe { libc::geteuid() } != 0 {
-        println!("skipped: needs root to create a second user");
-        eprintln!("skipped: needs root to create a second user");
+        // Straight to stderr, past the test harness's capture: a skip must be seen.
+        let _ = writeln!(
+            std::io::stderr(),
+            "skipped: needs root to create a second user"
+        );
         return None;
     }
     let name = CString::new("nobody").unwrap();
