@@ -120,20 +120,27 @@ fn assert_reached_nothing(polled: &Polled, prefixes: &[&str]) {
 /// Another user, polling from before the run starts to after it ends, never opens a file of
 /// the run (read-write or read-only), never lists one of its directories and never connects
 /// to one of its sockets: iceoryx2's `…global_mgmt` file included, which iceoryx2 itself
-/// would make world-writable.
+/// would make world-writable. On both transports (the Unix-socket one binds its sockets
+/// under the root).
 #[test]
 fn another_user_reaches_no_file_of_a_run_at_any_instant() {
     let Some(user) = other_user() else {
         return;
     };
-    let mut sb = Sandbox::new("otheruser");
-    let poller = Poller::start(user, &[(&sb.prefix, &sb.root)]);
-    let path = config("paper-fig2-d-large.toml");
-    let done = sb.run(&["run", path.to_str().unwrap()]);
-    let polled = poller.finish();
-    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
-    assert_reached_nothing(&polled, &[&sb.prefix]);
-    sb.assert_clean();
+    for transport in ["iceoryx2", "uds"] {
+        let mut sb = Sandbox::new("otheruser");
+        let poller = Poller::start(user, &[(&sb.prefix, &sb.root)]);
+        let path = config("paper-fig2-d-large.toml");
+        let done = sb.run(&["run", path.to_str().unwrap(), "--transport", transport]);
+        let polled = poller.finish();
+        assert_eq!(
+            done.code, 0,
+            "{transport}\n{}\n{}",
+            done.stdout, done.stderr
+        );
+        assert_reached_nothing(&polled, &[&sb.prefix]);
+        sb.assert_clean();
+    }
 }
 
 /// The same on a remote host: `bridge serve`'s own namespace and the namespace of the run it
