@@ -132,7 +132,11 @@ fn main() -> ExitCode {
         return ExitCode::from(3);
     }
     swarm::ops::logging::init("info");
-    let args = Args::parse();
+    let mut args = Args::parse();
+    args.namespace = match args.namespace.checked() {
+        Ok(ns) => ns,
+        Err(code) => return code,
+    };
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

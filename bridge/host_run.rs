@@ -134,7 +134,10 @@ impl HostRun {
             if let Some(dir) = &launch.dir {
                 command.current_dir(dir);
             }
-            let log = logs.join(format!("{host}-agent-{id}.log"));
+            let log = crate::children::Log::capped(
+                logs.join(format!("{host}-agent-{id}.log")),
+                scn.agent_log_cap,
+            );
             me.children.push(RunChild::spawn_with(
                 format!("agent {id}"),
                 &mut command,

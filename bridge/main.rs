@@ -83,13 +83,17 @@ fn main() -> ExitCode {
             config,
             namespace,
             out,
-        } => match world_side::run(&config, &namespace, &out) {
-            Ok(world_side::End::Stopped) => ExitCode::SUCCESS,
-            Ok(world_side::End::HostFailed(reason)) => {
+        } => match namespace
+            .checked()
+            .map(|ns| world_side::run(&config, &ns, &out))
+        {
+            Err(code) => code,
+            Ok(Ok(world_side::End::Stopped)) => ExitCode::SUCCESS,
+            Ok(Ok(world_side::End::HostFailed(reason))) => {
                 eprintln!("error: {reason}");
                 ExitCode::from(4)
             }
-            Err(e) => failure(e),
+            Ok(Err(e)) => failure(e),
         },
         Cmd::Serve {
             config,
@@ -103,13 +107,20 @@ fn main() -> ExitCode {
                 logs: logs.unwrap_or_else(|| serve::default_logs(&host)),
                 config,
                 host,
-                namespace: iox_prefix
-                    .zip(iox_root)
-                    .map(|(prefix, root)| Namespace { prefix, root })
-                    .unwrap_or_else(Namespace::unique),
+                namespace: match iox_prefix.zip(iox_root) {
+                    Some((prefix, root)) => match (Namespace { prefix, root }).checked() {
+                        Ok(ns) => ns,
+                        Err(code) => return code,
+                    },
+                    None => Namespace::unique(),
+                },
                 once,
             };
-            match serve::serve(&opts) {
+            let served = match serve::Served::load(&opts) {
+                Ok(served) => served,
+                Err(e) => return usage(e),
+            };
+            match serve::serve(&opts, served) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => failure(e),
             }
@@ -117,6 +128,14 @@ fn main() -> ExitCode {
     }
 }
 
+/// Exit code 2: the command line or the config is wrong.
+fn usage(e: anyhow::Error) -> ExitCode {
+    tracing::error!(cause = %format!("{e:#}"), "bridge refused its input");
+    eprintln!("error: {e:#}");
+    ExitCode::from(2)
+}
+
+/// Exit code 3: the run failed.
 fn failure(e: anyhow::Error) -> ExitCode {
     tracing::error!(cause = %format!("{e:#}"), "bridge failed");
     eprintln!("error: {e:#}");

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context, Result};
+use swarm::config::model::placement::Host;
 use swarm::config::model::Scenario;
 use swarm::transport::host_watch::HEARTBEAT;
 use swarm::transport::iox;
@@ -32,11 +33,32 @@ pub struct ServeOptions {
     pub once: bool,
 }
 
-/// Serves runs until SIGINT/SIGTERM (or, with `once`, until the first run ends).
-pub fn serve(opts: &ServeOptions) -> Result<()> {
-    let text =
-        std::fs::read(&opts.config).with_context(|| format!("read {}", opts.config.display()))?;
-    let scn = Scenario::load(&opts.config)?;
+/// What a daemon serves, from its command line and config: everything a user can have got
+/// wrong there is found by [`Served::load`], before anything is started.
+pub struct Served {
+    /// The config's text (its fingerprint must match the world side's).
+    text: String,
+    /// The config's scenario.
+    scn: Scenario,
+    /// This host, from the config's `[hosts]`.
+    host: Host,
+}
+
+impl Served {
+    /// Reads and validates the config, finds this host in it, checks its TLS files and the
+    /// base namespace: a refusal here is the user's input (`bridge serve` exits 2).
+    pub fn load(opts: &ServeOptions) -> Result<Self> {
+        derived_namespace(&opts.namespace, 1).config()?;
+        let text = swarm::config::load::read(&opts.config)?;
+        let scn = Scenario::from_toml(&opts.config, &text)?;
+        let host = this_host(opts, &scn)?;
+        swarm::config::validate::host_security::credentials(&opts.config, &host)?;
+        Ok(Self { text, scn, host })
+    }
+}
+
+/// Host `opts.host` of the config's `[hosts]`, if it is there and does not run the world.
+fn this_host(opts: &ServeOptions, scn: &Scenario) -> Result<Host> {
     let placement = scn
         .hosts
         .clone()
@@ -54,10 +76,15 @@ pub fn serve(opts: &ServeOptions) -> Result<()> {
             host.name
         );
     }
-    swarm::config::validate::host_security::credentials(&opts.config, &host)?;
+    Ok(host)
+}
+
+/// Serves runs until SIGINT/SIGTERM (or, with `once`, until the first run ends).
+pub fn serve(opts: &ServeOptions, served: Served) -> Result<()> {
+    let Served { text, scn, host } = served;
     std::fs::create_dir_all(&opts.logs)
         .with_context(|| format!("create {}", opts.logs.display()))?;
-    let fingerprint = swarm::wire::bridge::fingerprint(&text);
+    let fingerprint = swarm::wire::bridge::fingerprint(text.as_bytes());
     // This node exists for the signal handling iceoryx2 gives its nodes.
     let daemon = iox::node(&opts.namespace, "bridge-serve")?;
     let zenoh = session::open(std::slice::from_ref(&host.endpoint), &[], &host.security)?;
@@ -213,16 +240,21 @@ pub fn default_logs(host: &str) -> PathBuf {
     std::env::temp_dir().join(format!("swarm-bridge-{host}-{}", std::process::id()))
 }
 
+/// Run `k`'s namespace: `<prefix>r<k>_` and `<root>-r<k>`.
+fn derived_namespace(base: &Namespace, k: usize) -> Namespace {
+    Namespace {
+        prefix: format!("{}r{k}_", base.prefix),
+        root: PathBuf::from(format!("{}-r{k}", base.root.display())),
+    }
+}
+
 /// The next run's namespace: `<prefix>r<k>_` and `<root>-r<k>` for the next `k` whose
 /// files do not exist (a daemon restarted with the same base skips what a killed one left).
 /// Short on purpose: root and prefix together must fit [`swarm::transport::namespace::MAX_NAMESPACE_LEN`].
 fn run_namespace(base: &Namespace, runs: &mut usize) -> Namespace {
     loop {
         *runs += 1;
-        let ns = Namespace {
-            prefix: format!("{}r{runs}_", base.prefix),
-            root: PathBuf::from(format!("{}-r{runs}", base.root.display())),
-        };
+        let ns = derived_namespace(base, *runs);
         if ns.shm_files().is_empty() && !ns.root.exists() {
             return ns;
         }

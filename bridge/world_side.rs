@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use swarm::config::model::placement;
 use swarm::config::model::placement::Placement;
 use swarm::config::model::Scenario;
@@ -102,9 +102,8 @@ pub enum End {
 
 /// Runs the world side until SIGTERM or a failed host; writes `out/hosts.json` either way.
 pub fn run(config_path: &Path, ns: &Namespace, out: &Path) -> Result<End> {
-    let text =
-        std::fs::read(config_path).with_context(|| format!("read {}", config_path.display()))?;
-    let scn = Scenario::load(config_path)?;
+    let text = swarm::config::load::read(config_path)?;
+    let scn = Scenario::from_toml(config_path, &text)?;
     let placement = scn
         .hosts
         .clone()
@@ -112,7 +111,7 @@ pub fn run(config_path: &Path, ns: &Namespace, out: &Path) -> Result<End> {
     let plan = Arc::new(Plan::new(
         &scn,
         &placement,
-        swarm::wire::bridge::fingerprint(&text),
+        swarm::wire::bridge::fingerprint(text.as_bytes()),
     ));
     let connect: Vec<String> = plan.hosts.iter().map(|h| h.endpoint.clone()).collect();
     let world = placement.world_host();

@@ -9,7 +9,7 @@ use anyhow::{bail, Result};
 use swarm::config::model::Scenario;
 use swarm::run::agent_args::{launch, AgentLaunch, RunPlace};
 
-use crate::children::{sibling_binary, RunChild};
+use crate::children::{sibling_binary, Log, RunChild};
 use crate::run::RunOptions;
 
 /// Everything needed to (re)start any agent of the run.
@@ -19,6 +19,8 @@ pub struct AgentSpawner {
     logs: PathBuf,
     records: Option<PathBuf>,
     pin: bool,
+    /// The cap of each agent's log.
+    log_cap: u64,
 }
 
 impl AgentSpawner {
@@ -57,6 +59,7 @@ impl AgentSpawner {
             logs: logs.to_path_buf(),
             records: opts.record_observations.then_some(record_dir),
             pin: opts.pin,
+            log_cap: scn.agent_log_cap,
         })
     }
 
@@ -84,7 +87,8 @@ impl AgentSpawner {
         if let (Some(dir), true) = (&self.records, agent.built_in) {
             command.arg("--record").arg(dir.join(format!("{stem}.csv")));
         }
-        let (name, log) = (format!("agent {id}"), self.logs.join(format!("{stem}.log")));
+        let name = format!("agent {id}");
+        let log = Log::capped(self.logs.join(format!("{stem}.log")), self.log_cap);
         if agent.built_in && !self.pin {
             // The built-in agent sets its parent-death signal itself: spawned without a
             // pre-exec hook, through posix_spawn, without copying the supervisor's page tables.

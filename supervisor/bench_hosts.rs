@@ -73,7 +73,7 @@ pub fn split(config: &Path, scn: &Scenario) -> Result<(Scenario, PathBuf)> {
         b = free_port()?;
     }
     let ids: Vec<String> = scn.robots.iter().map(|r| r.id.to_string()).collect();
-    let text = std::fs::read_to_string(config)?
+    let text = swarm::config::load::read(config)?
         + &format!(
             "[hosts.a]\nendpoint = \"tcp/127.0.0.1:{a}\"\nworld = true\ninsecure = true\n[hosts.b]\nendpoint = \"tcp/127.0.0.1:{b}\"\nrobots = [{}]\ninsecure = true\n",
             ids.join(", ")

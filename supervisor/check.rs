@@ -10,7 +10,9 @@ use swarm::math::bounds::GainBound;
 /// Starts simulated by `check` to estimate the basins of spurious minima.
 pub const BASIN_STARTS: usize = 400;
 
-/// Prints the scenario and bound (6) or (11) with m₁/m₂, configured vs required gain.
+/// Prints the scenario and bound (6) or (11) with m₁/m₂, configured vs required gain. A
+/// number of the config is printed in its shortest round-trip form (`{:?}`: `1e-300`, not
+/// `{}`'s 300-digit decimal).
 pub fn print(scn: &Scenario) {
     let what = match &scn.task {
         Task::Navigation { obstacles, .. } => {
@@ -27,16 +29,16 @@ pub fn print(scn: &Scenario) {
         println!("  {}", scn.description);
     }
     let r = &scn.repulsive;
-    println!("  r(β): k_r = {}, c = {:.6e}, d = {} (C² quintic join; the paper's quartic does not exist)", r.k_r(), r.c(), r.d());
+    println!("  r(β): k_r = {:?}, c = {:.6e}, d = {:?} (C² quintic join; the paper's quartic does not exist)", r.k_r(), r.c(), r.d());
     println!(
-        "  dt = {}, at most {} ticks ({} s simulated)",
+        "  dt = {:?}, at most {} ticks ({:?} s simulated)",
         scn.dt,
         scn.max_ticks,
         scn.max_ticks as f64 * scn.dt
     );
     let b = GainBound::of(scn);
     println!(
-        "  bound {}: {} = {:.6} at β = {:.4}; required gain > {:.6}, configured {} ({}; margin {:.2}×)",
+        "  bound {}: {} = {:.6} at β = {:.4}; required gain > {:.6}, configured {:?} ({}; margin {:.2}×)",
         b.equation,
         b.m_name,
         b.m.value,
@@ -87,7 +89,7 @@ fn print_placement(scn: &Scenario) {
             }
         };
         println!(
-            "  host {} ({role}{}): robots {:?}, silent for {} s = failed; links {links}",
+            "  host {} ({role}{}): robots {:?}, silent for {:?} s = failed; links {links}",
             h.name,
             h.endpoint,
             h.robots,
@@ -105,7 +107,7 @@ fn print_recovery(scn: &Scenario) {
     let uniform = policies.iter().all(|p| p == first);
     if first.mode != swarm::config::schema::recovery::RestartMode::Never || !uniform {
         println!(
-            "  restart {}{}: at most {} per {} s window, backoff {:.0} ms ×{} up to {:.0} ms; hung after {} missed deadlines of {} ms",
+            "  restart {}{}: at most {} per {:?} s window, backoff {:.0} ms ×{:?} up to {:.0} ms; hung after {} missed deadlines of {} ms",
             first.mode.name(),
             if uniform { "" } else { " (some robots differ)" },
             first.max_restarts,

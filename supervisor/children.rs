@@ -8,6 +8,7 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
+use swarm::ops::capped_log::CappedLog;
 
 /// A process of the run, with the log file its output goes to.
 pub struct RunChild {
@@ -15,11 +16,39 @@ pub struct RunChild {
     pub name: String,
     /// Where its stdout and stderr go.
     pub log: PathBuf,
+    /// The copier of a log with a size cap ([`Log::capped`]).
+    capped: Option<CappedLog>,
     child: Child,
     status: Option<ExitStatus>,
     usage: Option<Usage>,
     /// The peak resident set size read from `/proc/<pid>/status` while it lived, if read.
     peak_rss_kb: Option<u64>,
+}
+
+/// Where a child's stdout and stderr go: a file, written directly by the child, or (for a
+/// program whose output is not ours to trust: every agent) a file with a size cap.
+pub struct Log {
+    /// The file.
+    path: PathBuf,
+    /// At most this many bytes of it (see [`swarm::ops::capped_log`]).
+    cap: Option<u64>,
+}
+
+impl Log {
+    /// `path`, holding at most `cap` bytes of the child's output and a last line saying
+    /// how much more it wrote.
+    pub fn capped(path: PathBuf, cap: u64) -> Self {
+        Self {
+            path,
+            cap: Some(cap),
+        }
+    }
+}
+
+impl From<PathBuf> for Log {
+    fn from(path: PathBuf) -> Self {
+        Self { path, cap: None }
+    }
 }
 
 /// What a finished child cost: CPU time and peak memory, from `wait4(2)`.
@@ -54,7 +83,7 @@ impl RunChild {
         name: String,
         program: &Path,
         args: &[String],
-        log: PathBuf,
+        log: impl Into<Log>,
         cpu: Option<usize>,
     ) -> Result<Self> {
         Self::spawn_with(name, Command::new(program).args(args), log, cpu)
@@ -64,7 +93,7 @@ impl RunChild {
     pub fn spawn_with(
         name: String,
         command: &mut Command,
-        log: PathBuf,
+        log: impl Into<Log>,
         cpu: Option<usize>,
     ) -> Result<Self> {
         let parent = std::process::id() as libc::pid_t;
@@ -88,7 +117,7 @@ impl RunChild {
                 Ok(())
             });
         }
-        Self::start(name, command, log)
+        Self::start(name, command, log.into())
     }
 
     /// [`Self::spawn_with`] for a program that sets its own parent-death signal at start
@@ -96,30 +125,41 @@ impl RunChild {
     /// without a hook between fork and exec the standard library starts it with
     /// `posix_spawn`, which does not copy the supervisor's page tables (a fork and the wait
     /// for the child's exec cost about 1.7 ms per agent on the benchmark machine).
-    pub fn spawn_self_guarded(name: String, command: &mut Command, log: PathBuf) -> Result<Self> {
+    pub fn spawn_self_guarded(
+        name: String,
+        command: &mut Command,
+        log: impl Into<Log>,
+    ) -> Result<Self> {
         command.env(
             swarm::ops::parent_death::ENV_PARENT_PID,
             std::process::id().to_string(),
         );
-        Self::start(name, command, log)
+        Self::start(name, command, log.into())
     }
 
     /// Redirects the output to `log`, puts the child into a process group of its own and
     /// starts it.
-    fn start(name: String, command: &mut Command, log: PathBuf) -> Result<Self> {
+    fn start(name: String, command: &mut Command, log: Log) -> Result<Self> {
         let program = PathBuf::from(command.get_program());
-        let out = File::create(&log).with_context(|| format!("create log {}", log.display()))?;
+        let created = match log.cap {
+            None => File::create(&log.path).map(|f| (f, None)),
+            Some(cap) => CappedLog::create(&log.path, cap).map(|(f, c)| (f, Some(c))),
+        };
+        let (out, capped) =
+            created.with_context(|| format!("create log {}", log.path.display()))?;
         let err = out.try_clone()?;
         command.stdin(Stdio::null()).stdout(out).stderr(err);
         // Own process group: a terminal's Ctrl-C reaches the supervisor, which stops the run
         // in order, instead of killing the agents under the world.
         command.process_group(0);
-        let child = command
-            .spawn()
-            .with_context(|| format!("spawn {}", program.display()))?;
+        let spawned = command.spawn();
+        // The command's copies of a capped log's pipe go: the log ends when the child's do.
+        command.stdout(Stdio::null()).stderr(Stdio::null());
+        let child = spawned.with_context(|| format!("spawn {name} ({})", program.display()))?;
         Ok(Self {
             name,
-            log,
+            log: log.path,
+            capped,
             child,
             status: None,
             usage: None,
@@ -236,11 +276,25 @@ impl RunChild {
         }
     }
 
-    /// The last lines of the child's log, for error messages.
+    /// The last lines of the child's log, for error messages (once what it wrote before it
+    /// ended is in the file, when its log is capped).
     pub fn log_tail(&self, lines: usize) -> String {
+        if let Some(capped) = &self.capped {
+            capped.settle(Duration::from_secs(2));
+        }
         let text = std::fs::read_to_string(&self.log).unwrap_or_default();
         let all: Vec<&str> = text.lines().collect();
         all[all.len().saturating_sub(lines)..].join("\n")
+    }
+}
+
+impl Drop for RunChild {
+    /// Gives a capped log's copier a moment to write what is left and its last line before
+    /// this process exits.
+    fn drop(&mut self) {
+        if let Some(capped) = &self.capped {
+            capped.settle(Duration::from_millis(500));
+        }
     }
 }
 

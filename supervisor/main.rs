@@ -49,6 +49,7 @@ use std::process::ExitCode;
 use clap::Parser;
 use cli::{BenchArgs, CheckArgs, Cli, Cmd, ReplayArgs, RunArgs, SimulateArgs, SweepArgs};
 use swarm::config::model::Scenario;
+use swarm::run::mcap::ReplayError;
 use swarm::run::report::Report;
 use swarm::transport::namespace::Namespace;
 
@@ -117,11 +118,13 @@ fn with_scenario(config: &Path, f: impl FnOnce(Scenario) -> ExitCode) -> ExitCod
     }
 }
 
-/// A base namespace from `--iox-prefix`/`--iox-root`, when both are given.
-fn namespace(prefix: Option<String>, root: Option<PathBuf>) -> Option<Namespace> {
+/// A base namespace from `--iox-prefix`/`--iox-root`, when both are given; exit code 2 when
+/// iceoryx2 cannot use it.
+fn namespace(prefix: Option<String>, root: Option<PathBuf>) -> Result<Option<Namespace>, ExitCode> {
     prefix
         .zip(root)
-        .map(|(prefix, root)| Namespace { prefix, root })
+        .map(|(prefix, root)| Namespace { prefix, root }.checked())
+        .transpose()
 }
 
 /// Exit code 3 with the error's chain of causes.
@@ -165,7 +168,10 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     let out = args
         .out
         .unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
-    let namespace = namespace(args.iox_prefix, args.iox_root).unwrap_or_else(Namespace::unique);
+    let namespace = match namespace(args.iox_prefix, args.iox_root) {
+        Ok(given) => given.unwrap_or_else(Namespace::unique),
+        Err(code) => return code,
+    };
     // Leftovers of dead runs (a SIGKILLed supervisor) go before this run starts.
     swarm::ops::cleanup::clean_dead_runs(false, swarm::transport::iox::DEAD_NODE_STALL).log();
     check::print(&scn);
@@ -248,6 +254,11 @@ fn replay_command(args: ReplayArgs) -> ExitCode {
         .unwrap_or_else(|| replay::default_out(&args.recording));
     let done = match replay::replay(&args.recording, &out) {
         Ok(done) => done,
+        // A recording that is no file to read (a FIFO, a device, too large) is bad input.
+        Err(e) if matches!(e.downcast_ref(), Some(ReplayError::Read { .. })) => {
+            eprintln!("error: {e:#}");
+            return ExitCode::from(2);
+        }
         Err(e) => return failure(e),
     };
     let again = done.report.outcome.name();
@@ -313,7 +324,10 @@ fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
             .threads
             .unwrap_or_else(swarm::analysis::sweep::default_threads),
         processes: args.processes,
-        namespace: namespace(args.iox_prefix, args.iox_root),
+        namespace: match namespace(args.iox_prefix, args.iox_root) {
+            Ok(given) => given,
+            Err(code) => return code,
+        },
         out: args
             .out
             .unwrap_or_else(|| outdir::default_for(&scn.name, "sweep")),
@@ -340,7 +354,10 @@ fn bench_command(args: BenchArgs) -> ExitCode {
         out: args
             .out
             .unwrap_or_else(|| outdir::default_for("bench", "run")),
-        namespace: namespace(args.iox_prefix, args.iox_root),
+        namespace: match namespace(args.iox_prefix, args.iox_root) {
+            Ok(given) => given,
+            Err(code) => return code,
+        },
         rates: if args.no_realtime {
             Vec::new()
         } else {

@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use nalgebra::Point2;
 use serde::Serialize;
 use swarm::analysis::critical::{CriticalPoint, Kind};
@@ -72,8 +72,7 @@ pub fn replay(
     runs: &[SweepRun],
     focus: usize,
 ) -> Result<Replay> {
-    let text = std::fs::read_to_string(&opts.config)
-        .with_context(|| format!("read {}", opts.config.display()))?;
+    let text = swarm::config::load::read(&opts.config)?;
     let raw = parse(&opts.config, &text)?;
     let gain = opts.gains[focus];
     let k = opts.processes.min(starts.len());

@@ -60,9 +60,9 @@ pub fn collect(paths: &[PathBuf], root: &Path, repeat: u32) -> Result<Vec<Found>
     let mut names: Vec<String> = Vec::new();
     let mut found = Vec::new();
     for path in files {
-        let loaded = std::fs::read_to_string(&path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))
-            .and_then(|text| swarm::config::load::parse(&path, &text).map_err(|e| e.to_string()));
+        let loaded = swarm::config::load::read(&path)
+            .and_then(|text| swarm::config::load::parse(&path, &text))
+            .map_err(|e| e.to_string());
         let item = match loaded {
             Err(error) => Found::Bad { path, error },
             Ok(cfg) if cfg.expect.is_none() => Found::Skipped { path },

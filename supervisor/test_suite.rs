@@ -53,12 +53,9 @@ pub fn test(args: TestArgs) -> ExitCode {
     let jobs = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    let base = match (&args.iox_prefix, &args.iox_root) {
-        (Some(prefix), Some(root)) => Namespace {
-            prefix: prefix.clone(),
-            root: root.clone(),
-        },
-        _ => Namespace::unique(),
+    let base = match crate::namespace(args.iox_prefix.clone(), args.iox_root.clone()) {
+        Ok(given) => given.unwrap_or_else(Namespace::unique),
+        Err(code) => return code,
     };
     let mut queue = VecDeque::new();
     for (s, f) in found.iter().enumerate() {

@@ -109,6 +109,7 @@ const CASES: &[(&str, &str, &str, &str, &[&str])] = &[
     ("unknown fault kind", "F", "version = 1", "version = 1\n[[faults]]\nrobot = 1\nat_tick = 10\nkind = \"explode\"", &["explode"]),
     ("duration on a kill", "F", "version = 1", "version = 1\n[[faults]]\nrobot = 1\nat_tick = 10\nkind = \"kill\"\nticks = 5", &["faults[0].ticks"]),
     ("random fault ticks reversed", "F", "version = 1", "version = 1\n[random_faults]\nseed = 1\ncount = 2\nticks = [500, 100]", &["random_faults.ticks"]),
+    ("zero agent log cap", "F", "version = 1", "version = 1\n[agent]\nlog_cap_bytes = 0", &["agent.log_cap_bytes"]),
     ("no random faults", "F", "version = 1", "version = 1\n[random_faults]\nseed = 1\ncount = 0\nticks = [1, 100]", &["random_faults.count"]),
 ];
 

@@ -229,3 +229,39 @@ fn set_mode(path: &Path, mode: u32) {
     use std::os::unix::fs::PermissionsExt;
     std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode)).unwrap();
 }
+
+/// A TLS path that is a FIFO or a device (a symlink to `/dev/zero`) is refused by `check`
+/// at once, naming the field and the path: it used to block on the FIFO forever, and to
+/// read `/dev/zero` until the kernel killed the supervisor.
+#[test]
+fn check_refuses_a_fifo_or_a_device_as_a_tls_file_at_once() {
+    let copy = with_certs(&tls_text(5.0));
+    let check = || {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_supervisor"));
+        cmd.args(["check", copy.arg()]);
+        common::Proc::spawn("supervisor check", cmd).wait(Duration::from_secs(60))
+    };
+    let ca = certs(&copy).join("ca.pem");
+    std::fs::remove_file(&ca).unwrap();
+    let c = std::ffi::CString::new(ca.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo(3) on a path of this test's directory.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let done = check();
+    assert_eq!(done.code, 2, "{}", done.stderr);
+    assert!(
+        done.stderr.contains("hosts.a.tls.ca")
+            && done.stderr.contains(&ca.display().to_string())
+            && done.stderr.contains("is a FIFO"),
+        "{}",
+        done.stderr
+    );
+    std::fs::remove_file(&ca).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", &ca).unwrap();
+    let done = check();
+    assert_eq!(done.code, 2, "{}", done.stderr);
+    assert!(
+        done.stderr.contains("hosts.a.tls.ca") && done.stderr.contains("is a character device"),
+        "{}",
+        done.stderr
+    );
+}

@@ -71,7 +71,11 @@ struct Args {
 
 fn main() -> ExitCode {
     swarm::ops::logging::init("info");
-    let args = Args::parse();
+    let mut args = Args::parse();
+    args.namespace = match args.namespace.checked() {
+        Ok(ns) => ns,
+        Err(code) => return code,
+    };
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

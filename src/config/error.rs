@@ -9,16 +9,17 @@ use nalgebra::Point2;
 /// Why a config file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    /// The file could not be read.
+    /// The file could not be read: missing, unreadable, not a regular file, or larger than
+    /// [`crate::config::bounded_read::CONFIG_CAP`].
     #[error("{}: cannot read: {source}", file.display())]
     Read {
         /// The config file.
         file: PathBuf,
-        /// What the OS said.
-        source: std::io::Error,
+        /// Why.
+        source: crate::config::bounded_read::ReadError,
     },
     /// The file is not valid TOML for the schema (syntax, unknown key, wrong type, missing key).
-    #[error("{}: {}", file.display(), message.trim_end())]
+    #[error("{}: {}", file.display(), cut_long_words(message.trim_end()))]
     Parse {
         /// The config file.
         file: PathBuf,
@@ -26,7 +27,7 @@ pub enum ConfigError {
         message: String,
     },
     /// A field parsed but its value makes no sense.
-    #[error("{}: field `{field}` = {value}: {reason}", file.display())]
+    #[error("{}: field `{field}` = {}: {}", file.display(), cut_long_words(value), cut_long_words(reason))]
     Invalid {
         /// The config file.
         file: PathBuf,
@@ -37,6 +38,34 @@ pub enum ConfigError {
         /// What is wrong with it.
         reason: String,
     },
+}
+
+/// Longest run of non-blank characters a refusal quotes whole; a longer one (a 10,000
+/// character value, toml's copy of its line and the `^^^` under it) is cut to this many and
+/// says how long it was, so that a refusal stays a few lines.
+pub const QUOTED_MAX: usize = 120;
+
+/// `text` with every run of more than [`QUOTED_MAX`] non-blank characters cut to its first
+/// [`QUOTED_MAX`], followed by "… (N characters)". Every [`ConfigError`] is shown through it.
+pub fn cut_long_words(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4096));
+    let mut rest = text;
+    while let Some(start) = rest.find(|c: char| !c.is_whitespace()) {
+        out.push_str(&rest[..start]);
+        rest = &rest[start..];
+        let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
+        let word = &rest[..end];
+        let chars = word.chars().count();
+        if chars > QUOTED_MAX {
+            out.extend(word.chars().take(QUOTED_MAX));
+            out.push_str(&format!("… ({chars} characters)"));
+        } else {
+            out.push_str(word);
+        }
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// Builds the refusals of one config file: every validator of every section uses it.
@@ -100,5 +129,35 @@ impl Checker<'_> {
         } else {
             Err(self.fail(field, value, "both coordinates must be finite"))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_value_is_cut_and_says_how_long_it_was() {
+        let long = format!("\"{}\"", "a".repeat(10_000));
+        let err = ConfigError::Invalid {
+            file: "x.toml".into(),
+            field: "agent.command".into(),
+            value: long.clone(),
+            reason: format!("looked for /d/{long}"),
+        };
+        let text = err.to_string();
+        assert!(text.len() < 400, "{text}");
+        assert_eq!(text.matches("… (10002 characters)").count(), 1, "{text}");
+        assert!(text.contains("… (10005 characters)"), "{text}");
+        assert!(
+            text.starts_with("x.toml: field `agent.command` = \"aaa"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn short_words_and_the_spaces_between_them_are_kept() {
+        let text = "line 3\n  |\n3 | dt = x\n  |      ^";
+        assert_eq!(cut_long_words(text), text);
     }
 }

@@ -3,10 +3,20 @@
 
 use std::path::Path;
 
+use crate::config::bounded_read;
 use crate::config::error::ConfigError;
 use crate::config::model::Scenario;
 use crate::config::schema::{ConfigFile, CONFIG_VERSION};
 use crate::config::validate;
+
+/// The text of config file `path`: a regular file of at most
+/// [`bounded_read::CONFIG_CAP`] bytes.
+pub fn read(path: &Path) -> Result<String, ConfigError> {
+    bounded_read::read_text(path, bounded_read::CONFIG_CAP).map_err(|source| ConfigError::Read {
+        file: path.to_path_buf(),
+        source,
+    })
+}
 
 /// Parses config text strictly (shape, types, version), without checking meaning.
 pub fn parse(path: &Path, text: &str) -> Result<ConfigFile, ConfigError> {
@@ -28,10 +38,7 @@ pub fn parse(path: &Path, text: &str) -> Result<ConfigFile, ConfigError> {
 impl Scenario {
     /// Reads, parses and validates a config file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = read(path)?;
         Self::from_toml(path, &text)
     }
 
@@ -41,10 +48,7 @@ impl Scenario {
         path: &Path,
         edit: impl FnOnce(&mut ConfigFile),
     ) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = read(path)?;
         Self::from_toml_edited(path, &text, edit)
     }
 

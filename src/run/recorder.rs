@@ -67,9 +67,9 @@ pub enum RecordError {
     ReadConfig {
         /// The config file.
         path: PathBuf,
-        /// What the OS said.
+        /// Why not.
         #[source]
-        source: std::io::Error,
+        source: crate::config::bounded_read::ReadError,
     },
 }
 
@@ -114,11 +114,13 @@ impl Recorder {
     /// Also records the run into `run.mcap` in the output directory (see
     /// [`crate::run::mcap`]), with the config file's text.
     pub fn with_mcap(self) -> Result<Self, RecordError> {
-        let text = std::fs::read_to_string(&self.config_path).map_err(|source| {
-            RecordError::ReadConfig {
-                path: self.config_path.clone(),
-                source,
-            }
+        let text = crate::config::bounded_read::read_text(
+            &self.config_path,
+            crate::config::bounded_read::CONFIG_CAP,
+        )
+        .map_err(|source| RecordError::ReadConfig {
+            path: self.config_path.clone(),
+            source,
         })?;
         self.with_mcap_text(&text)
     }
@@ -324,7 +326,7 @@ fn summary(scn: &Scenario, outcome: &Outcome, ticks: u64, error: f64) -> String 
             format!("converged after {ticks} ticks ({time:.3} s simulated): {what} {error:.3e}")
         }
         Outcome::Trapped => format!(
-            "trapped: every robot still after {ticks} ticks with {what} {error:.3e}, tolerance {}",
+            "trapped: every robot still after {ticks} ticks with {what} {error:.3e}, tolerance {:?}",
             scn.tolerances.tolerance
         ),
         Outcome::Collision { between } => {

@@ -116,7 +116,7 @@ pub(crate) fn bound_statement(bound: &GainBound, outcome: &Outcome) -> String {
     };
     format!(
         "bound {eq}, the paper's sufficient condition for a positive Laplacian, {status} \
-         ({gain} = {cfg} {relation} {req:.6}); it rules out local maxima, not traps, so it \
+         ({gain} = {cfg:?} {relation} {req:.6}); it rules out local maxima, not traps, so it \
          does not decide convergence: {measured}",
         eq = bound.equation,
         cfg = bound.configured,

@@ -126,6 +126,19 @@ impl Namespace {
         Ok(cfg)
     }
 
+    /// This namespace if iceoryx2 can use it; else the reason on stderr and exit code 2,
+    /// which is what every binary answers a bad `--iox-prefix`/`--iox-root` with (a usage
+    /// error, found before anything is started).
+    pub fn checked(self) -> Result<Self, std::process::ExitCode> {
+        match self.config() {
+            Ok(_) => Ok(self),
+            Err(e) => {
+                eprintln!("error: {e}");
+                Err(std::process::ExitCode::from(2))
+            }
+        }
+    }
+
     /// The command-line arguments that hand this namespace to a child process.
     pub fn to_args(&self) -> Vec<String> {
         vec![

@@ -116,6 +116,9 @@ pub struct Scenario {
     /// The transports the config's user agent programs speak (`None`: any; see
     /// [`crate::config::schema::agent::AgentSection::transports`]).
     pub agent_transports: Option<Vec<String>>,
+    /// The most bytes each agent's log keeps (see
+    /// [`crate::config::schema::agent::AgentSection::log_cap_bytes`]).
+    pub agent_log_cap: u64,
     /// Which robots run on which machine; `None` for one machine (see [`crate::config::model::placement`]).
     pub hosts: Option<crate::config::model::placement::Placement>,
     /// What a run must show (`[expect]`), for `supervisor test`; `None` without one.

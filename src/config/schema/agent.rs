@@ -6,9 +6,13 @@
 //! [agent]
 //! command = ["../target/release/examples/rendezvous", "--gain", "1.0"]
 //! transports = ["iceoryx2", "iceoryx2-events", "uds"]   # what the program speaks (default: all)
+//! log_cap_bytes = 4194304                                 # each agent's log at most (default: 4 MiB)
 //! ```
 
 use serde::{Deserialize, Serialize};
+
+/// Default of `[agent] log_cap_bytes`: 4 MiB of each agent's output are kept in its log.
+pub const DEFAULT_LOG_CAP: u64 = 4 << 20;
 
 /// `[agent]`: the program every robot runs as its agent, instead of the built-in one.
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -23,4 +27,9 @@ pub struct AgentSection {
     /// built on the Rust agent API does); a run refuses a transport outside this list.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub transports: Option<Vec<String>>,
+    /// The most bytes of each agent's output (stdout and stderr) its log file keeps; what
+    /// comes after is read and dropped, and a last line says how much (default: 4 MiB,
+    /// [`DEFAULT_LOG_CAP`]). Applies to the built-in agent too.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log_cap_bytes: Option<u64>,
 }

@@ -1,13 +1,14 @@
 //! `[agent]` and the robots' `agent = [...]`: every user program is found (a path relative to
-//! the config file, or a name on `PATH`) and executable when the config is loaded, so that
-//! `supervisor check` refuses a run whose agents could never start.
+//! the config file, or a name on `PATH`) and startable (`program.rs`: executable, its `#!`
+//! interpreter there) when the config is loaded, so that `supervisor check` refuses a run
+//! whose agents could never start.
 
-use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 
 use crate::config::error::{Checker, ConfigError};
 use crate::config::model::agent::{AgentProgram, UserCommand, TRANSPORT_NAMES};
 use crate::config::schema::agent::AgentSection;
+use crate::config::validate::program;
 
 /// The transports a config's user programs speak (`None`: any), checked by name.
 pub(crate) fn transports(
@@ -30,6 +31,19 @@ pub(crate) fn transports(
         }
     }
     Ok(Some(list.clone()))
+}
+
+/// The cap of each agent's log: `[agent] log_cap_bytes`, at least 1, else the default.
+pub(crate) fn log_cap(ck: &Checker, section: Option<&AgentSection>) -> Result<u64, ConfigError> {
+    match section.and_then(|s| s.log_cap_bytes) {
+        None => Ok(crate::config::schema::agent::DEFAULT_LOG_CAP),
+        Some(0) => Err(ck.fail(
+            "agent.log_cap_bytes",
+            0,
+            "a log keeps at least 1 byte (the default is 4194304: 4 MiB)",
+        )),
+        Some(cap) => Ok(cap),
+    }
 }
 
 /// Robot `robot`'s agent: its own `agent = [...]` (field `field`) if it has one, else
@@ -62,13 +76,8 @@ pub(crate) fn program(
             dir,
         }));
     }
-    let program = find(written, &dir).map_err(|looked| {
-        ck.fail(
-            &field,
-            written,
-            format!("robot {robot}: agent program not found or not executable ({looked})"),
-        )
-    })?;
+    let program = program::find(written, &dir)
+        .map_err(|why| ck.fail(&field, written, format!("robot {robot}: {why}")))?;
     Ok(AgentProgram::Command(UserCommand {
         written: written.clone(),
         program,
@@ -82,26 +91,4 @@ fn config_dir(file: &Path) -> PathBuf {
     let dir = file.parent().filter(|d| !d.as_os_str().is_empty());
     let dir = dir.unwrap_or(Path::new("."));
     std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf())
-}
-
-/// Finds `program`: a path (relative to `dir`) if it has a `/`, else on `PATH`. The error
-/// says where it looked.
-fn find(program: &str, dir: &Path) -> Result<PathBuf, String> {
-    if program.contains('/') {
-        let path = dir.join(program);
-        return if is_executable(&path) {
-            Ok(path)
-        } else {
-            Err(format!("looked for {}", path.display()))
-        };
-    }
-    let search = std::env::var_os("PATH").unwrap_or_default();
-    std::env::split_paths(&search)
-        .map(|d| d.join(program))
-        .find(|p| is_executable(p))
-        .ok_or_else(|| format!("looked on PATH={}", search.to_string_lossy()))
-}
-
-fn is_executable(path: &Path) -> bool {
-    std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
 }

@@ -5,6 +5,7 @@
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 
+use crate::config::bounded_read;
 use crate::config::error::{Checker, ConfigError};
 use crate::config::model::placement::{Host, Security, TlsFiles};
 use crate::config::schema::hosts::HostSection;
@@ -81,7 +82,8 @@ pub(crate) fn same_everywhere(ck: &Checker<'_>, hosts: &[Host]) -> Result<(), Co
     ))
 }
 
-/// On the machine of host `host`: its TLS files exist, are readable PEM, and its key is
+/// On the machine of host `host`: its TLS files exist, are regular files of at most
+/// [`bounded_read::CONFIG_CAP`] bytes of readable PEM, and its key is
 /// readable by its owner only. `file` is the config (named in the refusal). Nothing to check
 /// for an insecure host.
 pub fn credentials(file: &Path, host: &Host) -> Result<(), ConfigError> {
@@ -95,7 +97,7 @@ pub fn credentials(file: &Path, host: &Host) -> Result<(), ConfigError> {
     let field = |f: &str| format!("hosts.{}.tls.{f}", host.name);
     let read = |f: &str, path: &Path, marker: &str, what: &str| {
         let shown = format!("{:?}", path.display().to_string());
-        let text = std::fs::read_to_string(path)
+        let text = bounded_read::read_text(path, bounded_read::CONFIG_CAP)
             .map_err(|e| ck.fail_shown(field(f), &shown, format!("cannot read: {e}")))?;
         if !text.contains(marker) {
             return Err(ck.fail_shown(

@@ -21,6 +21,7 @@ pub mod expect;
 pub mod formation;
 pub mod host_security;
 pub mod hosts;
+mod program;
 pub mod recovery;
 
 /// Most robots one run may hold: every agent is a process of its own (about 6 MB of memory
@@ -80,6 +81,7 @@ pub(crate) fn scenario(
         }
     };
     let agent_transports = agent::transports(&ck, cfg.agent.as_ref())?;
+    let agent_log_cap = agent::log_cap(&ck, cfg.agent.as_ref())?;
     let (recovery, faults) =
         crate::config::validate::recovery::resolve(&ck, &cfg, &robots, cfg.run.max_ticks)?;
     let hosts = crate::config::validate::hosts::placement(
@@ -108,6 +110,7 @@ pub(crate) fn scenario(
         recovery,
         faults,
         agent_transports,
+        agent_log_cap,
         hosts,
         expect,
     })

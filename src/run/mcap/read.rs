@@ -3,20 +3,22 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::config::bounded_read::{self, ReadError, RECORDING_CAP};
 use crate::run::verdict::Outcome;
 use crate::wire::messages::RobotState;
 
 /// Why a recording could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
-    /// The file could not be read.
+    /// The file could not be read: missing, unreadable, not a regular file, or larger than
+    /// [`RECORDING_CAP`].
     #[error("read {}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
-        /// What the OS said.
+        /// Why not.
         #[source]
-        source: std::io::Error,
+        source: ReadError,
     },
     /// The file is not a readable MCAP file.
     #[error("{} is not a readable MCAP recording", path.display())]
@@ -60,9 +62,9 @@ pub struct Recording {
     pub outcome: Option<Outcome>,
 }
 
-/// Reads `path`.
+/// Reads `path` (a regular file of at most [`RECORDING_CAP`] bytes).
 pub fn read_recording(path: &Path) -> Result<Recording, ReplayError> {
-    let bytes = std::fs::read(path).map_err(|source| ReplayError::Read {
+    let bytes = bounded_read::read(path, RECORDING_CAP).map_err(|source| ReplayError::Read {
         path: path.to_path_buf(),
         source,
     })?;
