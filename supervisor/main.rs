@@ -25,6 +25,7 @@ mod check;
 mod children;
 mod clean;
 mod cli;
+mod out_lock;
 mod outdir;
 mod progress;
 mod replay;
@@ -47,7 +48,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use cli::{BenchArgs, CheckArgs, Cli, Cmd, ReplayArgs, RunArgs, SimulateArgs, SweepArgs};
+use cli::{BenchArgs, CheckArgs, Cli, Cmd, RunArgs, SimulateArgs, SweepArgs};
 use swarm::config::model::Scenario;
 use swarm::run::report::Report;
 use swarm::transport::namespace::Namespace;
@@ -64,7 +65,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(args) => with_scenario(&args.config.clone(), |scn| sweep_command(scn, args)),
         Cmd::Check(args) => with_scenario(&args.config.clone(), |scn| check_command(scn, args)),
         Cmd::Bench(args) => bench_command(args),
-        Cmd::Replay(args) => replay_command(args),
+        Cmd::Replay(args) => replay::command(args),
         Cmd::Clean(args) => clean::clean(&args),
         Cmd::Test(args) => test_suite::test(args),
         #[cfg(feature = "zenoh")]
@@ -124,6 +125,15 @@ fn namespace(prefix: Option<String>, root: Option<PathBuf>) -> Option<Namespace>
         .map(|(prefix, root)| Namespace { prefix, root })
 }
 
+/// Takes output directory `dir` for the command's life (see [`out_lock`]); exit 2, naming
+/// it (and the holder's pid), when another command holds it or it cannot be created.
+fn take_out(dir: &Path) -> Result<out_lock::OutLock, ExitCode> {
+    out_lock::lock(dir).map_err(|e| {
+        eprintln!("error: {:#}", anyhow::Error::from(e));
+        ExitCode::from(2)
+    })
+}
+
 /// Exit code 3 with the error's chain of causes.
 fn failure(e: anyhow::Error) -> ExitCode {
     eprintln!("error: {e:#}");
@@ -165,6 +175,10 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     let out = args
         .out
         .unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
+    let _out = match take_out(&out) {
+        Ok(lock) => lock,
+        Err(code) => return code,
+    };
     let namespace = namespace(args.iox_prefix, args.iox_root).unwrap_or_else(Namespace::unique);
     // Leftovers of dead runs (a SIGKILLed supervisor) go before this run starts.
     swarm::ops::cleanup::clean_dead_runs(false, swarm::transport::iox::DEAD_NODE_STALL).log();
@@ -235,45 +249,15 @@ fn simulate_command(scn: Scenario, args: SimulateArgs) -> ExitCode {
     let out = args
         .out
         .unwrap_or_else(|| outdir::default_for(&scn.name, "sim"));
+    let _out = match take_out(&out) {
+        Ok(lock) => lock,
+        Err(code) => return code,
+    };
     check::print(&scn);
     finished(
         simulate::simulate(&scn, &args.config, &out, !args.no_record).map(|(report, _)| report),
         &out,
     )
-}
-
-fn replay_command(args: ReplayArgs) -> ExitCode {
-    let out = args
-        .out
-        .unwrap_or_else(|| replay::default_out(&args.recording));
-    let done = match replay::replay(&args.recording, &out) {
-        Ok(done) => done,
-        Err(e) => return failure(e),
-    };
-    let again = done.report.outcome.name();
-    match (&done.recorded, done.judged) {
-        (Some(recorded), true) if recorded.name() != again => {
-            eprintln!(
-                "error: the run recorded verdict {}, its states give {again}",
-                recorded.name()
-            );
-            return ExitCode::from(3);
-        }
-        (Some(recorded), true) => println!(
-            "replayed {} ticks: verdict {again}, judged again from the states (the run recorded {})",
-            done.report.ticks,
-            recorded.name()
-        ),
-        (_, false) => println!(
-            "replayed {} ticks: verdict {again} as recorded (the states alone do not decide it: the run ended for another reason)",
-            done.report.ticks
-        ),
-        (None, true) => println!(
-            "replayed {} ticks: verdict {again}, judged from the states (the recording has no verdict: was it cut short?)",
-            done.report.ticks
-        ),
-    }
-    finished(Ok(done.report), &out)
 }
 
 fn check_command(scn: Scenario, args: CheckArgs) -> ExitCode {
@@ -318,6 +302,10 @@ fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
             .out
             .unwrap_or_else(|| outdir::default_for(&scn.name, "sweep")),
     };
+    let _out = match take_out(&opts.out) {
+        Ok(lock) => lock,
+        Err(code) => return code,
+    };
     match sweep::sweep(&scn, &opts) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => {
@@ -357,6 +345,10 @@ fn bench_command(args: BenchArgs) -> ExitCode {
             .then_some(args.python_dir),
         world_priority: args.world_priority,
         repeat: args.repeat,
+    };
+    let _out = match take_out(&opts.out) {
+        Ok(lock) => lock,
+        Err(code) => return code,
     };
     let most = opts.agents.iter().max().copied().unwrap_or(1) as u64;
     if let Err(e) = swarm::ops::rlimit::raise_open_files(8 * most + 256) {

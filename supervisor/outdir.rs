@@ -1,28 +1,39 @@
-//! Default run directories: `runs/<config>-<mode>-<UTC time>`, sortable and unique enough.
+//! Default run directories: `runs/<config>-<mode>-<UTC time>`, sortable, and each claimed by
+//! creating it, so two commands started in the same second never share one.
 
 use std::path::PathBuf;
 use std::time::{SystemTime, UNIX_EPOCH};
 
-/// `runs/<name>-<mode>-<YYYYmmdd-HHMMSS>` in UTC, with a counter if it exists already.
+/// `runs/<name>-<mode>-<YYYYmmdd-HHMMSS>` in UTC, with a counter if it exists already;
+/// created by this call (see [`default_dir`]).
 pub fn default_for(name: &str, mode: &str) -> PathBuf {
     default_dir(&format!("{name}-{mode}"))
 }
 
-/// `runs/<stem>-<YYYYmmdd-HHMMSS>` in UTC, with a counter if it exists already.
+/// `runs/<stem>-<YYYYmmdd-HHMMSS>` in UTC, with a counter if it exists already. The
+/// directory is created here, by a `mkdir` that fails if it exists, so that a command started
+/// at the same second takes the next name instead of this one; if it cannot be created, the
+/// name is returned all the same and the command's own creation of it says why.
 pub fn default_dir(stem: &str) -> PathBuf {
     let secs = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map(|d| d.as_secs())
         .unwrap_or(0);
     let stamp = utc_stamp(secs);
-    let base = PathBuf::from("runs").join(format!("{stem}-{stamp}"));
+    let runs = PathBuf::from("runs");
+    let _ = std::fs::create_dir_all(&runs);
+    let base = runs.join(format!("{stem}-{stamp}"));
     let mut candidate = base.clone();
     let mut k = 1;
-    while candidate.exists() {
-        candidate = PathBuf::from(format!("{}-{k}", base.display()));
-        k += 1;
+    loop {
+        match std::fs::create_dir(&candidate) {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                candidate = PathBuf::from(format!("{}-{k}", base.display()));
+                k += 1;
+            }
+            _ => return candidate,
+        }
     }
-    candidate
 }
 
 /// `YYYYmmdd-HHMMSS` for seconds since the Unix epoch (proleptic Gregorian, UTC).

@@ -1,17 +1,22 @@
 //! `supervisor replay RUN.mcap`: a run rebuilt from its recording. The states go through
 //! the same recorder and judge as in the run, so `trajectory.csv` comes out byte-identical,
 //! `trajectory.svg`, `report.json` and `report.html` are drawn again, and the verdict is judged again from
-//! the states and compared with the one the run recorded.
+//! the states and compared with the one the run recorded. A recording cut short (a killed
+//! run) is rebuilt up to its last complete chunk; without a verdict in those states, the
+//! replay's verdict is `incomplete` (exit 3, as for a run that ended before its verdict).
 
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use swarm::config::model::Scenario;
-use swarm::run::mcap::read_recording;
+use swarm::run::mcap::{read_recording, Recording};
 use swarm::run::recorder::{Recorder, RunFacts};
 use swarm::run::report::Report;
 use swarm::run::verdict::Outcome;
 use swarm::wire::messages::{STATUS_REJECTED, STATUS_SATURATED};
+
+use crate::cli::ReplayArgs;
 
 /// What a replay found.
 pub struct Replayed {
@@ -22,12 +27,60 @@ pub struct Replayed {
     /// Whether the verdict came from the states (else: the recorded one, for a run that
     /// ended for a reason the states do not show, such as a dead process).
     pub judged: bool,
+    /// Why the recording ends early, if it does (what the MCAP reader said).
+    pub cut_short: Option<String>,
 }
 
-/// Rebuilds `recording`'s run into `out`.
-pub fn replay(recording: &Path, out: &Path) -> Result<Replayed> {
-    let rec = read_recording(recording)?;
-    std::fs::create_dir_all(out).with_context(|| format!("create {}", out.display()))?;
+/// The command: reads the recording (before anything is written), takes the output
+/// directory, rebuilds the run into it and says how its verdict was reached.
+pub fn command(args: ReplayArgs) -> ExitCode {
+    let rec = match read_recording(&args.recording) {
+        Ok(rec) => rec,
+        Err(e) => return crate::failure(e.into()),
+    };
+    let out = args.out.unwrap_or_else(|| default_out(&args.recording));
+    let _out = match crate::take_out(&out) {
+        Ok(lock) => lock,
+        Err(code) => return code,
+    };
+    let done = match replay(&args.recording, rec, &out) {
+        Ok(done) => done,
+        Err(e) => return crate::failure(e),
+    };
+    let ticks = done.report.ticks;
+    let again = done.report.outcome.name();
+    let cut = done
+        .cut_short
+        .as_ref()
+        .map(|why| format!(" of a recording cut short ({why})"))
+        .unwrap_or_default();
+    match (&done.recorded, done.judged) {
+        (Some(recorded), true) if recorded.name() != again => {
+            eprintln!(
+                "error: the run recorded verdict {}, its states give {again}",
+                recorded.name()
+            );
+            return ExitCode::from(3);
+        }
+        (Some(recorded), true) => println!(
+            "replayed {ticks} ticks: verdict {again}, judged again from the states (the run recorded {})",
+            recorded.name()
+        ),
+        (Some(_), false) => println!(
+            "replayed {ticks} ticks: verdict {again} as recorded (the states alone do not decide it: the run ended for another reason)"
+        ),
+        (None, true) => println!(
+            "replayed {ticks} ticks{cut}: verdict {again}, judged from the states (the recording has no verdict)"
+        ),
+        (None, false) => println!(
+            "replayed {ticks} ticks{cut}: verdict {again}: the {ticks} ticks recovered end before a verdict"
+        ),
+    }
+    crate::finished(Ok(done.report), &out)
+}
+
+/// Rebuilds `rec`, read from `recording`, into `out`.
+pub fn replay(recording: &Path, rec: Recording, out: &Path) -> Result<Replayed> {
     let config = out.join(format!("{}.toml", rec.name));
     std::fs::write(&config, &rec.config_text)
         .with_context(|| format!("write {}", config.display()))?;
@@ -49,11 +102,14 @@ pub fn replay(recording: &Path, out: &Path) -> Result<Replayed> {
             break;
         }
     }
-    let outcome = match (judged.clone(), &rec.outcome) {
-        (Some(outcome), _) => outcome,
-        (None, Some(recorded)) => recorded.clone(),
-        (None, None) => bail!(
-            "{}: the states give no verdict and the recording has none (was it cut short?)",
+    let outcome = match (judged.clone(), &rec.outcome, &rec.cut_short) {
+        (Some(outcome), _, _) => outcome,
+        (None, Some(recorded), _) => recorded.clone(),
+        (None, None, Some(why)) => Outcome::Incomplete {
+            reason: incomplete_reason(recording, &rec, why),
+        },
+        (None, None, None) => bail!(
+            "{}: the states give no verdict and the recording has none",
             recording.display()
         ),
     };
@@ -69,7 +125,17 @@ pub fn replay(recording: &Path, out: &Path) -> Result<Replayed> {
         report,
         recorded: rec.outcome,
         judged: judged.is_some(),
+        cut_short: rec.cut_short,
     })
+}
+
+/// What the report of a replay of a recording cut short says of it.
+fn incomplete_reason(recording: &Path, rec: &Recording, why: &str) -> String {
+    let held = match rec.states.last() {
+        Some((last, _)) => format!("its complete chunks hold ticks 0 to {last}"),
+        None => "its complete chunks hold no tick".to_string(),
+    };
+    format!("{} was cut short ({why}); {held}", recording.display())
 }
 
 /// Where a replay of `recording` goes by default: `replay/` beside it.

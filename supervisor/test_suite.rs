@@ -50,6 +50,10 @@ pub fn test(args: TestArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let _out = match crate::take_out(&root) {
+        Ok(lock) => lock,
+        Err(code) => return code,
+    };
     let jobs = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });

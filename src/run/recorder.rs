@@ -62,6 +62,26 @@ pub enum RecordError {
     /// `run.mcap` could not be written.
     #[error(transparent)]
     Mcap(#[from] McapLogError),
+    /// A file drawn from the record (`trajectory.svg`, `report.html`) could not be written;
+    /// the primary record (`run.mcap`, `report.json`, `trajectory.csv`) was complete before
+    /// it was begun.
+    #[error(
+        "{} could not be written; the recording is intact: {intact} were complete before it \
+         (verdict {verdict})",
+        path.display()
+    )]
+    Derived {
+        /// The derived file.
+        path: PathBuf,
+        /// The primary files, complete, as a list for people ("run.mcap, report.json and
+        /// trajectory.csv").
+        intact: String,
+        /// The run's verdict, as the report names it.
+        verdict: &'static str,
+        /// Why it could not be written.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     /// The config file could not be read again for the recording.
     #[error("read {} for run.mcap", path.display())]
     ReadConfig {
@@ -158,9 +178,58 @@ impl Recorder {
         Ok(self.judge.observe(tick, robots))
     }
 
-    /// Writes `report.json`, `trajectory.svg` and `report.html` and returns the report.
+    /// Completes the primary record first, `run.mcap`, then `report.json` and
+    /// `trajectory.csv` (each is attempted even when one before it failed), and only then
+    /// draws `trajectory.svg` and `report.html` from it, so that a failure on a drawn file
+    /// (a full disk) leaves a recording that `supervisor replay` reads whole
+    /// ([`RecordError::Derived`]). Returns the report.
     pub fn finish(mut self, outcome: Outcome, facts: RunFacts) -> Result<Report, RecordError> {
-        self.writer.finish()?;
+        let intact = if self.mcap.is_some() {
+            "run.mcap, report.json and trajectory.csv"
+        } else {
+            "report.json and trajectory.csv"
+        };
+        let report = self.report(outcome, &facts);
+        let recorded = self.finish_mcap(&report, &facts);
+        let json = write_json(&self.out_dir.join("report.json"), &report);
+        let csv = self.writer.finish();
+        recorded?;
+        json?;
+        csv?;
+        let derived =
+            |file: &str, source: Box<dyn std::error::Error + Send + Sync>| RecordError::Derived {
+                path: self.out_dir.join(file),
+                intact: intact.to_string(),
+                verdict: report.outcome.name(),
+                source,
+            };
+        let svg = self.write_svg(&report);
+        let html = self.write_html(&report);
+        svg.map_err(|e| derived("trajectory.svg", e.into()))?;
+        html.map_err(|e| derived("report.html", e.into()))?;
+        Ok(report)
+    }
+
+    /// Closes `run.mcap`, if the run is recorded: the last state drawn, the log, the outcome.
+    fn finish_mcap(&mut self, report: &Report, facts: &RunFacts) -> Result<(), RecordError> {
+        let Some(mcap) = self.mcap.take() else {
+            return Ok(());
+        };
+        let last = self.ticks.checked_sub(1).map(|t| (t, self.last.as_slice()));
+        let observations = self.out_dir.join("observations");
+        let observations = observations.is_dir().then_some(observations.as_path());
+        mcap.finish(
+            last,
+            &report.outcome,
+            &report.summary,
+            &facts.recovery,
+            observations,
+        )?;
+        Ok(())
+    }
+
+    /// The report of the run as recorded so far, ended by `outcome`.
+    fn report(&self, outcome: Outcome, facts: &RunFacts) -> Report {
         let bound = GainBound::of(&self.scn);
         let targets = self.scn.formation_targets();
         let agents = self
@@ -184,7 +253,7 @@ impl Recorder {
         let measures = self.judge.measures().clone();
         let statement = bound_statement(&bound, &outcome);
         let summary = summary(&self.scn, &outcome, self.ticks, measures.final_error);
-        let report = Report {
+        Report {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
             description: self.scn.description.clone(),
@@ -210,23 +279,7 @@ impl Recorder {
             faults: facts.recovery.faults.clone(),
             hosts: facts.hosts.clone(),
             refused_input: facts.refused_input.clone(),
-        };
-        write_json(&self.out_dir.join("report.json"), &report)?;
-        self.write_svg(&report)?;
-        self.write_html(&report)?;
-        if let Some(mcap) = self.mcap.take() {
-            let last = self.ticks.checked_sub(1).map(|t| (t, self.last.as_slice()));
-            let observations = self.out_dir.join("observations");
-            let observations = observations.is_dir().then_some(observations.as_path());
-            mcap.finish(
-                last,
-                &report.outcome,
-                &report.summary,
-                &facts.recovery,
-                observations,
-            )?;
         }
-        Ok(report)
     }
 
     /// Obstacles with their sensing band, the goal and the formation targets, as drawn.
@@ -334,6 +387,9 @@ fn summary(scn: &Scenario, outcome: &Outcome, ticks: u64, error: f64) -> String 
         Outcome::Failed { reason } => format!("failed: {reason}"),
         Outcome::Interrupted => {
             format!("interrupted by a signal after {ticks} ticks, before a verdict")
+        }
+        Outcome::Incomplete { reason } => {
+            format!("incomplete: {ticks} ticks recovered, before a verdict; {reason}")
         }
     }
 }

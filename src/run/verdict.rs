@@ -33,10 +33,17 @@ pub enum Outcome {
     /// The supervisor was asked to stop (SIGINT/SIGTERM) before a verdict; the run was
     /// stopped and cleaned up in order.
     Interrupted,
+    /// `supervisor replay` of a recording cut short (its run killed, its disk full): the
+    /// states it holds end before a verdict.
+    Incomplete {
+        /// Where and why the recording ends.
+        reason: String,
+    },
 }
 
 impl Outcome {
-    /// The short name users see: converged, trapped, collision, timeout, failed, interrupted.
+    /// The short name users see: converged, trapped, collision, timeout, failed, interrupted,
+    /// incomplete.
     pub fn name(&self) -> &'static str {
         match self {
             Self::Converged => "converged",
@@ -45,16 +52,17 @@ impl Outcome {
             Self::Timeout => "timeout",
             Self::Failed { .. } => "failed",
             Self::Interrupted => "interrupted",
+            Self::Incomplete { .. } => "incomplete",
         }
     }
 
-    /// The supervisor's exit code: 0 converged, 1 not converged, 3 runtime failure or
-    /// interrupted (no verdict).
+    /// The supervisor's exit code: 0 converged, 1 not converged, 3 runtime failure,
+    /// interrupted or incomplete (no verdict).
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Converged => 0,
             Self::Trapped | Self::Collision { .. } | Self::Timeout => 1,
-            Self::Failed { .. } | Self::Interrupted => 3,
+            Self::Failed { .. } | Self::Interrupted | Self::Incomplete { .. } => 3,
         }
     }
 }

@@ -15,6 +15,11 @@
 //!   `--record-observations`: what each agent received, one message per observation.
 //! - `/swarm/config` and `/swarm/outcome` (`swarm.Text`, JSON): the config file's text and
 //!   the outcome as report.json writes it, for the replay.
+//!
+//! The first chunk holds the channels, the config and the scenario alone, closed as soon as
+//! they are written; every later chunk closes at 1 MiB of messages. A run that dies mid-way
+//! (SIGKILL, a full disk) leaves every closed chunk readable ([`read_recording`] stops at the
+//! first that is not whole).
 
 mod observations;
 mod read;
@@ -173,6 +178,10 @@ impl McapLog {
         me.scenario = entity.to_string();
         let scenario = json!({"deletions": [], "entities": [entity]});
         me.json(me.channels.scene, 0.0, &scenario)?;
+        // The channels and the config end the first chunk at once: a recording cut short
+        // later (a killed run) keeps them, and with them every chunk completed after.
+        let flushed = me.writer.flush();
+        flushed.map_err(me.fail())?;
         Ok(me)
     }
 
