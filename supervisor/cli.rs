@@ -29,7 +29,8 @@ pub enum Cmd {
     /// Run a config in-process (no processes, same maths) and write the same files.
     Simulate(SimulateArgs),
     /// Rebuild a run from its run.mcap (report.json, report.html, trajectory.csv, trajectory.svg) and
-    /// judge its verdict again from the recorded states.
+    /// judge its verdict again from the recorded states; a recording cut short (a killed run)
+    /// is rebuilt up to its last complete chunk, verdict `incomplete` unless its states decide.
     Replay(ReplayArgs),
     /// Many in-process runs over starts drawn from W and a range of gains: the measured
     /// fraction that converges, the traps, and pictures.

@@ -3,7 +3,8 @@
 //! verdict, stops everything, cleans up, and writes the report.
 //!
 //! Exit codes: 0 converged, 1 not converged (trapped, collision, timeout), 2 bad config or
-//! usage, 3 runtime failure (a process died, the run was interrupted).
+//! usage (an output directory another command holds included), 3 runtime failure (a process
+//! died, the run was interrupted, a replayed recording was cut short before its verdict).
 
 mod agents;
 mod bench;

@@ -112,6 +112,7 @@ pub(crate) fn bound_statement(bound: &GainBound, outcome: &Outcome) -> String {
     };
     let measured = match outcome {
         Outcome::Converged => "this run converged".to_string(),
+        Outcome::Incomplete { .. } => "the recording ends before this run's verdict".to_string(),
         other => format!("this run did not converge (measured: {})", other.name()),
     };
     format!(
