@@ -114,7 +114,6 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     stop_all(&mut children, Duration::from_secs(3));
     let cleanup = iox::remove_namespace(&opts.namespace);
     let followed = result?;
-    cleanup.context("remove the run's iceoryx2 files")?;
     let exit = |c: &mut RunChild| c.exited().map(|s| s.to_string());
     let agent_exits = followed
         .agents
@@ -146,7 +145,10 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         agents: agent_usage,
         spawned_at_ns,
     };
+    // The recording is finished whatever the clean-up found: files left in /dev/shm are an
+    // error of their own, not a reason to lose the run.
     let report = followed.recorder.finish(followed.outcome, facts)?;
+    cleanup.context("remove the run's iceoryx2 files")?;
     if let Some(server) = followed.live.and_then(|live| Arc::try_unwrap(live).ok()) {
         let stats = server.stop();
         eprintln!(
