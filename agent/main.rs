@@ -31,6 +31,9 @@ struct Args {
     /// Robot index in the world's order (the event id this agent wakes the world with).
     #[arg(long)]
     index: usize,
+    /// Number of robots in the run.
+    #[arg(long)]
+    robots: usize,
     /// Control law.
     #[arg(long, value_enum)]
     law: Law,
@@ -158,6 +161,8 @@ fn run(args: &Args) -> Result<()> {
         namespace: args.namespace.clone(),
         id: args.id,
         index: args.index,
+        robots: args.robots,
+        params: toml::Table::new(),
         transport: args.transport,
         wait: args.wait,
         dt: args.dt,

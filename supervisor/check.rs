@@ -6,6 +6,7 @@ use swarm::analysis::sweep::default_threads;
 use swarm::config::model::agent::AgentProgram;
 use swarm::config::model::{Scenario, Task};
 use swarm::math::bounds::GainBound;
+use swarm::run::report::NO_BOUND;
 
 /// Starts simulated by `check` to estimate the basins of spurious minima.
 pub const BASIN_STARTS: usize = 400;
@@ -16,24 +17,49 @@ pub fn print(scn: &Scenario) {
         Task::Navigation { obstacles, .. } => {
             format!("navigation, 1 robot, {} obstacles", obstacles.len())
         }
-        Task::Formation { edges, .. } => format!(
-            "formation, {} robots, {} edges",
-            scn.robots.len(),
-            edges.len()
-        ),
+        Task::Formation { edges, .. } => {
+            let directed = edges.iter().filter(|e| e.directed).count();
+            format!(
+                "{}, {} robots, {} edges{}",
+                scn.kind.name(),
+                scn.robots.len(),
+                edges.len(),
+                if directed > 0 {
+                    format!(" ({directed} directed: the first robot hears the second)")
+                } else {
+                    String::new()
+                }
+            )
+        }
     };
     println!("{}: {what}", scn.name);
     if !scn.description.is_empty() {
         println!("  {}", scn.description);
     }
-    let r = &scn.repulsive;
-    println!("  r(β): k_r = {}, c = {:.6e}, d = {} (C² quintic join; the paper's quartic does not exist)", r.k_r(), r.c(), r.d());
+    if let Some(r) = &scn.repulsive {
+        println!("  r(β): k_r = {}, c = {:.6e}, d = {} (C² quintic join; the paper's quartic does not exist)", r.k_r(), r.c(), r.d());
+    }
+    println!(
+        "  sensing: a robot senses another when β = ‖q_i − q_j‖² − 4r0² < {} (r0 = {}); it hears its communication neighbours at any range",
+        scn.sensing_threshold,
+        scn.robot_radius()
+    );
+    if let Some((a, b, dist)) = closest_starts(scn) {
+        println!("  starts: closest robots {a} and {b}, {dist:.6} apart");
+    }
     println!(
         "  dt = {}, at most {} ticks ({} s simulated)",
         scn.dt,
         scn.max_ticks,
         scn.max_ticks as f64 * scn.dt
     );
+    if !scn.bound_applies() {
+        println!("  {NO_BOUND}");
+        print_agents(scn);
+        print_placement(scn);
+        print_recovery(scn);
+        return;
+    }
     let b = GainBound::of(scn);
     println!(
         "  bound {}: {} = {:.6} at β = {:.4}; required gain > {:.6}, configured {} ({}; margin {:.2}×)",
@@ -52,16 +78,35 @@ pub fn print(scn: &Scenario) {
     print_recovery(scn);
 }
 
+/// The two robots closest at start, and their distance (none for a single robot).
+fn closest_starts(scn: &Scenario) -> Option<(u32, u32, f64)> {
+    let mut best: Option<(u32, u32, f64)> = None;
+    for (j, b) in scn.robots.iter().enumerate() {
+        for a in &scn.robots[..j] {
+            let dist = (a.start - b.start).norm();
+            if best.is_none_or(|(_, _, d)| dist < d) {
+                best = Some((a.id, b.id, dist));
+            }
+        }
+    }
+    best
+}
+
 /// The robots that run a program of the config's instead of the built-in agent.
 fn print_agents(scn: &Scenario) {
     for r in &scn.robots {
         if let AgentProgram::Command(user) = &r.agent {
             println!(
-                "  robot {} runs {} {} (in {}); the bound above concerns the paper's law, not this program's",
+                "  robot {} runs {} {} (in {}){}",
                 r.id,
                 user.program.display(),
                 user.args.join(" "),
-                user.dir.display()
+                user.dir.display(),
+                if scn.bound_applies() {
+                    "; the bound above concerns the paper's law, not this program's"
+                } else {
+                    ""
+                }
             );
         }
     }

@@ -219,7 +219,7 @@ fn traps(
     let mut points = critical::find(
         &field,
         &region,
-        &critical::ring_seeds(&field.obstacles, scn.repulsive.d()),
+        &critical::ring_seeds(&field.obstacles, scn.paper_repulsive().d()),
     );
     let same = 1e-3 * region.radius;
     let configured = focus;

@@ -87,7 +87,7 @@ pub fn write(
         .map(|o| DrawnObstacle {
             center: [o.center.x, o.center.y],
             radius: o.radius,
-            band_radius: (scn.repulsive.d() + o.radius * o.radius).sqrt(),
+            band_radius: (scn.sensing_threshold + o.radius * o.radius).sqrt(),
         })
         .collect();
     let traps: Vec<([f64; 2], String)> = critical

@@ -12,7 +12,13 @@ pub fn print(report: &Report, out: &std::path::Path) {
         "  min separation {:.6}, wall time {:.2} s",
         report.measures.min_separation, report.wall_time_s
     );
-    println!("  {}", report.bound.statement);
+    println!(
+        "  {}",
+        report
+            .bound
+            .as_ref()
+            .map_or(swarm::run::report::NO_BOUND, |b| b.statement.as_str())
+    );
     print_recovery(report);
     println!(
         "  results: {}/report.json, report.html, trajectory.csv, trajectory.svg",

@@ -120,7 +120,7 @@ fn audit(name: &str) -> usize {
     let scn = Scenario::load(&config(name)).unwrap();
     let rows = trajectory(&sb.out);
     let n = scn.robots.len();
-    let d = scn.repulsive.d();
+    let d = scn.sensing_threshold;
     let r0 = scn.robot_radius();
     let mut neighbours: BTreeMap<(usize, usize), (f64, f64)> = BTreeMap::new();
     if let Task::Formation { edges, .. } = &scn.task {

@@ -63,8 +63,8 @@ pub use error::{AgentError, BoxError};
 pub use observation::Observation;
 pub use options::{
     enum_name, AgentOptions, ENV_C, ENV_CONFIG, ENV_D, ENV_DT, ENV_GAIN, ENV_IOX_PREFIX,
-    ENV_IOX_ROOT, ENV_K_R, ENV_LAW, ENV_ROBOT_ID, ENV_ROBOT_INDEX, ENV_ROBOT_RADIUS, ENV_TRANSPORT,
-    ENV_WAIT,
+    ENV_IOX_ROOT, ENV_K_R, ENV_LAW, ENV_PARAMS, ENV_ROBOTS, ENV_ROBOT_ID, ENV_ROBOT_INDEX,
+    ENV_ROBOT_RADIUS, ENV_TRANSPORT, ENV_WAIT,
 };
 pub use serve::{exit_code, run, serve};
 

@@ -14,6 +14,11 @@ use crate::transport::namespace::Namespace;
 pub const ENV_ROBOT_ID: &str = "SWARM_ROBOT_ID";
 /// The robot's index in the config's order, from 0 (its event id towards the world).
 pub const ENV_ROBOT_INDEX: &str = "SWARM_ROBOT_INDEX";
+/// The number of robots in the run.
+pub const ENV_ROBOTS: &str = "SWARM_ROBOTS";
+/// The robot's parameters (`[agent] params` with the robot's own `params` over them), as
+/// one JSON object.
+pub const ENV_PARAMS: &str = "SWARM_PARAMS";
 /// The run's iceoryx2 file prefix.
 pub const ENV_IOX_PREFIX: &str = "SWARM_IOX_PREFIX";
 /// The run's iceoryx2 root directory.
@@ -52,6 +57,12 @@ pub struct AgentOptions {
     pub id: u32,
     /// The robot's index in the world's order.
     pub index: usize,
+    /// The number of robots in the run (the swarm's size n).
+    pub robots: usize,
+    /// The robot's parameters: the config's `[agent] params` with the robot's own `params`
+    /// over them, key by key (numbers, strings, booleans, arrays, tables; empty when the
+    /// config gives none). Read one with [`Self::param_f64`] or as a [`toml::Value`].
+    pub params: toml::Table,
     /// The control loop's transport (must be the world's).
     pub transport: Transport,
     /// How to wait for observations.
@@ -80,6 +91,14 @@ impl AgentOptions {
             },
             id: parse(ENV_ROBOT_ID, &text(ENV_ROBOT_ID)?)?,
             index: parse(ENV_ROBOT_INDEX, &text(ENV_ROBOT_INDEX)?)?,
+            robots: parse(ENV_ROBOTS, &text(ENV_ROBOTS)?)?,
+            params: match get(ENV_PARAMS) {
+                Some(json) => serde_json::from_str(&json).map_err(|_| AgentError::BadEnv {
+                    name: ENV_PARAMS,
+                    value: json.clone(),
+                })?,
+                None => toml::Table::new(),
+            },
             transport: parse_enum(ENV_TRANSPORT, &text(ENV_TRANSPORT)?)?,
             wait: match get(ENV_WAIT) {
                 Some(w) => parse_enum(ENV_WAIT, &w)?,
@@ -93,12 +112,27 @@ impl AgentOptions {
         })
     }
 
+    /// Parameter `name` as a number (an integer reads as its float), or `None` when the
+    /// robot has no such parameter or it is not a number.
+    pub fn param_f64(&self, name: &str) -> Option<f64> {
+        match self.params.get(name)? {
+            toml::Value::Float(v) => Some(*v),
+            toml::Value::Integer(v) => Some(*v as f64),
+            _ => None,
+        }
+    }
+
     /// The environment variables that hand these options to a child process (plus
     /// [`ENV_CONFIG`], which the supervisor adds).
     pub fn to_env(&self) -> Vec<(&'static str, String)> {
         vec![
             (ENV_ROBOT_ID, self.id.to_string()),
             (ENV_ROBOT_INDEX, self.index.to_string()),
+            (ENV_ROBOTS, self.robots.to_string()),
+            (
+                ENV_PARAMS,
+                serde_json::to_string(&self.params).unwrap_or_else(|_| "{}".into()),
+            ),
             (ENV_IOX_PREFIX, self.namespace.prefix.clone()),
             (ENV_IOX_ROOT, self.namespace.root.display().to_string()),
             (ENV_TRANSPORT, enum_name(self.transport)),
@@ -163,6 +197,11 @@ mod tests {
             },
             id: 7,
             index: 3,
+            robots: 12,
+            params: toml::from_str(
+                "k = 1.5\ntheta = 0.5235987755982988\nname = \"x\"\nn = 3\non = true\nv = [1.0, -2.0]\nt = { a = 1 }",
+            )
+            .unwrap(),
             transport: Transport::Iceoryx2,
             wait: WaitMode::Event,
             dt: 0.002,
@@ -177,6 +216,12 @@ mod tests {
         let mut env: HashMap<&str, String> = options().to_env().into_iter().collect();
         let read = |env: &HashMap<&str, String>| AgentOptions::from_lookup(|n| env.get(n).cloned());
         assert_eq!(read(&env).unwrap(), options());
+        assert_eq!(
+            read(&env).unwrap().param_f64("theta"),
+            Some(0.5235987755982988)
+        );
+        assert_eq!(read(&env).unwrap().param_f64("n"), Some(3.0));
+        assert_eq!(read(&env).unwrap().param_f64("name"), None);
         env.remove(ENV_AWAIT_WORLD_S);
         assert_eq!(read(&env).unwrap().await_world, Duration::ZERO);
         for bad in ["-1", "NaN", "inf", "soon"] {

@@ -77,7 +77,7 @@ pub fn certify(scn: &Scenario, basin_starts: usize, threads: usize) -> Certifica
             let field = NavigationField::of(scn).expect("navigation");
             let region = navigation_region(scn, &field);
             let laplacian = minimum_over_w(&field, &region, bound.m.value);
-            let seeds = critical::ring_seeds(&field.obstacles, scn.repulsive.d());
+            let seeds = critical::ring_seeds(&field.obstacles, scn.paper_repulsive().d());
             let mut points = critical::find(&field, &region, &seeds);
             let (runs, scarce) = match sweep::draw_starts(scn, basin_starts, 1) {
                 Ok(starts) => (

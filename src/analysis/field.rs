@@ -47,7 +47,7 @@ impl NavigationField {
             k_a: scn.robots[0].gain,
             goal: *goal,
             obstacles: obstacles.iter().map(|o| (o.center, o.radius)).collect(),
-            repulsive: scn.repulsive,
+            repulsive: *scn.paper_repulsive(),
         })
     }
 

@@ -143,7 +143,7 @@ pub fn formation_trace(scn: &crate::config::model::Scenario, q: &[Point2<f64>]) 
     else {
         return f64::NAN;
     };
-    let r = &scn.repulsive;
+    let r = scn.paper_repulsive();
     let mut degree = vec![0usize; q.len()];
     for e in edges {
         degree[e.i] += 1;
@@ -204,7 +204,7 @@ pub(crate) fn formation_minimum(
         (0..q.len()).all(|j| (0..j).all(|i| (q[i] - q[j]).norm() > 2.0 * robot_radius))
             && super::sweep::formation_potential(scn, q) < phi0
     };
-    let mut h = scn.repulsive.d().sqrt();
+    let mut h = scn.paper_repulsive().d().sqrt();
     let floor = h * 1e-6;
     let mut q = best.1.clone();
     while h > floor && !q.is_empty() {

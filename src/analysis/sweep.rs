@@ -175,7 +175,9 @@ pub(crate) fn formation_potential(scn: &Scenario, q: &[Point2<f64>]) -> f64 {
     let mut repulsion = 0.0;
     for j in 0..q.len() {
         for i in 0..j {
-            repulsion += scn.repulsive.value(beta_pair(q[i], q[j], *robot_radius));
+            repulsion += scn
+                .paper_repulsive()
+                .value(beta_pair(q[i], q[j], *robot_radius));
         }
     }
     attraction + repulsion

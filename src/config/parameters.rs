@@ -8,7 +8,8 @@ use crate::math::control::{Law, PaperLaw};
 use crate::math::sensing::Sensing;
 
 impl PaperLaw {
-    /// The controller of robot index `i` of `scn`.
+    /// The controller of robot index `i` of `scn`, a config of the paper's task (which has
+    /// `[repulsive]`: see [`Scenario::paper_repulsive`]).
     pub fn for_robot(scn: &Scenario, i: usize) -> Self {
         let law = match scn.task {
             Task::Navigation { .. } => Law::Navigation,
@@ -17,7 +18,7 @@ impl PaperLaw {
         Self {
             law,
             gain: scn.robots[i].gain,
-            repulsive: scn.repulsive,
+            repulsive: *scn.paper_repulsive(),
             robot_radius: scn.robot_radius(),
         }
     }
@@ -33,7 +34,7 @@ impl GainBound {
             .fold(f64::INFINITY, f64::min);
         let (equation, m_name, m, required) = match &scn.task {
             Task::Navigation { obstacles, .. } => {
-                let m = m1(&scn.repulsive, obstacles.iter().map(|o| o.radius));
+                let m = m1(scn.paper_repulsive(), obstacles.iter().map(|o| o.radius));
                 ("(6)", "m1", m, obstacles.len() as f64 * m.value)
             }
             Task::Formation {
@@ -41,7 +42,7 @@ impl GainBound {
                 edges,
                 ..
             } => {
-                let m = m2(&scn.repulsive, *robot_radius);
+                let m = m2(scn.paper_repulsive(), *robot_radius);
                 let n = scn.robots.len() as f64;
                 let degree_sum = 2.0 * edges.len() as f64;
                 ("(11)", "m2", m, 2.0 * m.value * n * (n - 1.0) / degree_sum)
@@ -66,7 +67,10 @@ impl Sensing {
         if let Task::Formation { edges, .. } = &scn.task {
             for e in edges {
                 offsets[e.i].push((e.j, e.offset));
-                offsets[e.j].push((e.i, -e.offset));
+                // A directed edge: only robot i hears robot j.
+                if !e.directed {
+                    offsets[e.j].push((e.i, -e.offset));
+                }
             }
             for list in &mut offsets {
                 list.sort_by_key(|(j, _)| *j);
@@ -75,7 +79,7 @@ impl Sensing {
         Self {
             ids: scn.robots.iter().map(|r| r.id).collect(),
             offsets,
-            d: scn.repulsive.d(),
+            d: scn.sensing_threshold,
             robot_radius: scn.robot_radius(),
             goals: scn.robots.iter().map(|r| r.goal).collect(),
             obstacles: scn

@@ -1,6 +1,6 @@
 //! How robot i's agent is started: the same on every machine, whether the supervisor starts
 //! it or a host's bridge does. Every agent gets the `SWARM_*` environment variables of
-//! [`crate::agent::AgentOptions`] and of the paper's controller parameters; the built-in
+//! [`crate::agent::AgentOptions`] (and, on the paper's tasks, the controller's parameters); the built-in
 //! `agent` also gets them as arguments, a user's program gets its own arguments and runs in
 //! the config file's directory.
 
@@ -50,6 +50,8 @@ pub fn launch(scn: &Scenario, index: usize, place: RunPlace<'_>, built_in: &Path
         namespace: place.namespace.clone(),
         id: scn.robots[index].id,
         index,
+        robots: scn.robots.len(),
+        params: scn.robots[index].params.clone(),
         transport: place.transport,
         wait: place.wait,
         dt: scn.dt,
@@ -60,7 +62,10 @@ pub fn launch(scn: &Scenario, index: usize, place: RunPlace<'_>, built_in: &Path
     let mut env = options.to_env();
     let config = std::fs::canonicalize(place.config).unwrap_or(place.config.to_path_buf());
     env.push((ENV_CONFIG, config.display().to_string()));
-    env.extend(controller_env(scn, index));
+    // The paper's law and its parameters, for the paper's tasks only.
+    if scn.kind.is_paper() {
+        env.extend(controller_env(scn, index));
+    }
     match &scn.robots[index].agent {
         AgentProgram::BuiltIn => {
             let mut args = place.namespace.to_args();
@@ -122,7 +127,7 @@ fn controller_env(scn: &Scenario, index: usize) -> Vec<(&'static str, String)> {
         .collect()
 }
 
-/// `--id`, `--index`, the control law and its parameters for the robot at `index`: everything
+/// `--id`, `--index`, `--robots`, the control law and its parameters for the robot at `index`: everything
 /// the built-in agent knows besides its namespace, transport and test options.
 pub fn controller_args(scn: &Scenario, index: usize) -> Vec<String> {
     let mut args = vec![
@@ -130,6 +135,8 @@ pub fn controller_args(scn: &Scenario, index: usize) -> Vec<String> {
         scn.robots[index].id.to_string(),
         "--index".into(),
         index.to_string(),
+        "--robots".into(),
+        scn.robots.len().to_string(),
     ];
     for (flag, _, value) in controller_values(scn, index) {
         args.push(flag.into());

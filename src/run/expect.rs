@@ -24,8 +24,8 @@ pub struct Measured {
     pub deadline_misses: u64,
     /// Every injected fault as `(label, result)`, e.g. `("kill:2@300", "recovered")`.
     pub faults: Vec<(String, String)>,
-    /// Whether bound (6)/(11) held.
-    pub bound_holds: bool,
+    /// Whether bound (6)/(11) held; `None` where no bound applies (a user's task).
+    pub bound_holds: Option<bool>,
     /// Each robot's id and position at the last tick (the trajectory's last rows).
     pub final_positions: Vec<(u32, [f64; 2])>,
 }
@@ -70,7 +70,7 @@ impl Measured {
                 .iter()
                 .map(|f| (f.fault.clone(), f.result.clone()))
                 .collect(),
-            bound_holds: report.bound.bound.holds,
+            bound_holds: report.bound.as_ref().map(|b| b.bound.holds),
             final_positions: report
                 .agents
                 .iter()
@@ -133,9 +133,10 @@ impl Measured {
             final_error: f64_at(&r["measures"]["final_error"], "measures.final_error")?,
             deadline_misses,
             faults,
-            bound_holds: r["bound"]["holds"]
-                .as_bool()
-                .ok_or_else(|| missing("bound.holds"))?,
+            bound_holds: match &r["bound"] {
+                serde_json::Value::Null => None,
+                b => Some(b["holds"].as_bool().ok_or_else(|| missing("bound.holds"))?),
+            },
             final_positions,
         })
     }
@@ -265,8 +266,11 @@ pub fn judge(e: &Expectations, m: &Measured) -> Vec<Check> {
         check(
             "bound_holds",
             holds.to_string(),
-            m.bound_holds.to_string(),
-            m.bound_holds == holds,
+            m.bound_holds.map_or_else(
+                || crate::run::report::NO_BOUND.to_string(),
+                |h| h.to_string(),
+            ),
+            m.bound_holds == Some(holds),
         );
     }
     for p in &e.final_positions {

@@ -17,7 +17,7 @@ fn measured() -> Measured {
             ("kill:2@300".into(), "recovered".into()),
             ("stop:4@600".into(), "recovered".into()),
         ],
-        bound_holds: true,
+        bound_holds: Some(true),
         final_positions: vec![(1, [0.00104, 0.01301]), (2, [0.021, 0.013])],
     }
 }
@@ -68,7 +68,7 @@ fn each_broken_expectation_fails_with_its_measured_value() {
     m.final_error = 1e-4;
     m.deadline_misses = 3;
     m.faults[1].1 = "not recovered before the run ended".into();
-    m.bound_holds = false;
+    m.bound_holds = Some(false);
     m.final_positions[0].1 = [0.0012, 0.013];
     let checks = judge(&every(), &m);
     assert_eq!(
@@ -163,7 +163,7 @@ fn report_json_reads_back_with_a_null_separation_as_none() {
     assert_eq!(m.deadline_misses, 3);
     assert_eq!(m.final_positions, [(1, [1.0, 2.0]), (2, [3.0, 4.0])]);
     assert_eq!(m.faults, [("kill:1@10".into(), "recovered".into())]);
-    assert!(!m.bound_holds);
+    assert_eq!(m.bound_holds, Some(false));
     let e = Expectations {
         min_separation_above: Some(0.1),
         ..Expectations::default()

@@ -12,6 +12,7 @@ use crate::run::html_report;
 use crate::run::mcap::{McapLog, McapLogError};
 use crate::run::report::{
     bound_statement, write_json, AgentReport, BoundReport, Report, TrajectoryWriter, WriteError,
+    NO_BOUND,
 };
 use crate::run::verdict::{Judge, Outcome};
 use crate::wire::messages::{RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_STALE};
@@ -161,7 +162,7 @@ impl Recorder {
     /// Writes `report.json`, `trajectory.svg` and `report.html` and returns the report.
     pub fn finish(mut self, outcome: Outcome, facts: RunFacts) -> Result<Report, RecordError> {
         self.writer.finish()?;
-        let bound = GainBound::of(&self.scn);
+        let bound = self.scn.bound_applies().then(|| GainBound::of(&self.scn));
         let targets = self.scn.formation_targets();
         let agents = self
             .scn
@@ -182,7 +183,6 @@ impl Recorder {
             })
             .collect();
         let measures = self.judge.measures().clone();
-        let statement = bound_statement(&bound, &outcome);
         let summary = summary(&self.scn, &outcome, self.ticks, measures.final_error);
         let report = Report {
             config: self.scn.name.clone(),
@@ -197,11 +197,11 @@ impl Recorder {
             dt: self.scn.dt,
             measures,
             tolerance: self.scn.tolerances.tolerance,
-            bound: BoundReport {
+            bound: bound.map(|bound| BoundReport {
                 margin: bound.margin(),
+                statement: bound_statement(&bound, &outcome),
                 bound,
-                statement,
-            },
+            }),
             saturated_commands: facts.saturated,
             rejected_commands: facts.rejected,
             world_exit: facts.world_exit.clone(),
@@ -231,7 +231,7 @@ impl Recorder {
 
     /// Obstacles with their sensing band, the goal and the formation targets, as drawn.
     fn drawn_scene(&self) -> (Vec<DrawnObstacle>, Option<[f64; 2]>, Vec<[f64; 2]>) {
-        let d = self.scn.repulsive.d();
+        let d = self.scn.sensing_threshold;
         let obstacles = self
             .scn
             .obstacles()
@@ -287,7 +287,10 @@ impl Recorder {
             "{} ticks, dt = {}; {}",
             report.ticks,
             self.scn.dt,
-            bound_line(&report.bound.bound)
+            report
+                .bound
+                .as_ref()
+                .map_or(NO_BOUND.to_string(), |b| bound_line(&b.bound))
         );
         let plot = TrajectoryPlot {
             title: &title,

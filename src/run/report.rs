@@ -72,8 +72,9 @@ pub struct Report {
     pub measures: Measures,
     /// The verdict's tolerance on the error.
     pub(crate) tolerance: f64,
-    /// The paper's gain bound against the configured gain.
-    pub bound: BoundReport,
+    /// The paper's gain bound against the configured gain; `None` where no bound applies
+    /// (a user's task: see [`NO_BOUND`]).
+    pub bound: Option<BoundReport>,
     /// Commands the world scaled down to `run.speed_limit`.
     pub(crate) saturated_commands: u64,
     /// NaN or infinite commands the world replaced by zero velocity (never integrated).
@@ -96,6 +97,10 @@ pub struct Report {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refused_input: Option<crate::wire::refusals::Refusals>,
 }
+
+/// What the report, `check` and the verdict say where bounds (6) and (11) do not apply: they
+/// concern the paper's laws on the paper's tasks, and a user's task runs a user's controller.
+pub const NO_BOUND: &str = "no bound applies: controller is user-defined";
 
 /// The report's plain reading of bound (6)/(11) next to what the run measured.
 pub(crate) fn bound_statement(bound: &GainBound, outcome: &Outcome) -> String {

@@ -13,6 +13,7 @@ pub mod agent;
 pub mod expect;
 pub mod placement;
 pub mod recovery;
+pub mod task;
 
 /// A circular obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,23 +31,29 @@ pub struct Robot {
     pub id: u32,
     /// Start position.
     pub start: Point2<f64>,
-    /// Attractive gain: k_a for navigation, k_i for formation.
+    /// Attractive gain: k_a for navigation, k_i for formation; 0 for the robots of a user's
+    /// task (`[swarm]`), which have none.
     pub gain: f64,
     /// Its goal: the navigation goal, or a formation leader's (sent in its observations).
     pub goal: Option<Point2<f64>>,
     /// The program its agent runs.
     pub agent: crate::config::model::agent::AgentProgram,
+    /// Its parameters: `[agent] params` with the robot's own `params` over them.
+    pub params: toml::Table,
 }
 
-/// A formation edge between robot indices `i < j` (indices into [`Scenario::robots`]).
+/// A communication edge between robot indices (into [`Scenario::robots`]): `i < j` when
+/// undirected; when directed, robot `i` hears robot `j` and not the reverse.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Edge {
-    /// Index of the first robot.
+    /// Index of the first robot (the one that hears, when directed).
     pub i: usize,
     /// Index of the second robot.
     pub j: usize,
-    /// Desired `q_i − q_j`.
+    /// Desired `q_i − q_j` (zero when the config gives none).
     pub offset: Vector2<f64>,
+    /// Whether only `i` hears `j`.
+    pub directed: bool,
 }
 
 /// What the robots are asked to do.
@@ -59,13 +66,15 @@ pub enum Task {
         /// The obstacles.
         obstacles: Vec<Obstacle>,
     },
-    /// N robots to a formation under law (8) (Sec. VI).
+    /// N robots with bodies and a communication graph: a formation under law (8) (Sec. VI),
+    /// or the swarm of a user's task.
     Formation {
         /// Body radius r0 of every robot.
         robot_radius: f64,
-        /// The communication graph (undirected, connected).
+        /// The communication graph (a formation's: undirected, connected).
         edges: Vec<Edge>,
-        /// A position per robot realising every offset, centroid at the origin.
+        /// A position per robot realising every offset, centroid at the origin (a
+        /// formation's; empty for a user's task).
         shape: Vec<Vector2<f64>>,
         /// Obstacles (only when every robot runs a program of its own: law (8) has no
         /// obstacle term).
@@ -76,9 +85,9 @@ pub enum Task {
 /// When a run counts as converged or trapped.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
-    /// Goal distance or largest formation error that counts as reached.
+    /// The task's measure (goal distance, largest formation error, …) that counts as reached.
     pub tolerance: f64,
-    /// Speed below which a robot counts as still.
+    /// Speed below which a robot counts as still (the paper's tasks; infinite otherwise).
     pub(crate) speed: f64,
     /// Simulated seconds the condition must hold.
     pub(crate) hold_time: f64,
@@ -101,8 +110,13 @@ pub struct Scenario {
     pub connect_timeout: Duration,
     /// Saturation speed (infinite when unlimited).
     pub(crate) speed_limit: f64,
-    /// r(β).
-    pub repulsive: Repulsive,
+    /// r(β): always given for the paper's tasks and for a built-in agent; `None` when a
+    /// user's task has no `[repulsive]`.
+    pub repulsive: Option<Repulsive>,
+    /// The world's sensing threshold on β (robot i senses j when β_ij < it).
+    pub sensing_threshold: f64,
+    /// What the run must achieve (`[task] kind`).
+    pub kind: crate::config::model::task::TaskKind,
     /// Verdict tolerances.
     pub tolerances: Tolerances,
     /// The robots, in config order; their index is the world's order everywhere.
@@ -144,6 +158,9 @@ impl Scenario {
         let Task::Formation { shape, .. } = &self.task else {
             return None;
         };
+        if self.kind != crate::config::model::task::TaskKind::Formation {
+            return None;
+        }
         if let Some((k, goal)) = self
             .robots
             .iter()
@@ -193,6 +210,22 @@ impl Scenario {
         self.robots
             .iter()
             .any(|r| r.agent != crate::config::model::agent::AgentProgram::BuiltIn)
+    }
+
+    /// r(β) of a run of the paper's law (in-process simulation, sweeps, the certificate).
+    ///
+    /// # Panics
+    /// When the config has no `[repulsive]`; validation requires one for every config whose
+    /// robots run the built-in agent, the only configs those paths accept.
+    pub fn paper_repulsive(&self) -> &Repulsive {
+        self.repulsive
+            .as_ref()
+            .expect("validated: a config of the paper's law has [repulsive]")
+    }
+
+    /// Whether bounds (6) and (11) apply: the paper's task, with r(β) and gains given.
+    pub fn bound_applies(&self) -> bool {
+        self.kind.is_paper() && self.repulsive.is_some()
     }
 
     /// The obstacles.

@@ -6,6 +6,7 @@
 //! [agent]
 //! command = ["../target/release/examples/rendezvous", "--gain", "1.0"]
 //! transports = ["iceoryx2", "iceoryx2-events", "uds"]   # what the program speaks (default: all)
+//! params = { k = 1.0, theta = 0.5235987755982988 }    # every agent's params (default: none)
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -23,4 +24,8 @@ pub struct AgentSection {
     /// built on the Rust agent API does); a run refuses a transport outside this list.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub transports: Option<Vec<String>>,
+    /// Parameters every robot's agent gets (numbers, strings, booleans, arrays, tables),
+    /// under a robot's own `params` (default: none); see [`crate::agent::AgentOptions::params`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub params: Option<toml::Table>,
 }

@@ -12,6 +12,7 @@ pub mod agent;
 pub mod expect;
 pub mod hosts;
 pub mod recovery;
+pub mod task;
 
 /// The only config format version this build reads.
 pub(crate) const CONFIG_VERSION: u32 = 1;
@@ -27,19 +28,30 @@ pub struct ConfigFile {
     pub(crate) description: String,
     /// Integration and run limits.
     pub(crate) run: RunSection,
-    /// The repulsive function r(β).
-    pub(crate) repulsive: RepulsiveSection,
-    /// When the run counts as converged or trapped.
-    pub(crate) convergence: ConvergenceSection,
+    /// What the run must achieve and how its verdict is decided (default: the paper's task
+    /// of `[formation]` or `[navigation]`, with `[convergence]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) task: Option<task::TaskSection>,
+    /// The repulsive function r(β) (required by the paper's tasks; otherwise, when given, it
+    /// sets the world's sensing threshold d and the `SWARM_K_R`, `SWARM_C`, `SWARM_D` agents
+    /// get).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) repulsive: Option<RepulsiveSection>,
+    /// When the run counts as converged or trapped (the paper's tasks without `[task]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) convergence: Option<ConvergenceSection>,
     /// A single robot navigating to a goal (exclusive with `formation`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) navigation: Option<NavigationSection>,
     /// Circular obstacles (in a formation only when its robots run programs of their own).
     #[serde(default)]
     pub(crate) obstacles: Vec<ObstacleSection>,
-    /// N robots stabilising a formation (exclusive with `navigation`).
+    /// N robots stabilising a formation (exclusive with `navigation` and `swarm`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) formation: Option<FormationSection>,
+    /// Robots and graph of a user's task (`rendezvous`, `polygon`, `consensus`, `none`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) swarm: Option<task::SwarmSection>,
     /// What the supervisor does when an agent dies or hangs (default: end the run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub restart: Option<RestartSection>,
@@ -164,16 +176,26 @@ pub(crate) struct RobotSection {
     /// built-in agent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) agent: Option<Vec<String>>,
+    /// This robot's parameters, merged over `[agent] params` (default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) params: Option<toml::Table>,
 }
 
-/// `[[formation.edges]]`: robots i and j communicate and want `q_i − q_j = offset`.
+/// `[[formation.edges]]` and `[[swarm.edges]]`: robots i and j communicate (and, with an
+/// offset, want `q_i − q_j = offset`).
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct EdgeSection {
     /// The ids `[i, j]`.
     pub(crate) robots: [u32; 2],
-    /// Desired `q_i − q_j` (c_ij; c_ji = −c_ij is implied).
-    pub(crate) offset: [f64; 2],
+    /// Desired `q_i − q_j` (c_ij; c_ji = −c_ij is implied). Required in `[formation]`
+    /// (law (8)); in `[swarm]` optional (default: `[0, 0]`), sent in the observations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) offset: Option<[f64; 2]>,
+    /// `true`: robot i hears robot j, not the reverse (default: `false`, both hear each
+    /// other). Only in `[swarm]`: law (8)'s graph is undirected.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) directed: Option<bool>,
 }
 
 impl ConfigFile {

@@ -105,3 +105,40 @@ fn find(program: &str, dir: &Path) -> Result<PathBuf, String> {
 fn is_executable(path: &Path) -> bool {
     std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
 }
+
+/// A robot's parameters: `[agent] params` with its own `params` (field `field`) over them,
+/// key by key. Every value must be one an agent can be handed (no TOML dates and times).
+pub(crate) fn params(
+    ck: &Checker,
+    section: Option<&AgentSection>,
+    own: Option<&toml::Table>,
+    field: &str,
+) -> Result<toml::Table, ConfigError> {
+    let mut merged = toml::Table::new();
+    for (table, name) in [
+        (section.and_then(|s| s.params.as_ref()), "agent.params"),
+        (own, field),
+    ] {
+        for (key, value) in table.into_iter().flatten() {
+            if let Some(bad) = dated(value) {
+                return Err(ck.fail(
+                    format!("{name}.{key}"),
+                    bad.to_string(),
+                    "a parameter is a number, string, boolean, array or table, not a date or time",
+                ));
+            }
+            merged.insert(key.clone(), value.clone());
+        }
+    }
+    Ok(merged)
+}
+
+/// The first date or time in `value`, if any.
+fn dated(value: &toml::Value) -> Option<&toml::value::Datetime> {
+    match value {
+        toml::Value::Datetime(d) => Some(d),
+        toml::Value::Array(items) => items.iter().find_map(dated),
+        toml::Value::Table(t) => t.values().find_map(dated),
+        _ => None,
+    }
+}

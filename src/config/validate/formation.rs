@@ -1,5 +1,6 @@
-//! `[formation]`: the robots, the communication graph (its edges and offsets c_ij, which
-//! must agree with one shape), and the start geometry (no two bodies overlapping).
+//! The robots and the communication graph of `[formation]` and `[swarm]`: ids, starts, the
+//! edges (for law (8) with offsets c_ij, which must agree with one shape) and the start
+//! geometry (no two bodies overlapping).
 
 use std::collections::HashMap;
 
@@ -10,51 +11,87 @@ use crate::config::error::{Checker, ConfigError};
 use crate::config::model::agent::AgentProgram;
 use crate::config::model::{Edge, Obstacle, Robot, Task};
 use crate::config::schema::agent::AgentSection;
-use crate::config::schema::FormationSection;
+use crate::config::schema::{EdgeSection, FormationSection, RobotSection};
 
+/// The robots and graph of `[formation]` or `[swarm]`, as one check reads them.
+pub(super) struct Members<'a> {
+    /// `formation` or `swarm`: the table the fields are named in.
+    pub(super) table: &'static str,
+    /// Body radius r0 (checked).
+    pub(super) robot_radius: f64,
+    /// The gain of a robot without its own (`[formation] gain`; 0 in `[swarm]`).
+    pub(super) gain: f64,
+    /// The robots as written.
+    pub(super) robots: &'a [RobotSection],
+    /// The edges as written, or generated from `[swarm] graph`.
+    pub(super) edges: &'a [EdgeSection],
+    /// Law (8)'s graph: every edge has an offset, none is directed, the offsets agree with
+    /// one shape and the graph is connected.
+    pub(super) law8: bool,
+}
+
+/// `[formation]`: law (8)'s robots, graph and shape.
 pub(super) fn formation_task(
     ck: &Checker,
     f: &FormationSection,
     obstacles: Vec<Obstacle>,
     agent_section: Option<&AgentSection>,
 ) -> Result<(Vec<Robot>, Task), ConfigError> {
-    let robot_radius = ck.positive("formation.robot_radius", f.robot_radius)?;
-    let default_gain = ck.positive("formation.gain", f.gain)?;
-    if f.robots.len() < 2 {
+    let members = Members {
+        table: "formation",
+        robot_radius: ck.positive("formation.robot_radius", f.robot_radius)?,
+        gain: ck.positive("formation.gain", f.gain)?,
+        robots: &f.robots,
+        edges: &f.edges,
+        law8: true,
+    };
+    members_task(ck, &members, obstacles, agent_section)
+}
+
+/// The robots and graph of `m`, with their start geometry (and, for law (8), the shape).
+pub(super) fn members_task(
+    ck: &Checker,
+    m: &Members<'_>,
+    obstacles: Vec<Obstacle>,
+    agent_section: Option<&AgentSection>,
+) -> Result<(Vec<Robot>, Task), ConfigError> {
+    let table = m.table;
+    let robot_radius = m.robot_radius;
+    if m.robots.len() < 2 {
         return Err(ck.fail(
-            "formation.robots",
-            f.robots.len(),
-            "a formation needs at least 2 robots",
+            format!("{table}.robots"),
+            m.robots.len(),
+            "a swarm needs at least 2 robots",
         ));
     }
-    if f.robots.len() > MAX_ROBOTS {
+    if m.robots.len() > MAX_ROBOTS {
         return Err(ck.fail(
-            "formation.robots",
-            f.robots.len(),
+            format!("{table}.robots"),
+            m.robots.len(),
             format!("at most {MAX_ROBOTS} robots per run"),
         ));
     }
-    let mut robots: Vec<Robot> = Vec::with_capacity(f.robots.len());
+    let mut robots: Vec<Robot> = Vec::with_capacity(m.robots.len());
     let mut index = HashMap::new();
-    for (k, r) in f.robots.iter().enumerate() {
+    for (k, r) in m.robots.iter().enumerate() {
         if r.id == 0 {
-            return Err(ck.fail(format!("formation.robots[{k}].id"), 0, "ids start at 1"));
+            return Err(ck.fail(format!("{table}.robots[{k}].id"), 0, "ids start at 1"));
         }
         if index.insert(r.id, k).is_some() {
             return Err(ck.fail(
-                format!("formation.robots[{k}].id"),
+                format!("{table}.robots[{k}].id"),
                 r.id,
                 "duplicate robot id",
             ));
         }
-        let start = ck.point(&format!("formation.robots[{k}].start"), r.start)?;
+        let start = ck.point(&format!("{table}.robots[{k}].start"), r.start)?;
         let gain = match r.gain {
-            Some(g) => ck.positive(&format!("formation.robots[{k}].gain"), g)?,
-            None => default_gain,
+            Some(g) => ck.positive(&format!("{table}.robots[{k}].gain"), g)?,
+            None => m.gain,
         };
-        let field = format!("formation.robots[{k}].agent");
+        let field = format!("{table}.robots[{k}].agent");
         let goal = match r.goal {
-            Some(g) => Some(ck.point(&format!("formation.robots[{k}].goal"), g)?),
+            Some(g) => Some(ck.point(&format!("{table}.robots[{k}].goal"), g)?),
             None => None,
         };
         robots.push(Robot {
@@ -63,11 +100,21 @@ pub(super) fn formation_task(
             gain,
             goal,
             agent: super::agent::program(ck, agent_section, r.agent.as_ref(), &field, r.id)?,
+            params: super::agent::params(
+                ck,
+                agent_section,
+                r.params.as_ref(),
+                &format!("{table}.robots[{k}].params"),
+            )?,
         });
     }
-    goals_and_obstacles(ck, f, &robots, &obstacles, robot_radius)?;
-    let edges = edges(ck, f, &index)?;
-    let shape = shape(ck, &robots, &edges, f)?;
+    goals_and_obstacles(ck, m, &robots, &obstacles)?;
+    let edges = edges(ck, m, &index)?;
+    let shape = if m.law8 {
+        shape(ck, &robots, &edges, m)?
+    } else {
+        Vec::new()
+    };
     for (field, positions) in [
         (
             "start",
@@ -82,8 +129,8 @@ pub(super) fn formation_task(
                 "the formation's offsets place these robots overlapping"
             };
             return Err(ck.fail(
-                format!("formation.robots[{j}].start"),
-                f.robots[j].start,
+                format!("{table}.robots[{j}].start"),
+                m.robots[j].start,
                 format!(
                     "{what}: robots {} and {} are {dist:.6} apart, bodies need > 2·robot_radius = {}",
                     robots[i].id,
@@ -108,17 +155,17 @@ pub(super) fn formation_task(
 /// (8) has neither term), no body touching an obstacle at start, no goal inside one.
 fn goals_and_obstacles(
     ck: &Checker,
-    f: &FormationSection,
+    m: &Members<'_>,
     robots: &[Robot],
     obstacles: &[Obstacle],
-    robot_radius: f64,
 ) -> Result<(), ConfigError> {
+    let (table, robot_radius) = (m.table, m.robot_radius);
     for (k, r) in robots.iter().enumerate() {
         let built_in = r.agent == AgentProgram::BuiltIn;
         if built_in && r.goal.is_some() {
             return Err(ck.fail(
-                format!("formation.robots[{k}].goal"),
-                f.robots[k].goal,
+                format!("{table}.robots[{k}].goal"),
+                m.robots[k].goal,
                 "law (8) has no goal term: a robot with a goal must run a program of the config's ([agent] or agent = [...])",
             ));
         }
@@ -129,22 +176,22 @@ fn goals_and_obstacles(
                 format!("law (8) has no obstacle term: robot {} runs the built-in agent; obstacles in a formation need every robot to run a program of the config's", r.id),
             ));
         }
-        for (m, o) in obstacles.iter().enumerate() {
+        for (o_k, o) in obstacles.iter().enumerate() {
             if (r.start - o.center).norm() <= o.radius + robot_radius {
                 return Err(ck.fail(
-                    format!("formation.robots[{k}].start"),
-                    f.robots[k].start,
-                    format!("robot {}'s body touches obstacles[{m}]", r.id),
+                    format!("{table}.robots[{k}].start"),
+                    m.robots[k].start,
+                    format!("robot {}'s body touches obstacles[{o_k}]", r.id),
                 ));
             }
             if r.goal
                 .is_some_and(|g| (g - o.center).norm() <= o.radius + robot_radius)
             {
                 return Err(ck.fail(
-                    format!("formation.robots[{k}].goal"),
-                    f.robots[k].goal,
+                    format!("{table}.robots[{k}].goal"),
+                    m.robots[k].goal,
                     format!(
-                        "robot {}'s body at its goal would touch obstacles[{m}]",
+                        "robot {}'s body at its goal would touch obstacles[{o_k}]",
                         r.id
                     ),
                 ));
@@ -156,12 +203,13 @@ fn goals_and_obstacles(
 
 fn edges(
     ck: &Checker,
-    f: &FormationSection,
+    m: &Members<'_>,
     index: &HashMap<u32, usize>,
 ) -> Result<Vec<Edge>, ConfigError> {
-    let mut edges: Vec<Edge> = Vec::with_capacity(f.edges.len());
-    for (k, e) in f.edges.iter().enumerate() {
-        let field = format!("formation.edges[{k}].robots");
+    let table = m.table;
+    let mut edges: Vec<Edge> = Vec::with_capacity(m.edges.len());
+    for (k, e) in m.edges.iter().enumerate() {
+        let field = format!("{table}.edges[{k}].robots");
         let [a, b] = e.robots;
         let ia = *index
             .get(&a)
@@ -172,19 +220,43 @@ fn edges(
         if ia == ib {
             return Err(ck.fail(&field, e.robots, "an edge joins two different robots"));
         }
-        let offset = ck
-            .point(&format!("formation.edges[{k}].offset"), e.offset)?
-            .coords;
-        // Store with i < j so that every edge has one canonical direction.
-        let (i, j, offset) = if ia < ib {
+        let directed = e.directed.unwrap_or(false);
+        if directed && m.law8 {
+            return Err(ck.fail(
+                format!("{table}.edges[{k}].directed"),
+                true,
+                "law (8)'s graph is undirected: directed edges are for a user's task ([swarm])",
+            ));
+        }
+        let offset = match e.offset {
+            Some(o) => ck.point(&format!("{table}.edges[{k}].offset"), o)?.coords,
+            None if m.law8 => {
+                return Err(ck.fail(
+                    format!("{table}.edges[{k}].offset"),
+                    "none",
+                    "kind = \"formation\" needs an offset c_ij on every edge",
+                ))
+            }
+            None => Vector2::zeros(),
+        };
+        // An undirected edge is stored with i < j, so that it has one canonical direction; a
+        // directed one as written (i hears j).
+        let (i, j, offset) = if directed || ia < ib {
             (ia, ib, offset)
         } else {
             (ib, ia, -offset)
         };
-        if edges.iter().any(|x| x.i == i && x.j == j) {
+        let same =
+            |x: &Edge| (x.i == i && x.j == j) || ((x.directed != directed) && x.i == j && x.j == i);
+        if edges.iter().any(same) {
             return Err(ck.fail(&field, e.robots, "duplicate edge"));
         }
-        edges.push(Edge { i, j, offset });
+        edges.push(Edge {
+            i,
+            j,
+            offset,
+            directed,
+        });
     }
     Ok(edges)
 }
@@ -197,7 +269,7 @@ fn shape(
     ck: &Checker,
     robots: &[Robot],
     edges: &[Edge],
-    f: &FormationSection,
+    m: &Members<'_>,
 ) -> Result<Vec<Vector2<f64>>, ConfigError> {
     let n = robots.len();
     let mut sets = OffsetSets::new(n);
@@ -211,7 +283,7 @@ fn shape(
             if residual > 1e-9 * scale {
                 return Err(ck.fail(
                     format!("formation.edges[{k}].offset"),
-                    f.edges[k].offset,
+                    m.edges[k].offset,
                     format!(
                         "the offsets cannot all hold at once: this edge closes a cycle whose offsets miss by {residual:.3e} (they must sum to zero around every cycle)"
                     ),
@@ -223,7 +295,7 @@ fn shape(
     if let Some(k) = (0..n).find(|&k| sets.find(k).0 != root) {
         return Err(ck.fail(
             "formation.edges",
-            f.edges.len(),
+            m.edges.len(),
             format!(
                 "the graph is disconnected: robot {} cannot be reached from robot {}",
                 robots[k].id, robots[0].id

@@ -11,9 +11,11 @@ use std::path::Path;
 use std::time::Duration;
 
 use crate::config::error::{Checker, ConfigError};
-use crate::config::model::{Obstacle, Robot, Scenario, Task, Tolerances};
+use crate::config::model::agent::AgentProgram;
+use crate::config::model::{Obstacle, Robot, Scenario, Task};
 use crate::config::schema::agent::AgentSection;
-use crate::config::schema::{ConfigFile, NavigationSection, ObstacleSection};
+use crate::config::schema::task::KindName;
+use crate::config::schema::{ConfigFile, NavigationSection, ObstacleSection, RepulsiveSection};
 use crate::math::potential::{Repulsive, RepulsiveError};
 
 pub mod agent;
@@ -22,6 +24,7 @@ pub mod formation;
 pub mod host_security;
 pub mod hosts;
 pub mod recovery;
+pub mod task;
 
 /// Most robots one run may hold: every agent is a process of its own (about 6 MB of memory
 /// and a few dozen file descriptors each), and the world holds a few descriptors per agent.
@@ -49,35 +52,30 @@ pub(crate) fn scenario(
         Some(v) => ck.positive("run.speed_limit", v)?,
         None => f64::INFINITY,
     };
-    let repulsive = repulsive(&ck, &cfg)?;
-    let tolerances = Tolerances {
-        tolerance: ck.positive("convergence.tolerance", cfg.convergence.tolerance)?,
-        speed: ck.positive(
-            "convergence.speed_tolerance",
-            cfg.convergence.speed_tolerance,
-        )?,
-        hold_time: ck.non_negative("convergence.hold_time", cfg.convergence.hold_time)?,
+    let repulsive = match &cfg.repulsive {
+        Some(section) => Some(repulsive(&ck, section)?),
+        None => None,
     };
-    let (robots, task) = match (&cfg.navigation, &cfg.formation) {
-        (Some(nav), None) => navigation(&ck, nav, &cfg.obstacles, cfg.agent.as_ref())?,
-        (None, Some(formation)) => {
-            let obstacles = obstacles(&ck, &cfg.obstacles)?;
-            formation::formation_task(&ck, formation, obstacles, cfg.agent.as_ref())?
-        }
-        (Some(_), Some(_)) => {
+    let tolerances = task::tolerances(&ck, &cfg)?;
+    let kind_name = task::kind_name(&cfg);
+    let (robots, geometry) = robots_and_graph(&ck, &cfg, kind_name, repulsive.is_some())?;
+    let kind = task::kind(&ck, &cfg, kind_name, &robots, &geometry)?;
+    if let Some(r) = robots.iter().find(|r| r.agent == AgentProgram::BuiltIn) {
+        if !kind.is_paper() {
             return Err(ck.fail(
-                "navigation/formation",
-                "both",
-                "give exactly one of [navigation] and [formation]",
-            ))
+                "agent.command",
+                "none",
+                format!(
+                    "robot {} would run the built-in agent, which runs the paper's law; kind = {:?} needs a program of the config's",
+                    r.id,
+                    kind.name()
+                ),
+            ));
         }
-        (None, None) => {
-            return Err(ck.fail(
-                "navigation/formation",
-                "neither",
-                "give exactly one of [navigation] and [formation]",
-            ))
-        }
+    }
+    let sensing_threshold = match cfg.swarm.as_ref().and_then(|s| s.sensing_threshold) {
+        Some(v) => ck.non_negative("swarm.sensing_threshold", v)?,
+        None => repulsive.as_ref().map_or(0.0, Repulsive::d),
     };
     let agent_transports = agent::transports(&ck, cfg.agent.as_ref())?;
     let (recovery, faults) =
@@ -102,9 +100,11 @@ pub(crate) fn scenario(
         }),
         speed_limit,
         repulsive,
+        sensing_threshold,
+        kind,
         tolerances,
         robots,
-        task,
+        task: geometry,
         recovery,
         faults,
         agent_transports,
@@ -113,8 +113,106 @@ pub(crate) fn scenario(
     })
 }
 
-fn repulsive(ck: &Checker, cfg: &ConfigFile) -> Result<Repulsive, ConfigError> {
-    let section = &cfg.repulsive;
+/// The robots and the geometry of the kind `name`: `[navigation]` or `[formation]` for the
+/// paper's tasks (which also need `[repulsive]`), `[swarm]` for a user's.
+fn robots_and_graph(
+    ck: &Checker,
+    cfg: &ConfigFile,
+    name: KindName,
+    has_repulsive: bool,
+) -> Result<(Vec<Robot>, Task), ConfigError> {
+    let agent = cfg.agent.as_ref();
+    let written = |nav: bool, formation: bool, swarm: bool| {
+        [
+            ("navigation", nav),
+            ("formation", formation),
+            ("swarm", swarm),
+        ]
+        .into_iter()
+        .filter(|(_, given)| *given)
+        .map(|(table, _)| format!("[{table}]"))
+        .collect::<Vec<_>>()
+        .join(" and ")
+    };
+    let tables = (
+        cfg.navigation.is_some(),
+        cfg.formation.is_some(),
+        cfg.swarm.is_some(),
+    );
+    let paper = matches!(name, KindName::Formation | KindName::Navigation);
+    if paper && !has_repulsive {
+        return Err(ck.fail(
+            "repulsive",
+            "none",
+            "the paper's tasks (kind = \"formation\" or \"navigation\") need [repulsive]: law (8) and the navigation law use r(β)",
+        ));
+    }
+    let kind = |n: &str| format!("kind = {n:?}");
+    match (name, &cfg.navigation, &cfg.formation, &cfg.swarm) {
+        (KindName::Navigation, Some(nav), None, None) => {
+            navigation(ck, nav, &cfg.obstacles, agent)
+        }
+        (KindName::Formation, None, Some(formation), None) => {
+            let obstacles = obstacles(ck, &cfg.obstacles)?;
+            formation::formation_task(ck, formation, obstacles, agent)
+        }
+        (KindName::Formation, None, None, Some(_)) => Err(ck.fail(
+            "swarm",
+            "given",
+            "kind = \"formation\" is law (8)'s goal: give [formation] (robot_radius, gain, robots and an offset c_ij on every edge)",
+        )),
+        (KindName::Navigation | KindName::Formation, ..) => Err(ck.fail(
+            "navigation/formation",
+            match tables {
+                (false, false, false) => "neither".to_string(),
+                (true, true, _) => "both".to_string(),
+                _ => written(tables.0, tables.1, tables.2),
+            },
+            format!(
+                "give exactly one of [navigation] and [formation] ({} is the paper's task)",
+                kind(kind_name_text(name))
+            ),
+        )),
+        (_, None, None, Some(swarm)) => {
+            let (robots, edges) = task::swarm_members(ck, swarm)?;
+            let members = formation::Members {
+                table: "swarm",
+                robot_radius: match swarm.robot_radius {
+                    Some(r) => ck.non_negative("swarm.robot_radius", r)?,
+                    None => 0.0,
+                },
+                gain: 0.0,
+                robots: &robots,
+                edges: &edges,
+                law8: false,
+            };
+            let obstacles = obstacles(ck, &cfg.obstacles)?;
+            formation::members_task(ck, &members, obstacles, agent)
+        }
+        _ => Err(ck.fail(
+            "swarm",
+            written(tables.0, tables.1, tables.2),
+            format!(
+                "{} is a user's task: give its robots in [swarm] (and no [navigation] or [formation])",
+                kind(kind_name_text(name))
+            ),
+        )),
+    }
+}
+
+/// The name of a kind as written in `[task] kind`.
+fn kind_name_text(name: KindName) -> &'static str {
+    match name {
+        KindName::Formation => "formation",
+        KindName::Navigation => "navigation",
+        KindName::Rendezvous => "rendezvous",
+        KindName::Polygon => "polygon",
+        KindName::Consensus => "consensus",
+        KindName::None => "none",
+    }
+}
+
+fn repulsive(ck: &Checker, section: &RepulsiveSection) -> Result<Repulsive, ConfigError> {
     let c = section
         .c
         .unwrap_or_else(|| Repulsive::default_join(section.d));
@@ -153,6 +251,7 @@ fn navigation(
         gain,
         goal: Some(goal),
         agent: agent::program(ck, agent_section, None, "agent.command", 1)?,
+        params: agent::params(ck, agent_section, None, "agent.params")?,
     };
     Ok((vec![robot], Task::Navigation { goal, obstacles }))
 }
@@ -180,3 +279,7 @@ fn obstacles(
     }
     Ok(obstacles)
 }
+
+#[cfg(test)]
+#[path = "task_tests.rs"]
+mod task_tests;

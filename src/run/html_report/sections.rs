@@ -90,7 +90,13 @@ pub fn facts(r: &Report) -> String {
 
 /// The bound with the report's own statement of what it does and does not say.
 pub fn bound(r: &Report) -> String {
-    let b = &r.bound.bound;
+    let Some(report) = &r.bound else {
+        return format!(
+            "<section id=\"bound\"><h2>Bound</h2><p class=\"statement\">{}</p></section>\n",
+            escape(crate::run::report::NO_BOUND)
+        );
+    };
+    let b = &report.bound;
     let holds = if b.holds { "holds" } else { "does not hold" };
     format!(
         "<section id=\"bound\"><h2>Bound {eq}</h2><p class=\"numbers\">{m} = {mv} at β = {beta}; \
@@ -102,8 +108,8 @@ pub fn bound(r: &Report) -> String {
         beta = num(b.m.argmax),
         req = num(b.required),
         cfg = num(b.configured),
-        margin = num(r.bound.margin),
-        statement = escape(&r.bound.statement),
+        margin = num(report.margin),
+        statement = escape(&report.statement),
     )
 }
 

@@ -92,7 +92,7 @@ impl SceneStyle {
         }
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
         let r0 = scn.robot_radius();
-        let d = scn.repulsive.d();
+        let d = scn.sensing_threshold;
         Self {
             body: if r0 > 0.0 { r0 } else { 0.01 * extent },
             sensing: (d + 4.0 * r0 * r0).sqrt(),
@@ -103,7 +103,7 @@ impl SceneStyle {
 
 /// The entity that never changes: obstacles (with their sensing bands), goals, targets.
 pub(crate) fn static_entity(scn: &Scenario, style: &SceneStyle) -> Value {
-    let d = scn.repulsive.d();
+    let d = scn.sensing_threshold;
     let mut cylinders = Vec::new();
     for o in scn.obstacles() {
         cylinders.push(disc(
