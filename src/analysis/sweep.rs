@@ -39,7 +39,10 @@ impl Class {
             Outcome::Converged => Self::Converged,
             Outcome::Trapped => Self::Trapped,
             Outcome::Collision { .. } => Self::Collision,
-            Outcome::Timeout | Outcome::Failed { .. } | Outcome::Interrupted => Self::Timeout,
+            Outcome::Timeout
+            | Outcome::Completed
+            | Outcome::Failed { .. }
+            | Outcome::Interrupted => Self::Timeout,
         }
     }
 

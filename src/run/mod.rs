@@ -17,4 +17,5 @@ pub mod restart;
 pub(crate) mod separation;
 pub mod sim;
 pub mod stepper;
+pub(crate) mod task_measure;
 pub mod verdict;

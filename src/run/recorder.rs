@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use crate::config::model::task::TaskKind;
 use crate::config::model::{Scenario, Task};
 use crate::math::bounds::GainBound;
 use crate::plot::trajectory::{write_trajectory_svg, DrawnObstacle, TrajectoryPlot};
@@ -14,7 +15,7 @@ use crate::run::report::{
     bound_statement, write_json, AgentReport, BoundReport, Report, TrajectoryWriter, WriteError,
     NO_BOUND,
 };
-use crate::run::verdict::{Judge, Outcome};
+use crate::run::verdict::{Judge, Measures, Outcome};
 use crate::wire::messages::{RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_STALE};
 
 /// What the runner knows of a run besides its states.
@@ -183,7 +184,7 @@ impl Recorder {
             })
             .collect();
         let measures = self.judge.measures().clone();
-        let summary = summary(&self.scn, &outcome, self.ticks, measures.final_error);
+        let summary = summary(&self.scn, &outcome, self.ticks, &measures);
         let report = Report {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
@@ -316,27 +317,51 @@ fn bound_line(b: &GainBound) -> String {
 }
 
 /// One sentence a person reads first.
-fn summary(scn: &Scenario, outcome: &Outcome, ticks: u64, error: f64) -> String {
-    let what = match scn.task {
-        Task::Navigation { .. } => "distance to goal",
-        Task::Formation { .. } => "largest formation error",
-    };
+fn summary(scn: &Scenario, outcome: &Outcome, ticks: u64, measures: &Measures) -> String {
+    let what = measure_words(scn, measures);
     let time = ticks as f64 * scn.dt;
     match outcome {
         Outcome::Converged => {
-            format!("converged after {ticks} ticks ({time:.3} s simulated): {what} {error:.3e}")
+            format!("converged after {ticks} ticks ({time:.3} s simulated): {what}")
         }
         Outcome::Trapped => format!(
-            "trapped: every robot still after {ticks} ticks with {what} {error:.3e}, tolerance {}",
+            "trapped: every robot still after {ticks} ticks with {what}, tolerance {}",
             scn.tolerances.tolerance
         ),
         Outcome::Collision { between } => {
             format!("collision of {between} at tick {}", ticks.saturating_sub(1))
         }
-        Outcome::Timeout => format!("timeout after {ticks} ticks: {what} {error:.3e}"),
+        Outcome::Timeout => format!("timeout after {ticks} ticks: {what}"),
+        Outcome::Completed => format!(
+            "completed {ticks} ticks ({time:.3} s simulated) without a collision; min separation {:.6}",
+            measures.min_separation
+        ),
         Outcome::Failed { reason } => format!("failed: {reason}"),
         Outcome::Interrupted => {
             format!("interrupted by a signal after {ticks} ticks, before a verdict")
         }
+    }
+}
+
+/// The task's measure at the last judged tick, in the task's own terms.
+pub(crate) fn measure_words(scn: &Scenario, m: &Measures) -> String {
+    let e = m.final_error;
+    match (&scn.kind, &scn.task) {
+        (TaskKind::Navigation, _) | (_, Task::Navigation { .. }) => {
+            format!("distance to goal {e:.3e}")
+        }
+        (TaskKind::Formation, _) => format!("largest formation error {e:.3e}"),
+        (TaskKind::Rendezvous, _) => {
+            format!("every robot within {e:.3e} of the robots' centroid")
+        }
+        (TaskKind::Polygon { .. }, _) => format!(
+            "polygon sides within {e:.3e} of their mean, turns within {:.3e} rad of 2π/n",
+            m.final_turn_error.unwrap_or(f64::INFINITY)
+        ),
+        (TaskKind::Consensus { .. }, _) => format!(
+            "every velocity within {e:.3e} of the mean velocity, min separation {:.6}",
+            m.min_separation
+        ),
+        (TaskKind::None, _) => "no goal".to_string(),
     }
 }

@@ -5,7 +5,14 @@ use nalgebra::Point2;
 
 /// The verdict names a report uses that a scenario may expect (`interrupted` is no outcome
 /// a scenario can be written for: it only happens when the supervisor is asked to stop).
-pub const VERDICTS: [&str; 5] = ["converged", "trapped", "collision", "timeout", "failed"];
+pub const VERDICTS: [&str; 6] = [
+    "converged",
+    "trapped",
+    "collision",
+    "timeout",
+    "completed",
+    "failed",
+];
 
 /// A run's expectations; `None`/`false`/empty: not checked.
 #[derive(Debug, Clone, Default, PartialEq)]
