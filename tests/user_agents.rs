@@ -46,28 +46,29 @@ fn rendezvous_example_gathers_the_robots_without_collision() {
     assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
     let report = sb.report();
     assert_eq!(report["outcome"]["verdict"], "converged");
+    assert!(report["summary"]
+        .as_str()
+        .unwrap()
+        .contains("of the robots' centroid"));
+    assert!(
+        report["bound"].is_null(),
+        "no bound applies to a user's task"
+    );
     let separation = report["measures"]["min_separation"].as_f64().unwrap();
     assert!(
-        separation > 0.2,
-        "bodies of radius 0.1 came within {separation}"
+        separation > 0.02,
+        "bodies of radius 0.01 came within {separation}"
     );
     for agent in report["agents"].as_array().unwrap() {
         assert_eq!(agent["exit"], "exit status: 0", "{agent}");
     }
-    // The robots gathered: all six end within the hexagon's reach of their centroid.
+    // The robots met: all six end within the tolerance 0.05 of the start centroid
+    // (1/60, 1/60), which the ring law keeps.
     let rows = trajectory(&sb.out);
     let last = &rows[rows.len() - 6..];
-    let (cx, cy) = (
-        last.iter().map(|r| r.x).sum::<f64>() / 6.0,
-        last.iter().map(|r| r.y).sum::<f64>() / 6.0,
-    );
     for r in last {
-        let d = ((r.x - cx).powi(2) + (r.y - cy).powi(2)).sqrt();
-        assert!(
-            (d - 0.3).abs() < 2e-3,
-            "robot {} ends {d} from the centre",
-            r.id
-        );
+        let d = ((r.x - 1.0 / 60.0).powi(2) + (r.y - 1.0 / 60.0).powi(2)).sqrt();
+        assert!(d < 0.05, "robot {} ends {d} from the centroid", r.id);
     }
     sb.assert_clean();
 }
@@ -137,7 +138,7 @@ fn a_program_that_cannot_be_found_is_refused_by_check_and_run() {
         let done = sb.run(&[command, cfg.arg()]);
         assert_eq!(done.code, 2, "{command}: {}", done.stderr);
         assert!(
-            done.stderr.contains("formation.robots[1].agent")
+            done.stderr.contains("swarm.robots[1].agent")
                 && done.stderr.contains("robot 2")
                 && done.stderr.contains("no-such-agent-program"),
             "{command}: {}",
@@ -199,19 +200,34 @@ fn a_program_that_never_connects_fails_within_the_connect_timeout() {
     sb.assert_clean();
 }
 
+/// The ring of six with the offsets c_ij = p_i − p_j of a hexagon of side 0.3, p_k at angle
+/// 60°·(k−1), as `[[swarm.edges]]`.
+const HEXAGON_RING: &str = "edges = [\
+    { robots = [1, 2], offset = [0.15, -0.2598076211353316] },\
+    { robots = [2, 3], offset = [0.3, 0.0] },\
+    { robots = [3, 4], offset = [0.15, 0.2598076211353316] },\
+    { robots = [4, 5], offset = [-0.15, 0.2598076211353316] },\
+    { robots = [5, 6], offset = [-0.3, 0.0] },\
+    { robots = [6, 1], offset = [-0.15, -0.2598076211353316] }]\n#";
+
 #[test]
 fn a_user_program_is_restarted_after_a_kill_and_a_hang() {
     let cfg = copy_with_examples(
         "rendezvous.toml",
         &[
             (
-                "[formation]\n",
+                "[swarm]\n",
                 "[restart]\npolicy = \"on-failure\"\nmax_restarts = 3\nhang_ticks = 4\n\
              backoff = { initial_ms = 20, factor = 2.0, cap_ms = 500 }\n\n\
              [[faults]]\nrobot = 2\nat_tick = 100\nkind = \"kill\"\n\
-             [[faults]]\nrobot = 5\nat_tick = 300\nkind = \"stop\"\n\n[formation]\n",
+             [[faults]]\nrobot = 5\nat_tick = 300\nkind = \"stop\"\n\n[swarm]\n",
             ),
             ("max_ticks = 5000\n", "max_ticks = 5000\ndeadline_ms = 25\n"),
+            // A robot held still while the others gather to one point would be run into:
+            // gather around a hexagon of radius 0.3 instead (its offsets on the ring).
+            ("graph = \"ring\"", HEXAGON_RING),
+            ("tolerance = 0.05", "tolerance = 0.31"),
+            ("robot_radius = 0.01", "robot_radius = 0.1"),
         ],
     );
     let mut sb = Sandbox::new("user-restarts");

@@ -1,14 +1,15 @@
 """What the supervisor tells every agent process, through ``SWARM_*`` environment variables.
 
 The same contract as the Rust ``swarm::agent::AgentOptions``: the robot, the run's
-iceoryx2 namespace, the transport, the wait mode, the step, the config file, and the
-paper controller's parameters for this robot. Floats are written by the supervisor in
+iceoryx2 namespace, the transport, the wait mode, the step, the config file, the swarm's
+size, the robot's ``params`` and, on the paper's tasks, the paper controller's parameters. Floats are written by the supervisor in
 Rust's shortest round-trip form, so ``float()`` reads back the very same number.
 """
 
+import json
 import os
-from dataclasses import dataclass
-from typing import Mapping, Optional
+from dataclasses import dataclass, field
+from typing import Any, Dict, Mapping, Optional
 
 from .errors import EnvError
 
@@ -46,6 +47,8 @@ class Settings:
     robot_id: int
     #: The robot's index in the config, from 0: its event id towards the world.
     robot_index: int
+    #: The number of robots in the run (``SWARM_ROBOTS``).
+    robots: int
     #: The run's iceoryx2 file prefix (``SWARM_IOX_PREFIX``).
     iox_prefix: str
     #: The run's iceoryx2 root directory (``SWARM_IOX_ROOT``).
@@ -60,6 +63,9 @@ class Settings:
     config: Optional[str]
     #: The paper controller's parameters, or None when ``SWARM_LAW`` is not set.
     law: Optional[Law]
+    #: The robot's parameters (``SWARM_PARAMS``, a JSON object): the config's
+    #: ``[agent] params`` with the robot's own ``params`` over them; empty without any.
+    params: Dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_env(cls, env: Optional[Mapping[str, str]] = None) -> "Settings":
@@ -91,6 +97,15 @@ class Settings:
                                f"{', '.join(allowed)}")
             return value
 
+        params = {}
+        if env.get("SWARM_PARAMS"):
+            try:
+                params = json.loads(env["SWARM_PARAMS"])
+            except ValueError:
+                params = None
+            if not isinstance(params, dict):
+                raise EnvError(f"environment variable SWARM_PARAMS={env['SWARM_PARAMS']!r} "
+                               "is not a JSON object")
         law = None
         if env.get("SWARM_LAW"):
             law = Law(
@@ -104,6 +119,7 @@ class Settings:
         return cls(
             robot_id=number("SWARM_ROBOT_ID", int),
             robot_index=number("SWARM_ROBOT_INDEX", int),
+            robots=number("SWARM_ROBOTS", int),
             iox_prefix=get("SWARM_IOX_PREFIX"),
             iox_root=get("SWARM_IOX_ROOT"),
             transport=choice("SWARM_TRANSPORT", TRANSPORTS),
@@ -111,4 +127,5 @@ class Settings:
             dt=number("SWARM_DT", float),
             config=env.get("SWARM_CONFIG") or None,
             law=law,
+            params=params,
         )
