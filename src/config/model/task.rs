@@ -1,5 +1,5 @@
 //! What a run must achieve once `[task]` is checked: the kind of goal the verdict measures
-//! (see [`crate::run::verdict`] and [`crate::run::task_measure`]).
+//! (see [`crate::run::verdict`]).
 
 /// The goal of a run: the paper's two tasks or one of a user's.
 #[derive(Debug, Clone, PartialEq)]

@@ -88,6 +88,16 @@ pub(crate) fn scenario(
     )?;
     let expect =
         crate::config::validate::expect::expectations(&ck, cfg.expect.as_ref(), &robots, &faults)?;
+    if let (Some(holds), false) = (expect.as_ref().and_then(|e| e.bound_holds), kind.is_paper()) {
+        return Err(ck.fail(
+            "expect.bound_holds",
+            holds,
+            format!(
+                "no bound applies to kind = {:?}: bounds (6) and (11) concern the paper's tasks",
+                kind.name()
+            ),
+        ));
+    }
     Ok(Scenario {
         name,
         description: cfg.description,

@@ -114,6 +114,14 @@ fn a_task_whose_needs_the_config_does_not_meet_is_refused() {
         "swarm.graph",
         "not both",
     );
+    refused(
+        &config(
+            polygon,
+            "graph = \"directed-ring\"\n[expect]\nbound_holds = true",
+        ),
+        "expect.bound_holds",
+        "no bound applies",
+    );
 }
 
 /// `[formation]` edges without offsets are refused for law (8), as are directed ones.
