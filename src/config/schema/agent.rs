@@ -7,6 +7,7 @@
 //! command = ["../target/release/examples/rendezvous", "--gain", "1.0"]
 //! transports = ["iceoryx2", "iceoryx2-events", "uds"]   # what the program speaks (default: all)
 //! log_cap_bytes = 4194304                                 # each agent's log at most (default: 4 MiB)
+//! params = { k = 1.0, theta = 0.5235987755982988 }    # every agent's params (default: none)
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -32,4 +33,8 @@ pub struct AgentSection {
     /// [`DEFAULT_LOG_CAP`]). Applies to the built-in agent too.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub log_cap_bytes: Option<u64>,
+    /// Parameters every robot's agent gets (numbers, strings, booleans, arrays, tables),
+    /// under a robot's own `params` (default: none); see [`crate::agent::AgentOptions::params`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub params: Option<toml::Table>,
 }
