@@ -24,6 +24,8 @@ fn agent(sb: &Sandbox, await_s: &str) -> Command {
             "7",
             "--index",
             "0",
+            "--robots",
+            "1",
             "--law",
             "formation",
             "--gain",
@@ -99,24 +101,30 @@ fn a_negative_or_endless_wait_is_refused() {
 }
 
 #[test]
-fn a_tick_sync_file_left_in_the_namespace_fails_the_run_clearly() {
+fn a_tick_sync_file_left_in_the_namespace_is_refused_before_the_run() {
     // The supervisor opens the tick-sync file as soon as it appears, to start agents while
-    // the world creates: a file some earlier run left there must neither crash it (a short
-    // file mapped would fault) nor start a run.
-    for (len, says) in [
-        (0, "is 0 bytes, not 256"),
-        (256, "world exited before it was ready"),
-    ] {
+    // the world creates. A file some earlier run left there lies under a root that exists
+    // already: the run refuses that root (exit 2, naming what it holds) before it starts,
+    // and leaves the file as it was, so nothing maps it.
+    for len in [0, 256] {
         let mut sb = Sandbox::new("early-stale");
         std::fs::create_dir_all(&sb.root).unwrap();
         let ns = swarm::transport::namespace::Namespace {
             prefix: sb.prefix.clone(),
             root: sb.root.clone(),
         };
-        std::fs::write(swarm::transport::ticksync::path(&ns), vec![0u8; len]).unwrap();
+        let stale = swarm::transport::ticksync::path(&ns);
+        std::fs::write(&stale, vec![0u8; len]).unwrap();
         let done = sb.run(&["run", common::config("grid16.toml").to_str().unwrap()]);
-        assert_eq!(done.code, 3, "{len} bytes: {}", done.stderr);
-        assert!(done.stderr.contains(says), "{len} bytes: {}", done.stderr);
+        let left = std::fs::metadata(&stale).map(|m| m.len());
+        std::fs::remove_dir_all(&sb.root).unwrap();
+        assert_eq!(done.code, 2, "{len} bytes: {}", done.stderr);
+        assert!(
+            done.stderr.contains(&format!("holds {}", stale.display())),
+            "{len} bytes: {}",
+            done.stderr
+        );
+        assert_eq!(left.ok(), Some(len as u64), "the stale file was touched");
         sb.assert_clean();
     }
 }

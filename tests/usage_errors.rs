@@ -52,7 +52,7 @@ fn a_bad_iox_prefix_is_a_usage_error_for_every_binary() {
     let world = ["--config", cfg];
     let args: Vec<&str> = world.iter().chain(&ns).copied().collect();
     usage_error(&run(env!("CARGO_BIN_EXE_world"), &args), &words);
-    let agent = "--id 1 --index 0 --law formation --gain 1 --k-r 1e-9 --c 1e-4 --d 3e-4";
+    let agent = "--id 1 --index 0 --robots 1 --law formation --gain 1 --k-r 1e-9 --c 1e-4 --d 3e-4";
     let agent: Vec<&str> = agent.split(' ').collect();
     let args: Vec<&str> = agent.iter().chain(&ns).copied().collect();
     usage_error(&run(env!("CARGO_BIN_EXE_agent"), &args), &words);
