@@ -289,10 +289,10 @@ fn judged(
     match Measured::read(&job.dir) {
         Ok(measured) => {
             run.checks = judge(expect, &measured);
-            // The exit code must say what the report says (0 converged, 1 trapped,
-            // collision or timeout, 3 failed).
+            // The exit code must say what the report says (0 converged or completed, 1
+            // trapped, collision or timeout, 3 failed).
             let code = match measured.verdict.as_str() {
-                "converged" => 0,
+                "converged" | "completed" => 0,
                 "trapped" | "collision" | "timeout" => 1,
                 _ => 3,
             };
