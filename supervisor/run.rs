@@ -127,6 +127,7 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         .collect();
     let facts = RunFacts {
         mode: "run",
+        transport: Some(transport_words(opts)),
         wall,
         saturated: followed.saturated,
         rejected: followed.rejected,
@@ -157,6 +158,20 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         );
     }
     Ok((report, cost))
+}
+
+/// The control loop as the report states it: `uds, event wait`, `iceoryx2, event wait,
+/// real time at 1000 Hz`.
+fn transport_words(opts: &RunOptions) -> String {
+    let mut words = format!(
+        "{}, {} wait",
+        swarm::agent::enum_name(opts.transport),
+        swarm::agent::enum_name(opts.wait)
+    );
+    if let Some((rate, _)) = opts.realtime {
+        words.push_str(&format!(", real time at {rate} Hz"));
+    }
+    words
 }
 
 /// The agents, started before the world is ready or to be started once it is.

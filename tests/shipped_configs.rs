@@ -196,6 +196,12 @@ fn every_process_exits_0_on_both_transports_run_after_run() {
             assert_eq!(done.code, 0, "{what}: {}", done.stderr);
             let report = sb.report();
             assert_eq!(report["outcome"]["verdict"], "converged", "{what}");
+            // The report says what the run talked over.
+            assert_eq!(
+                report["transport"],
+                format!("{transport}, event wait"),
+                "{what}"
+            );
             assert_eq!(report["world_exit"], "exit status: 0", "{what}: world");
             for agent in report["agents"].as_array().unwrap() {
                 assert_eq!(

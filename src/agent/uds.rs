@@ -89,8 +89,8 @@ impl AgentLink for UdsAgent {
                     };
                     let command = respond(&header, &entries)?;
                     crate::wire::uds::encode_command(&mut out, self.index, &command);
-                    match self.socket.send_to(&out, &self.world) {
-                        Ok(_) => {}
+                    match send_retrying(&self.socket, &out, &self.world) {
+                        Ok(()) => {}
                         // The world answered an observation, so it was there: a socket no
                         // one holds any more (or one removed) is the world's end, which the
                         // supervisor judges; for the agent it is a normal end.
@@ -122,6 +122,23 @@ impl AgentLink for UdsAgent {
             }
         }
         Ok(())
+    }
+}
+
+/// Sends `bytes` to `to`, again when a signal interrupted the send (`EINTR`) unless the
+/// signal asked the agent to stop: the supervisor's SIGTERM at a run's end can land in the
+/// middle of the last send, which is then a normal end too.
+fn send_retrying(socket: &UnixDatagram, bytes: &[u8], to: &Path) -> std::io::Result<()> {
+    loop {
+        match socket.send_to(bytes, to) {
+            Ok(_) => return Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
+                if crate::ops::signals::stop_requested() {
+                    return Ok(());
+                }
+            }
+            Err(e) => return Err(e),
+        }
     }
 }
 

@@ -25,6 +25,9 @@ use crate::wire::messages::{
 pub struct RunFacts {
     /// "run" (processes) or "simulate" (in-process).
     pub mode: &'static str,
+    /// The control loop's transport and wait mode, as the report states it (`None`
+    /// in-process).
+    pub transport: Option<String>,
     /// Wall time from the first spawn (or the first tick) to the verdict.
     pub wall: Duration,
     /// Commands the world scaled down to the speed limit.
@@ -270,6 +273,7 @@ impl Recorder {
             config_path: self.config_path.display().to_string(),
             description: self.scn.description.clone(),
             mode: facts.mode.to_string(),
+            transport: facts.transport.clone(),
             outcome: outcome.clone(),
             summary,
             ticks: self.ticks,

@@ -59,6 +59,11 @@ pub struct Report {
     pub(crate) description: String,
     /// "run" (processes) or "simulate" (in-process).
     pub(crate) mode: String,
+    /// The control loop's transport (`iceoryx2`, `iceoryx2-events`, `uds`) and wait mode
+    /// (`event`, `spin`, ...), and `realtime` with the rate where the world ran on the wall
+    /// clock: what a user's program talked over. Absent in-process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transport: Option<String>,
     /// The verdict and its details.
     pub outcome: Outcome,
     /// One sentence a person reads first.
