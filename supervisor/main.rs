@@ -32,6 +32,7 @@ mod progress;
 mod replay;
 mod run;
 mod simulate;
+mod slow_agents;
 mod state_batch;
 mod supervision;
 mod sweep;

@@ -140,6 +140,7 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok()),
         world_stalls: followed.stalls,
+        slow_agents: crate::slow_agents::read(scn, &opts.out.join(crate::world_args::ANSWER_TIMES)),
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),

@@ -70,6 +70,15 @@ fn print_recovery(report: &Report) {
             h["refused_frames"]
         );
     }
+    for a in &report.slow_agents {
+        println!(
+            "  robot {}: a slow controller: it took {:.1} ms per answer on average, {:.0}× the swarm's median {:.3} ms",
+            a.id,
+            a.mean_answer_us / 1e3,
+            a.mean_answer_us / a.swarm_median_us,
+            a.swarm_median_us / 1e3
+        );
+    }
     for s in &report.world_stalls {
         println!(
             "  world stalled {:.1} s after tick {} (no new state: stopped, starved of CPU or blocked)",

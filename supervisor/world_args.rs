@@ -7,6 +7,9 @@ use crate::run::RunOptions;
 
 /// The world's tally of refused input, in the run directory (read into the report).
 pub const REFUSED_INPUT: &str = "refused-input.json";
+/// How long each robot's answers took, as the world timed them, in the run directory (read
+/// to name slow controllers: [`crate::slow_agents`]).
+pub const ANSWER_TIMES: &str = "answer-times.json";
 
 /// Refuses a `--world-priority` this machine would not grant, before anything starts (the
 /// world would otherwise fail only once every agent has connected): exit code 2.
@@ -41,6 +44,8 @@ pub fn world_args(opts: &RunOptions) -> Vec<String> {
     if let Some(priority) = opts.world_priority {
         args.extend(["--fifo-priority".into(), priority.to_string()]);
     }
+    args.push("--answer-times".into());
+    args.push(opts.out.join(ANSWER_TIMES).display().to_string());
     args.push("--refused-input".into());
     args.push(opts.out.join(REFUSED_INPUT).display().to_string());
     if let Some((rate, max_age)) = opts.realtime {

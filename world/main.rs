@@ -63,6 +63,10 @@ struct Args {
     /// world stops, as JSON.
     #[arg(long)]
     refused_input: Option<PathBuf>,
+    /// Write how long each robot's answers took (JSON, in robot order) here when the world
+    /// stops.
+    #[arg(long)]
+    answer_times: Option<PathBuf>,
     /// Seconds to wait for every agent and the supervisor to connect (default: the config's
     /// `run.connect_timeout_s`, 30 s unless it says otherwise).
     #[arg(long)]
@@ -170,6 +174,9 @@ fn run(args: &Args) -> anyhow::Result<()> {
     };
     if let Some(path) = &args.measure {
         measure.write(path)?;
+    }
+    if let Some(path) = &args.answer_times {
+        measure.write_answer_times(path, scn.robots.len())?;
     }
     if let Some(decoding) = link.refused() {
         refused.merge(decoding);

@@ -42,6 +42,20 @@ pub struct Measurements {
     pub connected_at_ns: u64,
     /// Nanoseconds from the first tick to the last.
     pub run_ns: u64,
+    /// Per robot index: how long its controller took, by the agent's own stamps.
+    answers: Vec<AnswerTime>,
+}
+
+/// One robot's controller time: from the observation received to the command sent, as its
+/// agent stamped them on the shared monotonic clock ([`swarm::ops::clock::now_ns`]). The
+/// world's own receive times cannot tell robots apart: on the countdown wake it takes every
+/// command of a tick at once, after the last. An agent that stamps nothing counts as 0.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct AnswerTime {
+    /// Commands taken.
+    pub answers: u64,
+    /// Nanoseconds from observation received to command sent, summed.
+    pub total_ns: u64,
 }
 
 fn histogram() -> Histogram<u64> {
@@ -64,6 +78,7 @@ impl Default for Measurements {
             connect_ns: 0,
             connected_at_ns: 0,
             run_ns: 0,
+            answers: Vec::new(),
         }
     }
 }
@@ -110,12 +125,19 @@ impl Measurements {
     /// command received by the world.
     pub fn command(
         &mut self,
+        robot: usize,
         observation_sent: u64,
         observation_received: u64,
         command_sent: u64,
         command_received: u64,
     ) {
         self.commands += 1;
+        if self.answers.len() <= robot {
+            self.answers.resize(robot + 1, AnswerTime::default());
+        }
+        let answer = &mut self.answers[robot];
+        answer.answers += 1;
+        answer.total_ns += command_sent.saturating_sub(observation_received);
         let _ = self
             .to_agent
             .record(observation_received.saturating_sub(observation_sent).max(1));
@@ -125,6 +147,15 @@ impl Measurements {
         let _ = self
             .to_world
             .record(command_received.saturating_sub(command_sent).max(1));
+    }
+
+    /// Writes each robot's [`AnswerTime`], in robot order, as a JSON array (the supervisor
+    /// names a robot whose controller answers far slower than the others').
+    pub fn write_answer_times(&self, path: &Path, robots: usize) -> Result<()> {
+        let mut answers = self.answers.clone();
+        answers.resize(robots.max(answers.len()), AnswerTime::default());
+        let text = serde_json::to_string(&answers)?;
+        std::fs::write(path, text).map_err(|e| anyhow::anyhow!("write {}: {e}", path.display()))
     }
 
     /// Writes the JSON summary.

@@ -104,6 +104,7 @@ pub fn realtime(
             arrived[i] = true;
             if let Some(&sent) = sent_ns.get(command.tick as usize) {
                 measure.command(
+                    i,
                     sent,
                     command.observation_received_ns,
                     command.sent_ns,

@@ -72,6 +72,7 @@ pub fn lockstep(
             let flow = link.receive_commands(until, stop, &mut |i, command, taken_ns| {
                 if ledger.accept(i, command) {
                     measure.command(
+                        i,
                         sent_at[i],
                         command.observation_received_ns,
                         command.sent_ns,

@@ -48,6 +48,8 @@ pub struct RunFacts {
     pub refused_input: Option<crate::wire::refusals::Refusals>,
     /// The world's stalls the supervisor saw.
     pub world_stalls: Vec<crate::run::report::WorldStall>,
+    /// Robots whose controllers answered far slower than the others'.
+    pub slow_agents: Vec<crate::run::report::SlowAgent>,
 }
 
 /// Why recording a run failed: its output directory, one of its files, or its picture.
@@ -296,6 +298,7 @@ impl Recorder {
             hosts: facts.hosts.clone(),
             refused_input: facts.refused_input.clone(),
             world_stalls: facts.world_stalls.clone(),
+            slow_agents: facts.slow_agents.clone(),
         }
     }
 

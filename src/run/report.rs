@@ -108,6 +108,23 @@ pub struct Report {
     /// (stopped, starved of CPU, blocked); empty for a world that never stalled.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub world_stalls: Vec<WorldStall>,
+    /// Robots whose controllers answered far slower than the others' (empty when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub slow_agents: Vec<SlowAgent>,
+}
+
+/// A robot whose controller answered far slower than the rest of the swarm's (see the
+/// supervisor's `slow_agents`): alive and answering, so no hang, but the likely cause of its
+/// deadline misses or stale commands.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SlowAgent {
+    /// Robot id.
+    pub id: u32,
+    /// Its controller's mean time from observation received to command sent, in µs (the
+    /// agent's stamps on the shared monotonic clock).
+    pub mean_answer_us: f64,
+    /// The median of every robot's mean, in µs.
+    pub swarm_median_us: f64,
 }
 
 /// A stretch of wall time in which the world published no new state although it had ticks
