@@ -78,7 +78,7 @@ fn programs(dir: &Path) -> Result<(std::path::PathBuf, std::path::PathBuf)> {
     let script = dir.join("examples/formation.py");
     if !python.exists() || !script.exists() {
         bail!(
-            "--agent python needs {} and {} (from the repository root: python3 -m venv python/.venv && python/.venv/bin/pip install -r python/requirements.txt; or give --python-dir)",
+            "--agent python needs {} and {} (from the repository root: python3 -m venv python/.venv && python/.venv/bin/pip install ./python; or give --python-dir)",
             python.display(),
             script.display()
         );

@@ -1,9 +1,11 @@
 //! `supervisor test`'s scenarios: the configs among the files and folders given, each
-//! parsed (no `[expect]`: skipped), validated (refused: a bad config) and given its run
-//! directory.
+//! parsed (no `[expect]`: skipped), validated (refused: a bad config; the repository's
+//! Python venv missing: skipped, with the set-up command) and given its run directory.
 
 use std::path::{Path, PathBuf};
 
+use swarm::config::error::ConfigError;
+use swarm::config::model::agent::PYTHON_SETUP;
 use swarm::config::model::Scenario;
 
 /// A config found among the paths, and what becomes of it.
@@ -19,10 +21,12 @@ pub enum Found {
         /// The validated config.
         scn: Box<Scenario>,
     },
-    /// No `[expect]`: not a scenario.
+    /// Not run: no `[expect]` (not a scenario), or its agents need a set-up not made.
     Skipped {
         /// The config file.
         path: PathBuf,
+        /// What it needs before it can run, or `None` for a config without `[expect]`.
+        needs: Option<String>,
     },
     /// It could not be read, parsed or validated.
     Bad {
@@ -65,8 +69,15 @@ pub fn collect(paths: &[PathBuf], root: &Path, repeat: u32) -> Result<Vec<Found>
             .map_err(|e| e.to_string());
         let item = match loaded {
             Err(error) => Found::Bad { path, error },
-            Ok(cfg) if cfg.expect.is_none() => Found::Skipped { path },
+            Ok(cfg) if cfg.expect.is_none() => Found::Skipped { path, needs: None },
             Ok(_) => match Scenario::load(&path) {
+                Err(ConfigError::NotSetUp { program, .. }) => Found::Skipped {
+                    needs: Some(format!(
+                        "needs the Python set-up ({} is missing): {PYTHON_SETUP}",
+                        program.display()
+                    )),
+                    path,
+                },
                 Err(e) => Found::Bad {
                     path,
                     error: e.to_string(),

@@ -6,6 +6,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use swarm::config::model::agent::PYTHON_SETUP;
 use swarm::run::expect::Check;
 
 /// How a scenario ended.
@@ -17,7 +18,7 @@ pub enum Status {
     Fail,
     /// Its runs disagreed: different trajectories in lockstep, or some passed and some failed.
     Flaky,
-    /// Its config has no `[expect]`.
+    /// Not run: its config has no `[expect]`, or needs a set-up not made (the `problem`).
     Skipped,
     /// Its config could not be loaded.
     Error,
@@ -76,9 +77,9 @@ impl Verdict {
         }
     }
 
-    /// A config without `[expect]`.
-    pub fn skipped(path: &Path) -> Self {
-        Self::of(path, Status::Skipped, None)
+    /// A config not run: without `[expect]` (`needs` is `None`), or needing a set-up.
+    pub fn skipped(path: &Path, needs: Option<String>) -> Self {
+        Self::of(path, Status::Skipped, needs)
     }
 
     /// A config that could not be loaded, and why.
@@ -131,7 +132,8 @@ pub fn line(v: &Verdict) -> String {
 }
 
 /// `N passed, M failed, S skipped (no [expect]) in T s`, with flaky and bad configs counted
-/// among the failed and named apart.
+/// among the failed and named apart, and the configs skipped for a set-up not made counted
+/// apart with the command that makes it.
 pub fn summary(all: &[Verdict], wall: Duration, interrupted: bool) -> String {
     let count = |s: Status| all.iter().filter(|v| v.status == s).count();
     let failed = count(Status::Fail) + count(Status::Flaky) + count(Status::Error);
@@ -146,12 +148,20 @@ pub fn summary(all: &[Verdict], wall: Duration, interrupted: bool) -> String {
     if !notes.is_empty() {
         let _ = write!(out, " ({})", notes.join(", "));
     }
-    let _ = write!(
-        out,
-        ", {} skipped (no [expect]) in {:.1} s",
-        count(Status::Skipped),
-        wall.as_secs_f64()
-    );
+    let skipped: Vec<&Verdict> = all.iter().filter(|v| v.status == Status::Skipped).collect();
+    let _ = write!(out, ", {} skipped", skipped.len());
+    let unset = skipped.iter().filter(|v| v.problem.is_some()).count();
+    if unset == 0 {
+        out.push_str(" (no [expect])");
+    } else {
+        // The Python venv is the one set-up a config can need (ConfigError::NotSetUp).
+        let _ = write!(
+            out,
+            " ({} no [expect], {unset} need the Python set-up: {PYTHON_SETUP})",
+            skipped.len() - unset
+        );
+    }
+    let _ = write!(out, " in {:.1} s", wall.as_secs_f64());
     if interrupted {
         out.push_str("; interrupted");
     }
@@ -258,15 +268,15 @@ mod tests {
 
     #[test]
     fn junit_counts_and_marks_failures_escaped() {
-        let mut pass = Verdict::skipped(Path::new("configs/a.toml"));
+        let mut pass = Verdict::skipped(Path::new("configs/a.toml"), None);
         pass.status = Status::Pass;
         pass.checks = vec![check("max_ticks", true)];
-        let mut fail = Verdict::skipped(Path::new("configs/b&c.toml"));
+        let mut fail = Verdict::skipped(Path::new("configs/b&c.toml"), None);
         fail.status = Status::Fail;
         fail.checks = vec![check("max_ticks", false)];
         fail.kept = Some("runs/x/b".into());
         let bad = Verdict::bad(Path::new("d.toml"), "d.toml: unknown field `x`");
-        let skipped = Verdict::skipped(Path::new("e.toml"));
+        let skipped = Verdict::skipped(Path::new("e.toml"), None);
         let xml = junit(&[pass, fail, bad, skipped], Duration::from_millis(1500));
         assert!(
             xml.contains(
@@ -287,7 +297,7 @@ mod tests {
 
     #[test]
     fn the_line_marks_failing_checks_and_names_the_kept_directory() {
-        let mut v = Verdict::skipped(Path::new("b.toml"));
+        let mut v = Verdict::skipped(Path::new("b.toml"), None);
         v.status = Status::Fail;
         v.checks = vec![check("verdict", true), check("max_ticks", false)];
         v.kept = Some("runs/t/b".into());

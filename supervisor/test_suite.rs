@@ -115,9 +115,10 @@ pub fn test(args: TestArgs) -> ExitCode {
     for (f, v) in found.iter().zip(verdicts) {
         match (f, v) {
             (_, Some(v)) => all.push(v),
-            (Found::Skipped { path }, None) => {
-                println!("SKIP  {}  no [expect]", path.display());
-                all.push(Verdict::skipped(path));
+            (Found::Skipped { path, needs }, None) => {
+                let why = needs.as_deref().unwrap_or("no [expect]");
+                println!("SKIP  {}  {why}", path.display());
+                all.push(Verdict::skipped(path, needs.clone()));
             }
             (Found::Bad { path, error }, None) => {
                 println!("ERROR {}  {error}", path.display());

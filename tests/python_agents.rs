@@ -20,7 +20,7 @@ fn python() -> Option<PathBuf> {
         return Some(python);
     }
     let why = format!(
-        "{} is missing: python3 -m venv python/.venv && python/.venv/bin/pip install -r python/requirements.txt",
+        "{} is missing: python3 -m venv python/.venv && python/.venv/bin/pip install ./python",
         python.display()
     );
     assert!(std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(), "{why}");
@@ -166,10 +166,7 @@ fn a_python_port_of_the_wrong_type_is_refused_and_named() {
 fn nan_from_python_is_rejected_and_the_robot_holds_still() {
     let Some(python) = python() else { return };
     let python = format!("{:?}", python.display().to_string());
-    let program = format!(
-        "import sys; sys.path.insert(0, {}); from swarm_agent import run; run(lambda obs: (float('nan'), 0.0))",
-        repo("python")
-    );
+    let program = "from swarm_agent import run; run(lambda obs: (float('nan'), 0.0))";
     let cfg = ConfigCopy::edited(
         "paper-fig2-d-large.toml",
         &[

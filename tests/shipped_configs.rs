@@ -11,6 +11,7 @@ mod common;
 use std::path::Path;
 
 use common::{config, trajectory, Row, Sandbox};
+use swarm::config::model::agent::PYTHON_SETUP;
 use swarm::config::model::{Scenario, Task};
 
 /// The centroid of a formation under law (8) with equal gains does not move.
@@ -93,8 +94,8 @@ fn every_shipped_config_meets_its_expectations() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
     let mut sb = Sandbox::new("shipped");
     let junit = format!("{}.junit.xml", sb.out.display());
-    // Python-agent configs need python/.venv: CI has it (and requires it); a developer
-    // without it gets the rest, and a note.
+    // Python-agent configs need python/.venv: CI has it (and requires it); without it the
+    // suite reports them as skipped, with the set-up command, not as bad configs.
     let python = dir.join("../python/.venv/bin/python").exists();
     assert!(
         python || std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(),
@@ -106,12 +107,15 @@ fn every_shipped_config_meets_its_expectations() {
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".toml") && (python || !needs_python(n)))
+        .filter(|n| n.ends_with(".toml"))
         .collect();
     names.sort();
-    if !python {
-        eprintln!("the Python-agent configs are left out: python/.venv is missing");
-    }
+    let unset = if python {
+        0
+    } else {
+        eprintln!("the Python-agent configs are skipped: python/.venv is missing");
+        names.iter().filter(|n| needs_python(n)).count()
+    };
     let paths: Vec<String> = names
         .iter()
         .map(|n| dir.join(n).display().to_string())
@@ -124,7 +128,8 @@ fn every_shipped_config_meets_its_expectations() {
     let all = format!("stdout:\n{}\nstderr:\n{}", done.stdout, done.stderr);
     assert_eq!(done.code, 0, "{all}");
     assert!(
-        done.stdout.contains(" passed, 0 failed, 2 skipped"),
+        done.stdout
+            .contains(&format!(" passed, 0 failed, {} skipped", 2 + unset)),
         "{all}"
     );
     let hosts_runs = include_str!("hosts_runs.rs");
@@ -136,9 +141,13 @@ fn every_shipped_config_meets_its_expectations() {
             .lines()
             .find(|l| {
                 l.split_whitespace().nth(1) == Some(stem)
-                    || l.ends_with(&format!("{name}  no [expect]"))
+                    || (l.starts_with("SKIP") && l.contains(&format!("/{name}  ")))
             })
             .unwrap_or_else(|| panic!("no line for {name}: {all}"));
+        if line.starts_with("SKIP") && !python && needs_python(&name) {
+            assert!(line.ends_with(PYTHON_SETUP), "{line}");
+            continue;
+        }
         if line.starts_with("SKIP") {
             // Only a split run goes without [expect]; it needs the second host's bridge.
             let path = dir.join(&name);

@@ -1,11 +1,8 @@
 """Cyclic pursuit: u_i = k R(theta) (q_{i+1} - q_i), robot i chasing the one robot it hears
 (configs/cyclic-pursuit-python.toml: a directed ring, k and theta in [agent] params)."""
 import math
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # python/, for swarm_agent
-from swarm_agent import Settings, run  # noqa: E402
+from swarm_agent import Settings, run
 
 PARAMS = Settings.from_env().params
 K, C, S = PARAMS["k"], math.cos(PARAMS["theta"]), math.sin(PARAMS["theta"])

@@ -6,11 +6,8 @@ trajectory.csv the Rust agents write.
 """
 
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # python/, for swarm_agent
-
-from swarm_agent import Settings, run  # noqa: E402
+from swarm_agent import Settings, run
 
 
 class Repulsive:

@@ -2,10 +2,8 @@
 neighbours' positions, each shifted by the desired offset c_ij (examples/rendezvous.rs in
 Python, in the same order of operations, so it writes the same trajectory)."""
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # python/, for swarm_agent
-from swarm_agent import run  # noqa: E402
+from swarm_agent import run
 
 GAIN = float(sys.argv[sys.argv.index("--gain") + 1]) if "--gain" in sys.argv else 1.0
 

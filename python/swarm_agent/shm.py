@@ -37,7 +37,7 @@ def config(prefix: str, root: str):
     """
     if iox is None:
         raise TransportError(f"the iceoryx2 Python bindings are not installed ({_IMPORT_ERROR}); "
-                             "pip install -r python/requirements.txt")
+                             "pip install ./python")
     if not prefix or not all(c.isascii() and (c.isalnum() or c == "_") for c in prefix):
         raise ConnectError(f"iceoryx2 prefix {prefix!r} must be non-empty letters, digits and _")
     cfg = iox.config.default()

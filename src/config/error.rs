@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Point2;
 
+use crate::config::model::agent::PYTHON_SETUP;
+
 /// Why a config file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -37,6 +39,21 @@ pub enum ConfigError {
         value: String,
         /// What is wrong with it.
         reason: String,
+    },
+    /// An agent program is the repository's Python venv
+    /// ([`PYTHON_VENV`](crate::config::model::agent::PYTHON_VENV)), which does not
+    /// exist: the Python set-up has not been made. `supervisor run` and `check` refuse the
+    /// config like any other; `supervisor test` skips it, saying the command that makes it.
+    #[error("{}: field `{field}` = {value:?}: {} does not exist: the Python agents are not set up (from the repository root: {PYTHON_SETUP})", file.display(), program.display())]
+    NotSetUp {
+        /// The config file.
+        file: PathBuf,
+        /// Dotted path of the field naming the program.
+        field: String,
+        /// The program as written.
+        value: String,
+        /// Where it was looked for.
+        program: PathBuf,
     },
 }
 

@@ -2,6 +2,15 @@
 
 use std::path::PathBuf;
 
+/// The interpreter of the repository's Python agents, as its shipped configs name it: the
+/// venv the README's Python set-up ([`PYTHON_SETUP`]) makes.
+pub const PYTHON_VENV: &str = "python/.venv/bin/python";
+
+/// The README's Python set-up, run from the repository root: the venv of [`PYTHON_VENV`]
+/// with the `swarm_agent` package (python/pyproject.toml) installed in it.
+pub const PYTHON_SETUP: &str =
+    "python3 -m venv python/.venv && python/.venv/bin/pip install ./python";
+
 /// The transports a run can use, by their command-line names.
 pub const TRANSPORT_NAMES: [&str; 3] = ["iceoryx2", "iceoryx2-events", "uds"];
 

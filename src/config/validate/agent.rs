@@ -1,12 +1,13 @@
 //! `[agent]` and the robots' `agent = [...]`: every user program is found (a path relative to
 //! the config file, or a name on `PATH`) and startable (`program.rs`: executable, its `#!`
 //! interpreter there) when the config is loaded, so that `supervisor check` refuses a run
-//! whose agents could never start.
+//! whose agents could never start. A missing interpreter of the repository's Python venv is
+//! refused apart ([`ConfigError::NotSetUp`]): the set-up is missing, not the config wrong.
 
 use std::path::{Path, PathBuf};
 
 use crate::config::error::{Checker, ConfigError};
-use crate::config::model::agent::{AgentProgram, UserCommand, TRANSPORT_NAMES};
+use crate::config::model::agent::{AgentProgram, UserCommand, PYTHON_VENV, TRANSPORT_NAMES};
 use crate::config::schema::agent::AgentSection;
 use crate::config::validate::program;
 
@@ -75,6 +76,15 @@ pub(crate) fn program(
             args: args.to_vec(),
             dir,
         }));
+    }
+    let venv = dir.join(written);
+    if written.contains('/') && venv.ends_with(PYTHON_VENV) && !venv.exists() {
+        return Err(ConfigError::NotSetUp {
+            file: ck.file.to_path_buf(),
+            field,
+            value: written.clone(),
+            program: venv,
+        });
     }
     let program = program::find(written, &dir)
         .map_err(|why| ck.fail(&field, written, format!("robot {robot}: {why}")))?;
