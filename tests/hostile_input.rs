@@ -107,11 +107,11 @@ fn garbage_observations_to_an_agent_are_dropped_and_the_run_goes_on() {
     reference.assert_clean();
 }
 
-/// A command for a tick the world has not reached (one forged datagram for tick 100,000, to
-/// robot index 1) in real-time mode over Unix sockets: the world refuses and counts it
-/// against robot 2, keeps ticking, and stops with exit 0 at the run's end.
+/// Commands forged for robot index 1 from a socket that is not robot 1's (an unbound one),
+/// in real-time mode over Unix sockets: the world refuses and counts them by their sender
+/// (before their tick is looked at), keeps ticking, and stops with exit 0 at the run's end.
 #[test]
-fn a_command_for_a_future_tick_is_refused_in_real_time() {
+fn a_command_from_another_socket_is_refused_in_real_time() {
     let cfg = common::ConfigCopy::edited(
         "paper-fig2-d-large.toml",
         &[("max_ticks = 100000", "max_ticks = 600")],
@@ -119,17 +119,9 @@ fn a_command_for_a_future_tick_is_refused_in_real_time() {
     let mut sb = Sandbox::new("future-tick");
     sb.spawn(&["run", cfg.arg(), "--transport", "uds", "--rate", "200"]);
     let world = world_socket_mid_run(&sb);
-    let forged = swarm::wire::messages::Command {
-        tick: 100_000,
-        velocity: [0.5, 0.5],
-        observation_received_ns: 0,
-        sent_ns: 0,
-    };
-    let mut datagram = Vec::new();
-    swarm::wire::uds::encode_command(&mut datagram, 1, &forged);
     let rogue = UnixDatagram::unbound().unwrap();
     rogue
-        .send_to(&datagram, &world)
+        .send_to(&forged_command(1, 100_000), &world)
         .expect("send the forged command");
     let done = sb.wait(Duration::from_secs(120));
     // 600 ticks at 200 Hz end in timeout (exit 1), not in a world that died (exit 3).
@@ -138,10 +130,60 @@ fn a_command_for_a_future_tick_is_refused_in_real_time() {
     assert_eq!(report["outcome"]["verdict"], "timeout", "{report:#}");
     assert_eq!(report["world_exit"], "exit status: 0", "{report:#}");
     let refused = &report["refused_input"];
+    assert_eq!(refused["total"], 1, "{refused:#}");
     assert_eq!(
-        refused["reasons"]["command for a tick not yet observed"], 1,
+        refused["reasons"]["datagram not from the robot's socket"], 1,
         "{refused:#}"
     );
-    assert_eq!(refused["robots"]["2"], 1, "{refused:#}");
     sb.assert_clean();
+}
+
+/// A command for robot index `index` and tick `tick`, velocity (0.5, 0.5), as a datagram.
+fn forged_command(index: u32, tick: u64) -> Vec<u8> {
+    let forged = swarm::wire::messages::Command {
+        tick,
+        velocity: [0.5, 0.5],
+        observation_received_ns: 0,
+        sent_ns: 0,
+    };
+    let mut datagram = Vec::new();
+    swarm::wire::uds::encode_command(&mut datagram, index, &forged);
+    datagram
+}
+
+/// Another process of the same user sends, mid-run, a command for robot index 1 for every
+/// tick of the run from an unbound socket (so whichever tick the world is at, one of them is
+/// for it): every one is refused for its sender, and the trajectory is the one without them.
+/// Only robot 1's own socket `a1` speaks for robot 1.
+#[test]
+fn commands_forged_for_a_robot_from_another_socket_change_nothing() {
+    let path = config("paper-fig2-d-large.toml");
+    let mut reference = Sandbox::new("forged-ref");
+    let done = reference.run(&["run", path.to_str().unwrap(), "--transport", "uds"]);
+    assert_eq!(done.code, 0, "{}", done.stderr);
+
+    let mut sb = Sandbox::new("forged");
+    common::spawn_paced_uds(&mut sb, &path);
+    let world = world_socket_mid_run(&sb);
+    let rogue = UnixDatagram::unbound().unwrap();
+    let sent: u64 = 2000; // the run converges in 1,366 ticks
+    for tick in 0..sent {
+        rogue
+            .send_to(&forged_command(1, tick), &world)
+            .expect("send a forged command");
+    }
+    let done = sb.wait(Duration::from_secs(120));
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "converged");
+    let refused = &report["refused_input"];
+    assert_eq!(
+        refused["reasons"]["datagram not from the robot's socket"], sent,
+        "{refused:#}"
+    );
+    let a = std::fs::read(sb.out.join("trajectory.csv")).unwrap();
+    let b = std::fs::read(reference.out.join("trajectory.csv")).unwrap();
+    assert!(a == b, "the forged commands changed the trajectory");
+    sb.assert_clean();
+    reference.assert_clean();
 }

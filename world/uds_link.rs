@@ -1,6 +1,7 @@
 //! The world's end of the control loop over Unix datagram sockets: the baseline the benchmark
 //! compares iceoryx2 with. Each message is one datagram (one copy into the kernel, one out).
 
+use std::os::unix::ffi::OsStrExt;
 use std::os::unix::net::UnixDatagram;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -8,6 +9,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use swarm::transport::link;
 use swarm::transport::link::{Flow, OnCommand, WaitMode, WorldLink};
+use swarm::transport::socket::Sender;
 use swarm::wire::messages::{Neighbour, ObservationHeader};
 use swarm::wire::uds::FromAgent;
 
@@ -44,6 +46,10 @@ pub struct UdsLink {
 
 /// Longest wait in one receive call, so that a termination request is seen promptly.
 const SLICE: Duration = Duration::from_millis(20);
+
+/// Refusal reason of a hello or command for robot K that did not come from robot K's socket:
+/// the world sends K's observations to `aK`, so only the process bound there answers them.
+pub const NOT_ITS_SOCKET: &str = "datagram not from the robot's socket";
 
 /// How often a refused observation is offered again while the world waits for commands.
 const RESEND_EVERY: Duration = Duration::from_millis(1);
@@ -90,10 +96,11 @@ impl UdsLink {
     }
 
     /// Receives one well-formed datagram before `until`; `None` when the time is up. A
-    /// datagram that does not decode is counted in [`Self::refused`] and skipped.
+    /// datagram that does not decode, names no robot of the run, or names robot K but did
+    /// not come from robot K's socket `aK` is counted in [`Self::refused`] and skipped.
     fn receive(&mut self, until: Instant) -> Result<Option<FromAgent>> {
         loop {
-            let Some(n) = self.receive_bytes(until)? else {
+            let Some((n, sender)) = self.receive_bytes(until)? else {
                 return Ok(None);
             };
             match swarm::wire::uds::decode_from_agent(&self.recv_buf[..n]) {
@@ -105,26 +112,36 @@ impl UdsLink {
                         )
                     });
                 }
+                Ok(FromAgent::Command(i, _) | FromAgent::Hello(i))
+                    if sender.path() != self.agents[i].as_os_str().as_bytes() =>
+                {
+                    self.refused.record(NOT_ITS_SOCKET, || {
+                        format!(
+                            "datagram for robot index {i} from {:?}, not from {}",
+                            String::from_utf8_lossy(sender.path()),
+                            self.agents[i].display()
+                        )
+                    });
+                }
                 Ok(message) => return Ok(Some(message)),
                 Err(e) => self.refused.record(e.kind(), || e.to_string()),
             }
         }
     }
 
-    /// Receives one datagram's bytes before `until` into `recv_buf`; `None` when the time
-    /// is up.
-    fn receive_bytes(&mut self, until: Instant) -> Result<Option<usize>> {
+    /// Receives one datagram's bytes before `until` into `recv_buf`, with its sender; `None`
+    /// when the time is up.
+    fn receive_bytes(&mut self, until: Instant) -> Result<Option<(usize, Sender)>> {
+        use swarm::transport::socket::{recv_from, try_recv_from};
         // Whatever has arrived is taken first, even when the time is already up.
-        if let Some(n) = swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)? {
-            return Ok(Some(n));
+        if let Some(got) = try_recv_from(&self.socket, &mut self.recv_buf)? {
+            return Ok(Some(got));
         }
         if self.mode == WaitMode::Adaptive {
             let spin_until = (Instant::now() + link::SPIN_BUDGET).min(until);
             while Instant::now() < spin_until {
-                if let Some(n) =
-                    swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)?
-                {
-                    return Ok(Some(n));
+                if let Some(got) = try_recv_from(&self.socket, &mut self.recv_buf)? {
+                    return Ok(Some(got));
                 }
                 std::hint::spin_loop();
             }
@@ -137,10 +154,8 @@ impl UdsLink {
             if self.mode == WaitMode::Event && self.precise_waits {
                 let timeout = (until - now).min(SLICE);
                 if swarm::transport::socket::wait_readable(&self.socket, timeout)? {
-                    if let Some(n) =
-                        swarm::transport::socket::try_recv(&self.socket, &mut self.recv_buf)?
-                    {
-                        return Ok(Some(n));
+                    if let Some(got) = try_recv_from(&self.socket, &mut self.recv_buf)? {
+                        return Ok(Some(got));
                     }
                 }
                 continue;
@@ -149,8 +164,8 @@ impl UdsLink {
                 self.socket
                     .set_read_timeout(Some((until - now).min(SLICE)))?;
             }
-            match self.socket.recv(&mut self.recv_buf) {
-                Ok(n) => return Ok(Some(n)),
+            match recv_from(&self.socket, &mut self.recv_buf, 0) {
+                Ok(got) => return Ok(Some(got)),
                 Err(e) if swarm::transport::socket::is_idle(&e) => {
                     if self.mode != WaitMode::Spin {
                         return Ok(None);
