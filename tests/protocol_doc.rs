@@ -151,3 +151,35 @@ fn framing_tables_match_the_encoders() {
     assert_eq!(&dgram[0..4], &COMMAND.to_ne_bytes());
     assert_eq!(swarm::wire::uds::encode_hello(3).len(), 8);
 }
+
+#[test]
+fn the_socket_section_gives_the_tags_bytes_sizes_and_paths_the_code_uses() {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/PROTOCOL.md")).unwrap();
+    // The tags as the bytes on the wire (native order, little-endian here).
+    let hello = swarm::wire::uds::encode_hello(3);
+    let mut command = Vec::new();
+    swarm::wire::uds::encode_command(&mut command, 3, &Command::default());
+    for (datagram, name) in [(&hello[..], "HELO"), (&command[..], "CMND")] {
+        let reversed: String = name.chars().rev().collect();
+        assert_eq!(&datagram[..4], reversed.as_bytes(), "{name} on the wire");
+        let hex: Vec<String> = datagram[..4].iter().map(|b| format!("{b:02X}")).collect();
+        let written = format!("`{}` (`{reversed}`)", hex.join(" "));
+        assert!(text.contains(&written), "PROTOCOL.md §7 says {written}");
+    }
+    assert!(text.contains(&format!("A hello is exactly {} bytes", hello.len())));
+    assert!(text.contains(&format!("a command exactly {}", command.len())));
+    // The largest observation, in the sizes of §3.
+    let (h, e) = (size_of::<ObservationHeader>(), size_of::<Neighbour>());
+    assert!(text.contains(&format!("`{h} + {e}·(N − 1 + O)` bytes")));
+    assert!(text.contains(&format!("`{h} + {e}·entries`")));
+    assert!(
+        (1 << 18) >= h + e * 5000,
+        "256 KiB holds 5,000 robots and obstacles"
+    );
+    // The socket paths.
+    let root = std::path::Path::new("/r");
+    assert_eq!(swarm::wire::names::uds_world(root), root.join("uds/world"));
+    assert_eq!(swarm::wire::names::uds_agent(root, 7), root.join("uds/a7"));
+    assert!(text.contains("`<root>/uds/world`") && text.contains("`<root>/uds/aK`"));
+}
