@@ -138,6 +138,57 @@ fn a_command_from_another_socket_is_refused_in_real_time() {
     sb.assert_clean();
 }
 
+/// Agents that label every command a tick ahead of the observation it answers (the
+/// documents' agent, tests/fixtures/docs_agent.py, with its `--answer-ahead 1` fault), in
+/// real time over Unix sockets: the world refuses each such command and counts it against
+/// its robot, the robots hold still, and the world keeps ticking until the verdict (exit 0).
+#[test]
+fn commands_for_a_future_tick_are_refused_in_real_time() {
+    let agent =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/docs_agent.py");
+    let table = format!(
+        "[agent]\ncommand = [\"python3\", {:?}, \"--answer-ahead\", \"1\"]\ntransports = [\"uds\"]\n\n[formation]\n",
+        agent.display().to_string()
+    );
+    let cfg = common::ConfigCopy::edited(
+        "paper-fig2-d-large.toml",
+        &[
+            ("max_ticks = 100000", "max_ticks = 400"),
+            ("[formation]\n", &table),
+        ],
+    );
+    let mut sb = Sandbox::new("future-tick");
+    let done = sb.run(&["run", cfg.arg(), "--transport", "uds", "--rate", "200"]);
+    assert_eq!(done.code, 1, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    // Every robot holds still: trapped, judged by the states (not a world that died).
+    assert_eq!(report["outcome"]["verdict"], "trapped", "{report:#}");
+    assert_eq!(report["world_exit"], "exit status: 0", "{report:#}");
+    let refused = &report["refused_input"];
+    let future = refused["reasons"]["command for a tick not yet observed"]
+        .as_u64()
+        .unwrap_or(0);
+    assert!(future > 100, "{refused:#}");
+    for id in ["1", "2", "3", "4"] {
+        assert!(
+            refused["robots"][id].as_u64().unwrap_or(0) > 0,
+            "robot {id}: {refused:#}"
+        );
+    }
+    // Nothing they sent moved a robot.
+    let rows = common::trajectory(&sb.out);
+    let first: Vec<_> = rows.iter().take(4).map(|r| (r.x, r.y)).collect();
+    let last: Vec<_> = rows
+        .iter()
+        .rev()
+        .take(4)
+        .rev()
+        .map(|r| (r.x, r.y))
+        .collect();
+    assert_eq!(first, last, "the robots moved");
+    sb.assert_clean();
+}
+
 /// A command for robot index `index` and tick `tick`, velocity (0.5, 0.5), as a datagram.
 fn forged_command(index: u32, tick: u64) -> Vec<u8> {
     let forged = swarm::wire::messages::Command {
