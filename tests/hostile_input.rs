@@ -175,6 +175,13 @@ fn commands_for_a_future_tick_are_refused_in_real_time() {
             "robot {id}: {refused:#}"
         );
     }
+    // The line under the verdict says why the robots held still.
+    assert!(
+        done.stdout.contains("the world refused input from robot 1")
+            && done.stdout.contains("command for a tick not yet observed"),
+        "{}",
+        done.stdout
+    );
     // Nothing they sent moved a robot.
     let rows = common::trajectory(&sb.out);
     let first: Vec<_> = rows.iter().take(4).map(|r| (r.x, r.y)).collect();

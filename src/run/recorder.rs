@@ -269,7 +269,8 @@ impl Recorder {
             .collect();
         let measures = self.judge.measures().clone();
         let summary = summary(&self.scn, &outcome, self.ticks, &measures)
-            + &rejections(&self.scn, &self.rejected);
+            + &rejections(&self.scn, &self.rejected)
+            + &refusals(facts.refused_input.as_ref());
         Report {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
@@ -405,6 +406,25 @@ fn rejections(scn: &Scenario, rejected: &[u64]) -> String {
         "; commands rejected as not finite (NaN or infinite velocity; the robot held still \
          for those ticks): {}",
         robots.join(", ")
+    )
+}
+
+/// What the summary adds when the world refused input it could tie to robots (commands for
+/// ticks not yet observed, datagrams from the wrong socket): which robots, how many, why.
+fn refusals(refused: Option<&crate::wire::refusals::Refusals>) -> String {
+    let Some(refused) = refused.filter(|r| !r.robots.is_empty()) else {
+        return String::new();
+    };
+    let robots: Vec<String> = refused
+        .robots
+        .iter()
+        .map(|(id, n)| format!("robot {id} {n}"))
+        .collect();
+    let reasons: Vec<&str> = refused.reasons.keys().map(String::as_str).collect();
+    format!(
+        "; the world refused input from {} ({}; see refused_input)",
+        robots.join(", "),
+        reasons.join(", ")
     )
 }
 
