@@ -26,11 +26,13 @@ mod check;
 mod children;
 mod clean;
 mod cli;
+mod flag_values;
 mod out_lock;
 mod outdir;
 mod progress;
 mod replay;
 mod run;
+mod run_options;
 mod simulate;
 mod slow_agents;
 mod state_batch;
@@ -395,38 +397,4 @@ fn bench_command(args: BenchArgs) -> ExitCode {
         }
         Err(e) => failure(e),
     }
-}
-
-/// Parses `ID:KIND` for `--bad-agent`.
-fn parse_bad_agent(text: &str) -> Result<(u32, String), String> {
-    let (id, kind) = text
-        .split_once(':')
-        .ok_or_else(|| format!("{text:?}: expected ID:KIND, e.g. 2:nan"))?;
-    if !matches!(kind, "nan" | "inf" | "fast") {
-        return Err(format!("{kind:?}: the kinds are nan, inf and fast"));
-    }
-    Ok((
-        id.parse().map_err(|e| format!("robot id {id:?}: {e}"))?,
-        kind.to_string(),
-    ))
-}
-
-/// Parses a number of seconds above 0 (`--world-stall-warn`, `--world-stall-limit`).
-fn parse_seconds(text: &str) -> Result<Duration, String> {
-    text.parse::<f64>()
-        .ok()
-        .filter(|s| *s > 0.0)
-        .and_then(|s| Duration::try_from_secs_f64(s).ok())
-        .ok_or_else(|| format!("{text:?} is not a number of seconds above 0"))
-}
-
-/// Parses `ID:US` for `--agent-delay`.
-fn parse_delay(text: &str) -> Result<(u32, u64), String> {
-    let (id, us) = text
-        .split_once(':')
-        .ok_or_else(|| format!("{text:?}: expected ID:US, e.g. 1:20000"))?;
-    Ok((
-        id.parse().map_err(|e| format!("robot id {id:?}: {e}"))?,
-        us.parse().map_err(|e| format!("delay {us:?}: {e}"))?,
-    ))
 }

@@ -1,6 +1,6 @@
 //! `supervisor run`: one multi-process run, from spawn to report.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context, Result};
@@ -10,57 +10,20 @@ use swarm::run::recovery_log::RecoveryLog;
 use swarm::run::report::Report;
 use swarm::run::verdict::Outcome;
 use swarm::transport::iox;
-use swarm::transport::link::{Transport, WaitMode};
-use swarm::transport::namespace::Namespace;
+use swarm::transport::link::Transport;
 use swarm::transport::waiter::{self, Pass, Waiter, Wake};
 use swarm::wire::names::service;
 
 use crate::agents::AgentSpawner;
 use crate::children::{sibling_binary, stop_all, RunChild, Usage};
 use crate::progress::Progress;
+pub use crate::run_options::RunOptions;
 use crate::state_batch::StateBatch;
 use crate::supervision::Supervision;
 use crate::world_progress::WorldProgress;
-use crate::world_stall::{StallCheck, StallLimits, StallWatch};
+use crate::world_stall::{StallCheck, StallWatch};
 use std::sync::Arc;
 use swarm::run::live::LiveServer;
-
-/// What `run` needs besides the scenario.
-pub struct RunOptions {
-    /// The config file, as given.
-    pub config: PathBuf,
-    /// The run directory.
-    pub out: PathBuf,
-    /// The run's iceoryx2 namespace.
-    pub namespace: Namespace,
-    /// Make every agent record what it received into `out/observations/`.
-    pub record_observations: bool,
-    /// Transport of the control loop and how processes wait.
-    pub transport: Transport,
-    /// How the world and agents wait for messages.
-    pub wait: WaitMode,
-    /// Where the world writes its latency measurements, if anywhere ([`REALTIME_TIMING`] in
-    /// the run directory for a real-time `run`, a case's file for `bench`).
-    pub measure: Option<PathBuf>,
-    /// Pin the world to CPU 0 and agent k to CPU k+1 (spinning benchmarks on free cores).
-    pub pin: bool,
-    /// Real-time mode: the world's tick rate (Hz) and command age limit (µs); lockstep if None.
-    pub realtime: Option<(f64, Option<f64>)>,
-    /// Robots whose agents wait this many µs before each answer (deliberately slow).
-    pub agent_delays: Vec<(u32, u64)>,
-    /// Robots whose agents send bad commands, and which kind (nan, inf, fast).
-    pub bad_agents: Vec<(u32, String)>,
-    /// Record the run into `run.mcap` (off for benchmark cases unless measured).
-    pub record: bool,
-    /// Serve the live view (Foxglove WebSocket protocol) on this address.
-    pub live: Option<String>,
-    /// Lockstep: run at most this many times real time (the world waits), for watching.
-    pub pace: Option<f64>,
-    /// When a world without progress is warned about and when it fails the run.
-    pub stall: StallLimits,
-    /// The world's SCHED_FIFO priority, if it is to run under one.
-    pub world_priority: Option<u8>,
-}
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
 pub struct RunCost {
@@ -127,7 +90,7 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         .collect();
     let facts = RunFacts {
         mode: "run",
-        transport: Some(transport_words(opts)),
+        transport: Some(opts.transport_words()),
         wall,
         saturated: followed.saturated,
         rejected: followed.rejected,
@@ -159,20 +122,6 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         );
     }
     Ok((report, cost))
-}
-
-/// The control loop as the report states it: `uds, event wait`, `iceoryx2, event wait,
-/// real time at 1000 Hz`.
-fn transport_words(opts: &RunOptions) -> String {
-    let mut words = format!(
-        "{}, {} wait",
-        swarm::agent::enum_name(opts.transport),
-        swarm::agent::enum_name(opts.wait)
-    );
-    if let Some((rate, _)) = opts.realtime {
-        words.push_str(&format!(", real time at {rate} Hz"));
-    }
-    words
 }
 
 /// The agents, started before the world is ready or to be started once it is.

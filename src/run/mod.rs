@@ -17,5 +17,6 @@ pub mod restart;
 pub(crate) mod separation;
 pub mod sim;
 pub mod stepper;
+pub(crate) mod summary;
 pub(crate) mod task_measure;
 pub mod verdict;

@@ -4,8 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use crate::config::model::task::TaskKind;
-use crate::config::model::{Scenario, Task};
+use crate::config::model::Scenario;
 use crate::math::bounds::GainBound;
 use crate::plot::trajectory::{write_trajectory_svg, DrawnObstacle, TrajectoryPlot};
 use crate::plot::PlotError;
@@ -15,7 +14,8 @@ use crate::run::report::{
     bound_statement, write_json, AgentReport, BoundReport, Report, TrajectoryWriter, WriteError,
     NO_BOUND,
 };
-use crate::run::verdict::{Judge, Measures, Outcome};
+use crate::run::summary;
+use crate::run::verdict::{Judge, Outcome};
 use crate::wire::messages::{
     RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_REJECTED, STATUS_STALE,
 };
@@ -268,9 +268,9 @@ impl Recorder {
             })
             .collect();
         let measures = self.judge.measures().clone();
-        let summary = summary(&self.scn, &outcome, self.ticks, &measures)
-            + &rejections(&self.scn, &self.rejected)
-            + &refusals(facts.refused_input.as_ref());
+        let summary = summary::sentence(&self.scn, &outcome, self.ticks, &measures)
+            + &summary::rejections(&self.scn, &self.rejected)
+            + &summary::refusals(facts.refused_input.as_ref());
         Report {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
@@ -387,96 +387,4 @@ fn bound_line(b: &GainBound) -> String {
         "bound {} {holds}: gain {} vs {:.4}",
         b.equation, b.configured, b.required
     )
-}
-
-/// What the summary adds when the world rejected commands: which robots', how many and why,
-/// since a robot that held still for them can read as trapped or timed out. Empty if none.
-fn rejections(scn: &Scenario, rejected: &[u64]) -> String {
-    let robots: Vec<String> = scn
-        .robots
-        .iter()
-        .zip(rejected)
-        .filter(|(_, &n)| n > 0)
-        .map(|(r, n)| format!("robot {} {n}", r.id))
-        .collect();
-    if robots.is_empty() {
-        return String::new();
-    }
-    format!(
-        "; commands rejected as not finite (NaN or infinite velocity; the robot held still \
-         for those ticks): {}",
-        robots.join(", ")
-    )
-}
-
-/// What the summary adds when the world refused input it could tie to robots (commands for
-/// ticks not yet observed, datagrams from the wrong socket): which robots, how many, why.
-fn refusals(refused: Option<&crate::wire::refusals::Refusals>) -> String {
-    let Some(refused) = refused.filter(|r| !r.robots.is_empty()) else {
-        return String::new();
-    };
-    let robots: Vec<String> = refused
-        .robots
-        .iter()
-        .map(|(id, n)| format!("robot {id} {n}"))
-        .collect();
-    let reasons: Vec<&str> = refused.reasons.keys().map(String::as_str).collect();
-    format!(
-        "; the world refused input from {} ({}; see refused_input)",
-        robots.join(", "),
-        reasons.join(", ")
-    )
-}
-
-/// One sentence a person reads first.
-fn summary(scn: &Scenario, outcome: &Outcome, ticks: u64, measures: &Measures) -> String {
-    let what = measure_words(scn, measures);
-    let time = ticks as f64 * scn.dt;
-    match outcome {
-        Outcome::Converged => {
-            format!("converged after {ticks} ticks ({time:.3} s simulated): {what}")
-        }
-        Outcome::Trapped => format!(
-            "trapped: every robot still after {ticks} ticks with {what}, tolerance {:?}",
-            scn.tolerances.tolerance
-        ),
-        Outcome::Collision { between } => {
-            format!("collision of {between} at tick {}", ticks.saturating_sub(1))
-        }
-        Outcome::Timeout => format!("timeout after {ticks} ticks: {what}"),
-        Outcome::Completed => format!(
-            "completed {ticks} ticks ({time:.3} s simulated) without a collision; min separation {:.6}",
-            measures.min_separation
-        ),
-        Outcome::Failed { reason } => format!("failed: {reason}"),
-        Outcome::Interrupted => {
-            format!("interrupted by a signal after {ticks} ticks, before a verdict")
-        }
-        Outcome::Incomplete { reason } => {
-            format!("incomplete: {ticks} ticks recovered, before a verdict; {reason}")
-        }
-    }
-}
-
-/// The task's measure at the last judged tick, in the task's own terms.
-pub(crate) fn measure_words(scn: &Scenario, m: &Measures) -> String {
-    let e = m.final_error;
-    match (&scn.kind, &scn.task) {
-        (TaskKind::Navigation, _) | (_, Task::Navigation { .. }) => {
-            format!("distance to goal {e:.3e}")
-        }
-        (TaskKind::Formation, _) => format!("largest formation error {e:.3e}"),
-        (TaskKind::Rendezvous, _) => {
-            format!("every robot within {e:.3e} of the robots' centroid")
-        }
-        (TaskKind::Polygon { .. }, _) => format!(
-            "polygon sides within {e:.3e} of their mean, turns within {:.3e} rad of 2π/n",
-            m.final_turn_error.unwrap_or(f64::INFINITY)
-        ),
-        (TaskKind::Consensus { .. }, _) => format!(
-            "every velocity within {e:.3e} of the mean velocity, min separation {:.6}",
-            m.min_separation
-        ),
-        (TaskKind::None, _) => "no goal".to_string(),
-    }
 }
