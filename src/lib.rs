@@ -1,8 +1,13 @@
 //! `swarm`: a robot swarm as real OS processes, one per robot, over iceoryx2 shared memory.
 //!
-//! The folders are layers; each uses only those above it in this list (checked: no import
-//! cycle among the modules):
+//! The agent side lives in the `swarm-agent` crate (what a controller compiles against); its
+//! modules are re-exported here under the same paths ([`agent`], [`sys`], and the agent's
+//! parts of [`wire`], [`math`], [`transport`] and [`ops`]).
 //!
+//! The folders are layers; each uses only those above it in this list (tests/layering.rs
+//! checks it, and that no two folders import each other):
+//!
+//! - [`sys`]: the process's monotonic clock and SIGINT/SIGTERM flag (the leaf).
 //! - [`wire`]: every byte that crosses a process boundary: shared-memory messages, socket
 //!   framing, bridge frames, and the names processes find each other by.
 //! - [`math`]: the paper's maths on plain parameters: potentials, bounds, control laws,
@@ -23,7 +28,8 @@
 
 #![warn(missing_docs)]
 
-pub mod agent;
+pub use swarm_agent::{agent, sys};
+
 pub mod analysis;
 pub mod config;
 pub mod math;

@@ -175,7 +175,6 @@ fn counterexample_basin_is_about_half_of_w() {
 #[test]
 fn trace_10_is_minus_the_divergence_of_law_8() {
     use swarm::analysis::laplacian::formation_trace;
-    use swarm::math::control::PaperLaw;
     use swarm::run::stepper::Stepper;
     let mut scn = Scenario::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper-fig2-d-large.toml"),
@@ -195,7 +194,7 @@ fn trace_10_is_minus_the_divergence_of_law_8() {
         let stepper = Stepper::new(&scn.with_starts(positions));
         let mut entries = Vec::new();
         let header = stepper.observe(i, &mut entries);
-        PaperLaw::for_robot(&scn, i).velocity(&header, &entries)
+        swarm::config::parameters::paper_law(&scn, i).velocity(&header, &entries)
     };
     let h = 1e-9;
     let mut divergence = 0.0;

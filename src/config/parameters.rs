@@ -7,20 +7,18 @@ use crate::math::bounds::{m1, m2, GainBound};
 use crate::math::control::{Law, PaperLaw};
 use crate::math::sensing::Sensing;
 
-impl PaperLaw {
-    /// The controller of robot index `i` of `scn`, a config of the paper's task (which has
-    /// `[repulsive]`: see [`Scenario::paper_repulsive`]).
-    pub fn for_robot(scn: &Scenario, i: usize) -> Self {
-        let law = match scn.task {
-            Task::Navigation { .. } => Law::Navigation,
-            Task::Formation { .. } => Law::Formation,
-        };
-        Self {
-            law,
-            gain: scn.robots[i].gain,
-            repulsive: *scn.paper_repulsive(),
-            robot_radius: scn.robot_radius(),
-        }
+/// The controller of robot index `i` of `scn`, a config of the paper's task (which has
+/// `[repulsive]`: see [`Scenario::paper_repulsive`]).
+pub fn paper_law(scn: &Scenario, i: usize) -> PaperLaw {
+    let law = match scn.task {
+        Task::Navigation { .. } => Law::Navigation,
+        Task::Formation { .. } => Law::Formation,
+    };
+    PaperLaw {
+        law,
+        gain: scn.robots[i].gain,
+        repulsive: *scn.paper_repulsive(),
+        robot_radius: scn.robot_radius(),
     }
 }
 

@@ -1,10 +1,11 @@
 //! The paper's maths on plain parameters (no config types): the potentials and their
 //! C² join, the gain bounds, the control laws, the explicit Euler step and the sensing rule.
-//! docs/MATH.md states each as implemented.
+//! docs/MATH.md states each as implemented. The potentials and the laws are `swarm-agent`'s
+//! (an agent runs them), re-exported here under their paths.
+
+pub use swarm_agent::math::{control, potential};
 
 pub mod bounds;
-pub mod control;
 pub mod dynamics;
-pub mod potential;
 pub mod sensing;
 pub mod sensing_grid;

@@ -11,7 +11,8 @@ use crate::agent::{
 };
 use crate::config::model::agent::AgentProgram;
 use crate::config::model::Scenario;
-use crate::math::control::{Law, PaperLaw};
+use crate::config::parameters::paper_law;
+use crate::math::control::Law;
 use crate::transport::link::{Transport, WaitMode};
 use crate::transport::namespace::Namespace;
 
@@ -101,7 +102,7 @@ pub fn launch(scn: &Scenario, index: usize, place: RunPlace<'_>, built_in: &Path
 /// The paper's controller parameters of the robot at `index`, as name-value pairs; floats
 /// are written so that they read back exactly.
 fn controller_values(scn: &Scenario, index: usize) -> [(&'static str, &'static str, String); 6] {
-    let ctl = PaperLaw::for_robot(scn, index);
+    let ctl = paper_law(scn, index);
     let law = match ctl.law {
         Law::Navigation => "navigation",
         Law::Formation => "formation",

@@ -5,6 +5,7 @@
 //! last bit), and the fast path for sweeps.
 
 use crate::config::model::Scenario;
+use crate::config::parameters::paper_law;
 use crate::math::control::PaperLaw;
 use crate::run::stepper::{Input, Stepper};
 use crate::run::verdict::{Judge, Measures, Outcome};
@@ -24,7 +25,7 @@ impl InProcess {
     pub fn new(scn: &Scenario) -> Self {
         let n = scn.robots.len();
         Self {
-            controllers: (0..n).map(|i| PaperLaw::for_robot(scn, i)).collect(),
+            controllers: (0..n).map(|i| paper_law(scn, i)).collect(),
             stepper: Stepper::new(scn),
             entries: Vec::new(),
             commands: vec![Input::Missed; n],

@@ -1,19 +1,8 @@
-//! How the processes of a run reach each other: the run's iceoryx2 [`namespace`] (and its
-//! [`mgmt_segment`], made owner-only before iceoryx2 would make it world-writable), its
-//! [`iox`] nodes (and the bounded removal of [`dead_nodes`]) and [`services`], the one [`waiter`] that owns the drain-then-wait rule,
-//! the world/agent [`link`] interface both transports implement, and the lockstep tick
-//! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
-//! futex path's commands on a [`command_board`] per robot.
+//! How the processes of a run reach each other: `swarm-agent`'s transport (namespaces,
+//! nodes, services, tick sync, the lockstep protocol; re-exported here under its paths,
+//! see [`swarm_agent::transport`]) and the runtime's own [`host_watch`], the heartbeats
+//! between the bridges of a run split over machines.
 
-pub mod command_board;
-pub mod dead_nodes;
+pub use swarm_agent::transport::*;
+
 pub mod host_watch;
-pub mod iox;
-pub mod link;
-pub mod mgmt_segment;
-pub mod namespace;
-pub mod protocol;
-pub mod services;
-pub mod socket;
-pub mod ticksync;
-pub mod waiter;

@@ -1,11 +1,9 @@
-//! Every byte layout that crosses a process boundary, in one place: the shared-memory
-//! messages ([`messages`]), the Unix-socket datagram framing ([`uds`]), the Zenoh bridge's
-//! frames ([`bridge`]), the names processes find each other by ([`names`]), and the tally
-//! of bytes that did not decode ([`refusals`]).
-//! docs/PROTOCOL.md documents them byte by byte; a test checks it against these types.
+//! Every byte layout that crosses a process boundary: those between world and agent are
+//! `swarm-agent`'s ([`messages`], [`uds`], [`names`], [`refusals`], re-exported here under
+//! their paths), and the Zenoh bridge's frames ([`bridge`]), which only the runtime's
+//! processes exchange. docs/PROTOCOL.md documents them byte by byte; a test checks it
+//! against these types.
+
+pub use swarm_agent::wire::*;
 
 pub mod bridge;
-pub mod messages;
-pub mod names;
-pub mod refusals;
-pub mod uds;

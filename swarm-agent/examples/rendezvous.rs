@@ -8,8 +8,8 @@
 //! after `cargo build --release --examples`.
 
 use clap::Parser;
-use nalgebra::Vector2;
-use swarm::agent::{AgentOptions, Controller, Observation};
+use swarm_agent::agent::{AgentOptions, Controller, Observation};
+use swarm_agent::nalgebra::Vector2;
 
 /// Rendezvous agent.
 #[derive(Parser)]
@@ -43,6 +43,6 @@ impl Controller for Rendezvous {
 fn main() -> std::process::ExitCode {
     let args = Args::parse();
     let result = AgentOptions::from_env()
-        .and_then(|options| swarm::agent::run(&options, &mut Rendezvous { gain: args.gain }));
-    swarm::agent::exit_code(result)
+        .and_then(|options| swarm_agent::agent::run(&options, &mut Rendezvous { gain: args.gain }));
+    swarm_agent::agent::exit_code(result)
 }

@@ -22,7 +22,7 @@ pub(crate) struct UdsAgent {
 impl UdsAgent {
     /// Binds robot `robot`'s socket (at `index`) and says hello to the world.
     pub(crate) fn open(root: &Path, robot: u32, index: usize, mode: WaitMode) -> Result<Self> {
-        crate::ops::signals::install();
+        crate::sys::signals::install();
         let socket_error = |what: String| {
             move |source| AgentError::Socket {
                 robot,
@@ -68,7 +68,7 @@ impl AgentLink for UdsAgent {
         let mut out = Vec::with_capacity(64);
         let mut entries = Vec::new();
         let mut refused = crate::wire::refusals::Refusals::default();
-        while !crate::ops::signals::stop_requested() {
+        while !crate::sys::signals::stop_requested() {
             let received = match self.mode {
                 WaitMode::Adaptive => spin_recv(&self.socket, &mut buf),
                 _ => self.socket.recv(&mut buf),
@@ -133,7 +133,7 @@ fn send_retrying(socket: &UnixDatagram, bytes: &[u8], to: &Path) -> std::io::Res
         match socket.send_to(bytes, to) {
             Ok(_) => return Ok(()),
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
-                if crate::ops::signals::stop_requested() {
+                if crate::sys::signals::stop_requested() {
                     return Ok(());
                 }
             }

@@ -19,9 +19,9 @@ pub enum NodeError {
     #[error(transparent)]
     Namespace(#[from] NamespaceError),
     /// The namespace could not be made private to this user (see
-    /// [`make_private`](crate::ops::owner_only::make_private)).
+    /// [`make_private`](crate::transport::owner_only::make_private)).
     #[error(transparent)]
-    Private(#[from] crate::ops::owner_only::PrivateError),
+    Private(#[from] crate::transport::owner_only::PrivateError),
     /// iceoryx2 refused the node name.
     #[error("node name {name:?}")]
     Name {
@@ -93,16 +93,16 @@ pub enum CleanupError {
 }
 
 /// Lets only iceoryx2's errors through (its log goes to `tracing`): a normal run prints nothing.
-pub(crate) fn quiet_iceoryx2_log() {
+pub fn quiet_iceoryx2_log() {
     set_log_level(LogLevel::Error);
 }
 
 /// A node named `name` inside `ns`, which it first makes private to this user
-/// ([`make_private`](crate::ops::owner_only::make_private)): the run's first node would
+/// ([`make_private`](crate::transport::owner_only::make_private)): the run's first node would
 /// otherwise create iceoryx2's files where another user can open them.
 pub fn node(ns: &Namespace, name: &str) -> Result<Node<ipc::Service>, NodeError> {
     let cfg = ns.config()?;
-    crate::ops::owner_only::make_private(ns)?;
+    crate::transport::owner_only::make_private(ns)?;
     let node_name = NodeName::new(name).map_err(|source| NodeError::Name {
         name: name.to_string(),
         source,
@@ -118,12 +118,12 @@ pub fn node(ns: &Namespace, name: &str) -> Result<Node<ipc::Service>, NodeError>
         })?;
     // iceoryx2 installs its SIGINT/SIGTERM handlers on the first wait: do it now, so that a
     // signal during setup is a termination request and not the default kill. Then put the
-    // cheap flag in front of them (crate::ops::signals::chain). A request that came before
+    // cheap flag in front of them (crate::sys::signals::chain). A request that came before
     // the wait, or between it and the chain, is in iceoryx2's record: latch it.
     if node.wait(Duration::ZERO).is_err() {
         STOP_REQUESTED.store(true, std::sync::atomic::Ordering::Relaxed);
     }
-    crate::ops::signals::chain();
+    crate::sys::signals::chain();
     ask_iceoryx2();
     Ok(node)
 }
@@ -181,16 +181,16 @@ pub fn remove_half_created(files: &[PathBuf]) -> Vec<PathBuf> {
 static STOP_REQUESTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Whether this process was asked to stop (SIGINT or SIGTERM). Once [`node`] has put the
-/// flag of [`crate::ops::signals::chain`] in front of iceoryx2's handlers, three atomic
+/// flag of [`crate::sys::signals::chain`] in front of iceoryx2's handlers, three atomic
 /// loads: cheap enough for every tick. Before that (no node yet), iceoryx2's own record,
 /// behind its global signal mutex; iceoryx2 hands a caught signal out once, so a latch keeps
 /// the answer for every later caller.
 pub fn stop_requested() -> bool {
     use std::sync::atomic::Ordering;
-    if STOP_REQUESTED.load(Ordering::Relaxed) || crate::ops::signals::stop_requested() {
+    if STOP_REQUESTED.load(Ordering::Relaxed) || crate::sys::signals::stop_requested() {
         return true;
     }
-    !crate::ops::signals::chained() && ask_iceoryx2()
+    !crate::sys::signals::chained() && ask_iceoryx2()
 }
 
 /// iceoryx2's record of a termination request, latched.

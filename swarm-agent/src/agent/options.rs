@@ -9,6 +9,7 @@ use std::time::Duration;
 use crate::agent::error::AgentError;
 use crate::transport::link::{Transport, WaitMode};
 use crate::transport::namespace::Namespace;
+use crate::wire::names::Named;
 
 /// The robot's id as written in the config.
 pub const ENV_ROBOT_ID: &str = "SWARM_ROBOT_ID";
@@ -169,19 +170,16 @@ fn seconds(name: &'static str, value: &str) -> Result<Duration, AgentError> {
     Duration::try_from_secs_f64(s).map_err(|_| bad())
 }
 
-fn parse_enum<T: clap::ValueEnum>(name: &'static str, value: &str) -> Result<T, AgentError> {
-    T::from_str(value, false).map_err(|_| AgentError::BadEnv {
+fn parse_enum<T: Named>(name: &'static str, value: &str) -> Result<T, AgentError> {
+    T::from_name(value).ok_or_else(|| AgentError::BadEnv {
         name,
         value: value.to_string(),
     })
 }
 
-/// The command-line name of a value of a clap enum (`iceoryx2-events`, `adaptive`, …).
-pub fn enum_name<T: clap::ValueEnum>(value: T) -> String {
-    value
-        .to_possible_value()
-        .map(|v| v.get_name().to_string())
-        .unwrap_or_default()
+/// The command-line and environment name of a choice (`iceoryx2-events`, `adaptive`, …).
+pub fn enum_name<T: Named>(value: T) -> String {
+    value.name().to_string()
 }
 
 #[cfg(test)]

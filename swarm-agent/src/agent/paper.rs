@@ -10,6 +10,7 @@ use crate::agent::options::{
 use crate::agent::{Controller, Observation};
 use crate::math::control::{Law, PaperLaw};
 use crate::math::potential::Repulsive;
+use crate::wire::names::Named;
 
 impl Controller for PaperLaw {
     fn velocity(&mut self, obs: &Observation<'_>) -> Vector2<f64> {
@@ -23,16 +24,10 @@ impl PaperLaw {
     /// `SWARM_ROBOT_RADIUS` variables the supervisor sets for every agent.
     pub fn from_env() -> Result<Self, AgentError> {
         let law: String = env_value(ENV_LAW)?;
-        let law = match law.as_str() {
-            "navigation" => Law::Navigation,
-            "formation" => Law::Formation,
-            _ => {
-                return Err(AgentError::BadEnv {
-                    name: ENV_LAW,
-                    value: law,
-                })
-            }
-        };
+        let law = Law::from_name(&law).ok_or(AgentError::BadEnv {
+            name: ENV_LAW,
+            value: law,
+        })?;
         let (k_r, c, d) = (env_value(ENV_K_R)?, env_value(ENV_C)?, env_value(ENV_D)?);
         let repulsive = Repulsive::new(k_r, c, d).map_err(|e| AgentError::BadEnv {
             name: ENV_K_R,

@@ -73,7 +73,7 @@ impl Repulsive {
     }
 
     /// The default join point `c = d/3` (t = 2), within 8 % of the smallest m₁ (docs/MATH.md §3).
-    pub(crate) fn default_join(d: f64) -> f64 {
+    pub fn default_join(d: f64) -> f64 {
         d / 3.0
     }
 
@@ -168,7 +168,7 @@ pub fn beta_obstacle(q: Point2<f64>, center: Point2<f64>, radius: f64) -> f64 {
 }
 
 /// β for two robots of radius `r0`: `‖q_i − q_j‖² − 4 r0²` (positive while bodies are apart).
-pub(crate) fn beta_pair(qi: Point2<f64>, qj: Point2<f64>, r0: f64) -> f64 {
+pub fn beta_pair(qi: Point2<f64>, qj: Point2<f64>, r0: f64) -> f64 {
     (qi - qj).norm_squared() - 4.0 * r0 * r0
 }
 

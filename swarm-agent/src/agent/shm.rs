@@ -262,7 +262,7 @@ impl ShmAgent {
                 continue;
             }
             sync.wait_generation(seen, STOP_CHECK);
-            // A flag set by the signal handler (crate::ops::signals::chain): one load, looked
+            // A flag set by the signal handler (crate::sys::signals::chain): one load, looked
             // at on every pass.
             if self.stopped() {
                 return Ok(());

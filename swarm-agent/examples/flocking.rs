@@ -9,8 +9,8 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Point2, Vector2};
-use swarm::agent::{AgentError, AgentOptions, Controller, Observation};
+use swarm_agent::agent::{AgentError, AgentOptions, Controller, Observation};
+use swarm_agent::nalgebra::{Point2, Vector2};
 
 /// Velocity consensus over the robots this one hears.
 struct Flocking {
@@ -58,7 +58,7 @@ fn main() -> std::process::ExitCode {
             velocity,
             last: HashMap::new(),
         };
-        swarm::agent::run(&options, &mut flocking)
+        swarm_agent::agent::run(&options, &mut flocking)
     });
-    swarm::agent::exit_code(result)
+    swarm_agent::agent::exit_code(result)
 }

@@ -60,13 +60,14 @@ pub enum NamespaceError {
 
 /// A run's private iceoryx2 namespace: its own file prefix in `/dev/shm` and its own root
 /// directory, so that concurrent runs and tests never see each other.
-#[derive(Debug, Clone, PartialEq, Eq, clap::Args)]
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct Namespace {
     /// iceoryx2 file prefix of the run (letters, digits, `_`).
-    #[arg(long = "iox-prefix")]
+    #[cfg_attr(feature = "clap", arg(long = "iox-prefix"))]
     pub prefix: String,
     /// iceoryx2 root directory of the run.
-    #[arg(long = "iox-root")]
+    #[cfg_attr(feature = "clap", arg(long = "iox-root"))]
     pub root: PathBuf,
 }
 

@@ -31,7 +31,7 @@ pub struct ObservationHeader {
     /// the world's sample has room for the run's longest observation (it is loaned before
     /// the entries are known), so the payload can be longer: read only these.
     pub entries: u32,
-    /// When the world sent it ([`crate::ops::clock::now_ns`]); for latency measurement only.
+    /// When the world sent it ([`crate::sys::clock::now_ns`]); for latency measurement only.
     pub sent_ns: u64,
 }
 
@@ -93,7 +93,7 @@ pub struct Command {
     pub tick: u64,
     /// The commanded velocity.
     pub velocity: [f64; 2],
-    /// When the agent received the observation ([`crate::ops::clock::now_ns`]).
+    /// When the agent received the observation ([`crate::sys::clock::now_ns`]).
     pub observation_received_ns: u64,
     /// When the agent sent this command.
     pub sent_ns: u64,
@@ -107,14 +107,14 @@ pub const STATUS_APPLIED: u32 = 0;
 pub const STATUS_MISSED: u32 = 1;
 /// Robot status: no agent held the robot's command service (dead, or being restarted); the
 /// world did not wait for it and the robot held still.
-pub(crate) const STATUS_ABSENT: u32 = 2;
+pub const STATUS_ABSENT: u32 = 2;
 /// Robot status: the command was NaN or infinite and was replaced by zero velocity.
 pub const STATUS_REJECTED: u32 = 3;
 /// Robot status: the command was faster than the speed limit and was scaled down to it.
 pub const STATUS_SATURATED: u32 = 4;
 /// Robot status (real-time mode): commands came, but none answered an observation younger
 /// than the age limit; the robot held still.
-pub(crate) const STATUS_STALE: u32 = 5;
+pub const STATUS_STALE: u32 = 5;
 
 /// Header of the world's state sample: one per tick, for the supervisor and tools.
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]

@@ -7,14 +7,26 @@ use crate::math::potential::{beta_obstacle, beta_pair, Repulsive};
 use crate::wire::messages::{
     point, vector, Neighbour, ObservationHeader, FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SENSED,
 };
+use crate::wire::names::Named;
 
 /// Which of the paper's laws a robot runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Law {
     /// Sec. V: u = −∇(k_a‖q−q*‖² + Σ_o r(β_o)) over the sensed obstacles.
     Navigation,
     /// Sec. VI, law (8): u_i = −k_i Σ_{N_i}(q_i−q_j−c_ij) − Σ_{M_i} 2 r'(β_ij)(q_i−q_j).
     Formation,
+}
+
+impl Named for Law {
+    const ALL: &'static [Self] = &[Self::Navigation, Self::Formation];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Navigation => "navigation",
+            Self::Formation => "formation",
+        }
+    }
 }
 
 /// Everything one robot's controller knows besides its observations.

@@ -1,13 +1,13 @@
 //! The agent API: what a robot's controller is given each tick, what it answers, and the one
 //! function that joins it to a run. The built-in `agent` binary is a thin user of it (it runs
-//! [`crate::math::control::PaperLaw`]); the examples in `examples/` are others.
+//! [`crate::math::control::PaperLaw`]); the examples in this crate's `examples/` are others.
 //!
 //! A controller turns an [`Observation`] into a velocity:
 //!
 //! ```
-//! use nalgebra::Vector2;
-//! use swarm::agent::{Controller, Observation};
-//! use swarm::wire::messages::{Neighbour, ObservationHeader, FLAG_COMMUNICATION};
+//! use swarm_agent::nalgebra::Vector2;
+//! use swarm_agent::agent::{Controller, Observation};
+//! use swarm_agent::wire::messages::{Neighbour, ObservationHeader, FLAG_COMMUNICATION};
 //!
 //! /// Each robot moves towards the mean of its communicating neighbours.
 //! struct Rendezvous {
@@ -36,15 +36,15 @@
 //! and a program runs it as robot `SWARM_ROBOT_ID` of the run the supervisor started it in:
 //!
 //! ```no_run
-//! # use nalgebra::Vector2;
-//! # use swarm::agent::{Controller, Observation};
+//! # use swarm_agent::nalgebra::Vector2;
+//! # use swarm_agent::agent::{Controller, Observation};
 //! # struct Still;
 //! # impl Controller for Still {
 //! #     fn velocity(&mut self, _: &Observation<'_>) -> Vector2<f64> { Vector2::zeros() }
 //! # }
-//! fn main() -> Result<(), swarm::agent::AgentError> {
-//!     let options = swarm::agent::AgentOptions::from_env()?;
-//!     swarm::agent::run(&options, &mut Still)
+//! fn main() -> Result<(), swarm_agent::agent::AgentError> {
+//!     let options = swarm_agent::agent::AgentOptions::from_env()?;
+//!     swarm_agent::agent::run(&options, &mut Still)
 //! }
 //! ```
 

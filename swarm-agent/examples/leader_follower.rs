@@ -8,10 +8,10 @@
 //! `[agent] command`) after `cargo build --release --examples`.
 
 use clap::Parser;
-use nalgebra::Vector2;
-use swarm::agent::{AgentError, AgentOptions, Controller, Observation};
-use swarm::math::control::PaperLaw;
-use swarm::math::potential::Repulsive;
+use swarm_agent::agent::{AgentError, AgentOptions, Controller, Observation};
+use swarm_agent::math::control::PaperLaw;
+use swarm_agent::math::potential::Repulsive;
+use swarm_agent::nalgebra::Vector2;
 
 /// Leader-follower agent.
 #[derive(Parser)]
@@ -71,9 +71,9 @@ fn run(args: Args) -> Result<(), AgentError> {
         repulsive: paper.repulsive,
         robot_radius: paper.robot_radius,
     };
-    swarm::agent::run(&options, &mut controller)
+    swarm_agent::agent::run(&options, &mut controller)
 }
 
 fn main() -> std::process::ExitCode {
-    swarm::agent::exit_code(run(Args::parse()))
+    swarm_agent::agent::exit_code(run(Args::parse()))
 }

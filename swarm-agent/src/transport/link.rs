@@ -9,12 +9,14 @@
 use std::time::Instant;
 
 use crate::wire::messages::{Command, Neighbour, ObservationHeader};
+use crate::wire::names::Named;
 
 /// Which transport carries the control loop.
 ///
 /// A variant's first paragraph is its `--help` text, which clap prints as written: links go
 /// in a later paragraph, which only rustdoc shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Transport {
     /// iceoryx2 zero-copy shared memory, woken through the run's futex words: one wake for
@@ -25,7 +27,7 @@ pub enum Transport {
     /// iceoryx2 zero-copy shared memory woken by one iceoryx2 event per agent and per
     /// command: the earlier wake path, kept for comparison and for runs split over machines
     /// (the bridges speak it).
-    #[value(name = "iceoryx2-events")]
+    #[cfg_attr(feature = "clap", value(name = "iceoryx2-events"))]
     #[serde(rename = "iceoryx2-events")]
     Iceoryx2Events,
     /// Unix domain datagram sockets: one copy into the kernel and one out, per message.
@@ -36,7 +38,8 @@ pub enum Transport {
 ///
 /// A variant's first paragraph is its `--help` text, which clap prints as written: links go
 /// in a later paragraph, which only rustdoc shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum WaitMode {
     /// Block in the kernel until woken (WaitSet or blocking receive): no CPU while idle.
@@ -48,6 +51,28 @@ pub enum WaitMode {
     ///
     /// The 50 µs are [`SPIN_BUDGET`].
     Adaptive,
+}
+
+impl Named for Transport {
+    const ALL: &'static [Self] = &[Self::Iceoryx2, Self::Iceoryx2Events, Self::Uds];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Iceoryx2 => "iceoryx2",
+            Self::Iceoryx2Events => "iceoryx2-events",
+            Self::Uds => "uds",
+        }
+    }
+}
+
+impl Named for WaitMode {
+    const ALL: &'static [Self] = &[Self::Event, Self::Spin, Self::Adaptive];
+    fn name(self) -> &'static str {
+        match self {
+            Self::Event => "event",
+            Self::Spin => "spin",
+            Self::Adaptive => "adaptive",
+        }
+    }
 }
 
 /// How long [`WaitMode::Adaptive`] polls before it blocks (its `--help` text says 50 µs:

@@ -6,7 +6,7 @@ use nalgebra::Vector2;
 use crate::agent::error::{AgentError, BoxError};
 use crate::agent::options::AgentOptions;
 use crate::agent::{shm::ShmAgent, uds::UdsAgent, Controller, Observation};
-use crate::ops::clock::now_ns;
+use crate::sys::clock::now_ns;
 use crate::transport::link::{AgentLink, Transport};
 use crate::wire::messages::Command;
 

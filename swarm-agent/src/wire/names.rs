@@ -56,3 +56,19 @@ pub fn key_to_host(run: &str, host: &str) -> String {
 pub fn key_from_host(run: &str, host: &str) -> String {
     format!("swarm/{run}/{host}/up")
 }
+
+/// A choice with one name on every command line and in every agent's environment
+/// (`SWARM_TRANSPORT=iceoryx2-events`, `SWARM_WAIT=adaptive`, `SWARM_LAW=formation`): the
+/// names are part of the contract between the supervisor and any agent program, so they are
+/// spelled here once, without a command-line parser. With the `clap` feature the same enums
+/// also derive `clap::ValueEnum`, and a test holds clap's names to these.
+pub trait Named: Copy + 'static {
+    /// Every value, in the order `--help` lists them.
+    const ALL: &'static [Self];
+    /// The value's name.
+    fn name(self) -> &'static str;
+    /// The value named `name` (exact spelling), if any.
+    fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|v| v.name() == name)
+    }
+}

@@ -1,0 +1,20 @@
+//! How the processes of a run reach each other: the run's iceoryx2 [`namespace`] (made
+//! [`owner_only`], its [`mgmt_segment`] too, before iceoryx2 would make it world-writable),
+//! its [`iox`] nodes (and the bounded removal of [`dead_nodes`]) and [`services`], the one
+//! [`waiter`] that owns the drain-then-wait rule, the Unix datagram [`socket`]s, the
+//! world/agent [`link`] interface both transports implement, and the lockstep tick
+//! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
+//! futex path's commands on a [`command_board`] per robot.
+
+pub mod command_board;
+pub mod dead_nodes;
+pub mod iox;
+pub mod link;
+pub mod mgmt_segment;
+pub mod namespace;
+pub mod owner_only;
+pub mod protocol;
+pub mod services;
+pub mod socket;
+pub mod ticksync;
+pub mod waiter;

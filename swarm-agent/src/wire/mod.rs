@@ -1,0 +1,11 @@
+//! Every byte layout that crosses a process boundary, in one place: the shared-memory
+//! messages ([`messages`]), the Unix-socket datagram framing ([`uds`]), the names processes
+//! find each other by ([`names`]), and the tally of bytes that did not decode
+//! ([`refusals`]). The Zenoh bridge's frames, which no agent sees, are the runtime's
+//! (`swarm::wire::bridge`).
+//! docs/PROTOCOL.md documents them byte by byte; a test checks it against these types.
+
+pub mod messages;
+pub mod names;
+pub mod refusals;
+pub mod uds;
