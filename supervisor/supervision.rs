@@ -261,7 +261,7 @@ impl<'a> Supervision<'a> {
         now: Instant,
     ) -> Result<Option<String>> {
         let id = self.scn.robots[i].id;
-        let cleanup = dead_nodes::remove_dead_node(self.ns, &format!("agent-{id}"))?;
+        let cleanup = dead_nodes::remove_dead_node(self.ns, &swarm::wire::names::node::agent(id))?;
         let policy = self.scn.recovery.policies[i];
         let watch = &mut self.watches[i];
         let ran_for = match watch.slot {

@@ -11,6 +11,14 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+/// Imports known to close a cycle, left out of the check until they are removed: (crate,
+/// importer, imported). Each must still exist (the test says when one can go).
+///
+/// - `run::mcap` → `run::live`: the recording tees its messages into the live view, which
+///   uses the recording's schemas (`run::mcap::schemas`); the schemas belong in a module of
+///   their own that both use.
+const KNOWN_BACK_EDGES: &[(&str, &str, &str)] = &[("swarm", "run::mcap", "run::live")];
+
 /// One crate's source tree: its layer order and every module's file.
 struct Tree {
     /// The crate's name in messages.
@@ -269,6 +277,11 @@ fn cycle(graph: &BTreeSet<(String, String)>) -> Option<Vec<String>> {
     None
 }
 
+/// `a::b` as a module path.
+fn path(text: &str) -> Vec<String> {
+    text.split("::").map(str::to_string).collect()
+}
+
 #[test]
 fn the_library_imports_only_upwards_and_no_folder_has_a_cycle() {
     let mut bad = Vec::new();
@@ -276,7 +289,15 @@ fn the_library_imports_only_upwards_and_no_folder_has_a_cycle() {
         (tree("swarm-agent", "swarm-agent/src"), true),
         (tree("swarm", "src"), false),
     ] {
-        let edges = edges(&tree, own);
+        let mut edges = edges(&tree, own);
+        for (name, from, to) in KNOWN_BACK_EDGES.iter().filter(|k| k.0 == tree.name) {
+            let edge = (path(from), path(to));
+            if !edges.remove(&edge) {
+                bad.push(format!(
+                    "{name}: {from} no longer imports {to}: remove it from KNOWN_BACK_EDGES"
+                ));
+            }
+        }
         assert!(
             edges.len() > 20,
             "{}: the walk found the imports ({} edges)",
@@ -301,8 +322,8 @@ fn a_back_edge_and_a_cycle_are_found() {
         layers: s(&["a", "b"]),
         modules,
     };
-    let code = "use crate::b::Thing;\nfn f() { super::y::g(); }\n// crate::b in a comment\n";
-    let paths = named_paths(code, &s(&["a", "x"]), true);
+    let text = "use crate::b::Thing;\nfn f() { super::y::g(); }\n// crate::b in a comment\n";
+    let paths = named_paths(&code(text), &s(&["a", "x"]), true);
     assert_eq!(paths, vec![s(&["b", "Thing"]), s(&["a", "y", "g"])]);
     let mut edges = BTreeSet::new();
     edges.insert((s(&["a", "x"]), s(&["b"])));

@@ -183,3 +183,28 @@ fn the_socket_section_gives_the_tags_bytes_sizes_and_paths_the_code_uses() {
     assert_eq!(swarm::wire::names::uds_agent(root, 7), root.join("uds/a7"));
     assert!(text.contains("`<root>/uds/world`") && text.contains("`<root>/uds/aK`"));
 }
+
+/// §3's tick-sync table is the file's layout: its size, each word's offset, and the name of
+/// the file in the run's root.
+#[test]
+fn the_tick_sync_table_matches_the_layout() {
+    use swarm::wire::ticksync::{file_name, COUNTDOWN, CREATED, GENERATION, LEN};
+    let doc = documented();
+    let table = doc
+        .get("Tick-sync file")
+        .expect("docs/PROTOCOL.md has a `### Tick-sync file (…)` section");
+    assert_eq!(table.size, LEN, "size of the tick-sync file");
+    let fields: Vec<(&str, usize)> = table.fields.iter().map(|(f, o)| (f.as_str(), *o)).collect();
+    assert_eq!(
+        fields,
+        [
+            ("generation", GENERATION),
+            ("countdown", COUNTDOWN),
+            ("created", CREATED)
+        ]
+    );
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/PROTOCOL.md")).unwrap();
+    let path = format!("`<root>/{}`", file_name("<prefix>"));
+    assert!(text.contains(&path), "PROTOCOL.md names the file {path}");
+}

@@ -67,10 +67,10 @@ fn port<E: std::error::Error + Send + Sync + 'static>(
 }
 
 impl ShmAgent {
-    /// Opens robot `id`'s services in the order of
-    /// [`crate::transport::protocol::AGENT_OPEN_ORDER`] (on the futex path the tick-sync
-    /// file takes the place of the two events, followed by the command board): the command
-    /// publisher comes last, as the world takes it for the sign that this agent is ready.
+    /// Opens robot `id`'s services in the order docs/PROTOCOL.md §4 gives (on the futex
+    /// path the tick-sync file takes the place of the two events, followed by the command
+    /// board): the command publisher comes last, as the world takes it for the sign that this
+    /// agent is ready.
     ///
     /// The world creates a robot's observation service last of its services, after the
     /// tick-sync file or the world's wake event: the agent opens it first, waiting up to
@@ -84,7 +84,7 @@ impl ShmAgent {
         mode: WaitMode,
         patience: Duration,
     ) -> Result<Option<Self>> {
-        let node = iox::node(ns, &format!("agent-{id}"))
+        let node = iox::node(ns, &crate::wire::names::node::agent(id))
             .map_err(|source| AgentError::Node { robot: id, source })?;
         let service_error = |source| AgentError::Service { robot: id, source };
         let observation_service = match open_when_created(

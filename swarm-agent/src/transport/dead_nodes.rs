@@ -6,11 +6,60 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use iceoryx2::node::NodeView;
+use std::path::PathBuf;
+
+use iceoryx2::node::{NodeListFailure, NodeView};
 use iceoryx2::prelude::*;
 
-use crate::transport::iox::CleanupError;
-use crate::transport::namespace::Namespace;
+use crate::transport::namespace::{Namespace, NamespaceError};
+
+/// Why removing what dead nodes left behind failed ([`remove_namespace`](crate::transport::iox::remove_namespace),
+/// [`remove_dead_node`]): files left over hold shared memory and, for a crashed agent, the
+/// ports its restart needs.
+#[derive(Debug, thiserror::Error)]
+pub enum CleanupError {
+    /// The run's namespace gives no iceoryx2 config.
+    #[error(transparent)]
+    Namespace(#[from] NamespaceError),
+    /// iceoryx2 could not list the namespace's nodes.
+    #[error("list the nodes of {prefix}")]
+    List {
+        /// The namespace's file prefix.
+        prefix: String,
+        /// What iceoryx2 said.
+        #[source]
+        source: NodeListFailure,
+    },
+    /// iceoryx2's removal of the dead nodes' stale resources stopped making progress (see
+    /// [`remove_dead_nodes`]); what it had not removed yet is left.
+    #[error(
+        "iceoryx2's clean-up of the dead nodes of {prefix} made no progress for {}s (at node \
+         {node}, after {done} dead node(s))",
+        stall.as_secs()
+    )]
+    Stuck {
+        /// The namespace's file prefix.
+        prefix: String,
+        /// How long it went without finishing a node.
+        stall: Duration,
+        /// The node it was at (`name pid N`, or `?`).
+        node: String,
+        /// How many dead nodes it had finished.
+        done: usize,
+    },
+    /// The clean-up's thread could not be started, or panicked.
+    #[error("{0}")]
+    Thread(String),
+    /// A file or directory of the namespace could not be removed.
+    #[error("remove {}", path.display())]
+    Remove {
+        /// The file or directory.
+        path: PathBuf,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
+}
 
 /// Removes the stale resources of every dead node of `ns` through iceoryx2, and returns what
 /// iceoryx2 reported for nodes it could not clean (not errors: the caller removes the files

@@ -26,7 +26,7 @@
 //! word; the state service comes last of all, so its existence tells the supervisor that the
 //! world is ready. On the futex path the supervisor starts robot i's agent once `created`
 //! exceeds i; otherwise once the state service exists. An agent waits for its observation
-//! service (up to its `await_world`), and having found it finds the rest. An agent only opens, in the order of [`AGENT_OPEN_ORDER`]: (event path)
+//! service (up to its `await_world`), and having found it finds the rest. An agent only opens, in this order: (event path)
 //! its wake listener, its observation subscriber, (futex path: the tick-sync file and its
 //! command board's writer; event path: a notifier of the world's wake event), and last its
 //! command publisher.
@@ -78,27 +78,6 @@ pub const PROTOCOL_VERSION: u32 = 1;
 
 /// How often a long wait for commands looks again at which agents are still present.
 pub const PRESENCE_POLL: Duration = Duration::from_millis(5);
-
-/// The ports an agent opens, in this order: the world takes the last for readiness.
-pub const AGENT_OPEN_ORDER: [AgentPort; 4] = [
-    AgentPort::WakeListener,
-    AgentPort::ObservationSubscriber,
-    AgentPort::WorldWakeNotifier,
-    AgentPort::CommandPublisher,
-];
-
-/// One port an agent opens.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AgentPort {
-    /// Listener of `swarm/agent/i/wake`: the world's "your observation is ready".
-    WakeListener,
-    /// Subscriber of `swarm/agent/i/obs`.
-    ObservationSubscriber,
-    /// Notifier of `swarm/world/wake` with the robot's index as event id.
-    WorldWakeNotifier,
-    /// Publisher of `swarm/agent/i/cmd`; opened last, it means "ready".
-    CommandPublisher,
-}
 
 /// The event id an agent notifies the world's wake event with: its robot's index in the
 /// config (not its id), so the world knows whose command to take.

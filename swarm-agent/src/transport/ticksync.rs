@@ -1,26 +1,8 @@
-//! The lockstep wake path: two futex words in a small shared-memory file of the run, so a
-//! tick costs one wake for all agents and one wake back for the world.
-//!
-//! - `generation`: the world bumps it once all of a tick's observations are published, and
-//!   wakes every agent with one `FUTEX_WAKE`. An agent that has answered generation g waits
-//!   with `FUTEX_WAIT(generation, g)`.
-//! - `countdown`: the tick's low 16 bits and the number of answers still expected, in one
-//!   32-bit word. The world sets it before bumping `generation`; an agent that has published
-//!   its command for that tick decrements it (only if the tick matches, so a late answer to
-//!   an old tick never counts towards a new one), and the agent that brings it to zero wakes
-//!   the world. The world waits with `FUTEX_WAIT(countdown, seen)`.
-//!
-//! Why no wake-up can be lost: `FUTEX_WAIT(word, seen)` sleeps only if the word still holds
-//! `seen`, checked atomically by the kernel against a concurrent `FUTEX_WAKE`. A waiter reads
-//! the word, decides it has to wait, and passes what it read: if the other side changed the
-//! word meanwhile (new generation, or the last decrement) the wait returns at once. Nothing
-//! has to be drained. Every wait has a timeout, so a process killed mid-tick (which never
-//! bumps or decrements) costs a deadline, never a hang.
-//!
-//! - `created`: how many robots' services the world has created so far, in robot order
-//!   (it creates this file first). The supervisor starts robot i's agent once it exceeds i,
-//!   so agents start while the world is still creating and none has to look for a service
-//!   that is not there yet.
+//! The lockstep wake path's futex words, mapped: creating, opening and mapping the run's
+//! tick-sync file, and waiting on and waking its words. The file's layout is
+//! [`crate::wire::ticksync`]; what each word means and who writes it when is the protocol,
+//! described once in [`crate::transport::protocol`] and docs/PROTOCOL.md (§3 "Tick-sync
+//! file", §5); why a futex pair is docs/DESIGN.md ("The tick").
 //!
 //! The file lives in the run's iceoryx2 root, so the run's clean-up and `supervisor clean`
 //! remove it with the rest of the run.
@@ -30,6 +12,11 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 
 use crate::transport::namespace::Namespace;
+use crate::wire::ticksync as layout;
+use crate::wire::ticksync::{countdown_word, COUNTDOWN, CREATED, GENERATION, LEN};
+/// The countdown word's parts and the most agents it counts (the layout is
+/// [`crate::wire::ticksync`]'s).
+pub use crate::wire::ticksync::{remaining, tick_tag, MAX_AGENTS};
 
 /// Why the tick-sync file could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -66,17 +53,8 @@ pub enum TickSyncError {
 /// The tick-sync file of the run in `ns`: in its root, named with its prefix like every
 /// other file of the run (so `supervisor clean` knows it as the run's own).
 pub fn path(ns: &Namespace) -> PathBuf {
-    ns.root.join(format!("{}ticksync", ns.prefix))
+    ns.root.join(layout::file_name(&ns.prefix))
 }
-
-/// Bytes of the file: each word on its own cache line.
-const LEN: usize = 256;
-const GENERATION: usize = 0;
-const COUNTDOWN: usize = 64;
-const CREATED: usize = 128;
-
-/// Most agents the countdown can count (its low 16 bits).
-pub const MAX_AGENTS: usize = 0xffff;
 
 /// What a wait ended with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -284,19 +262,6 @@ pub fn caught_up(tick: u64, generation: u32) -> bool {
 }
 
 /// The countdown word: the tick's low 16 bits above the answers still expected.
-fn countdown_word(tick: u64, answers: usize) -> u32 {
-    ((tick as u32 & 0xffff) << 16) | answers.min(MAX_AGENTS) as u32
-}
-
-/// The tick's low 16 bits in a countdown word.
-pub fn tick_tag(word: u32) -> u32 {
-    word >> 16
-}
-
-/// Answers still expected in a countdown word.
-pub fn remaining(word: u32) -> usize {
-    (word & 0xffff) as usize
-}
 
 fn wake(word: &AtomicU32, count: i32) {
     // SAFETY: FUTEX_WAKE on a valid, aligned word of a shared mapping; no memory is written.

@@ -1,6 +1,7 @@
 //! Every byte layout that crosses a process boundary, in one place: the shared-memory
-//! messages ([`messages`]), the Unix-socket datagram framing ([`uds`]), the names processes
-//! find each other by ([`names`]), and the tally of bytes that did not decode
+//! messages ([`messages`]), the tick-sync file ([`ticksync`]), the Unix-socket datagram
+//! framing ([`uds`]), the names processes find each other by ([`names`]: services, nodes,
+//! socket paths, environment values), and the tally of bytes that did not decode
 //! ([`refusals`]). The Zenoh bridge's frames, which no agent sees, are the runtime's
 //! (`swarm::wire::bridge`).
 //! docs/PROTOCOL.md documents them byte by byte; a test checks it against these types.
@@ -8,4 +9,5 @@
 pub mod messages;
 pub mod names;
 pub mod refusals;
+pub mod ticksync;
 pub mod uds;

@@ -30,6 +30,19 @@ pub mod service {
     pub const STATE_WAKE: &str = "swarm/world/state-wake";
 }
 
+/// iceoryx2 node names of a run's processes: the supervisor removes a crashed agent's node
+/// by the name the agent created it with.
+pub mod node {
+    /// The world's node.
+    pub const WORLD: &str = "world";
+    /// The supervisor's node.
+    pub const SUPERVISOR: &str = "supervisor";
+    /// Agent `id`'s node (a robot's id as in the config).
+    pub fn agent(id: u32) -> String {
+        format!("agent-{id}")
+    }
+}
+
 /// Socket directory of a run using Unix datagram sockets (inside the run's iceoryx2 root, so
 /// the supervisor's clean-up removes it too).
 pub fn uds_dir(root: &Path) -> PathBuf {
