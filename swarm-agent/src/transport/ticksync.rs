@@ -261,8 +261,6 @@ pub fn caught_up(tick: u64, generation: u32) -> bool {
     (tick as u32).wrapping_add(1) == generation
 }
 
-/// The countdown word: the tick's low 16 bits above the answers still expected.
-
 fn wake(word: &AtomicU32, count: i32) {
     // SAFETY: FUTEX_WAKE on a valid, aligned word of a shared mapping; no memory is written.
     unsafe {
