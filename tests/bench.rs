@@ -232,11 +232,8 @@ fn real_time_mode_applies_a_late_answer_that_is_young_enough() {
 fn bench_adds_python_rows_beside_the_built_in_agent() {
     let python = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("python");
     if !python.join(".venv/bin/python").exists() {
-        assert!(
-            std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(),
-            "python/.venv is missing"
-        );
-        eprintln!("skipped: python/.venv is missing (see the README's Python set-up)");
+        let why = "python/.venv is missing (see the README's Python set-up)";
+        common::skip::skip(common::skip::Need::Python, why);
         return;
     }
     let mut sb = Sandbox::new("bench-python");

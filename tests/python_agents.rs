@@ -23,8 +23,7 @@ fn python() -> Option<PathBuf> {
         "{} is missing: python3 -m venv python/.venv && python/.venv/bin/pip install ./python",
         python.display()
     );
-    assert!(std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(), "{why}");
-    eprintln!("skipped: {why}");
+    common::skip::skip(common::skip::Need::Python, &why);
     None
 }
 

@@ -44,8 +44,7 @@ fn fresh_venv(dir: &Path) -> Option<PathBuf> {
                 "a fresh venv with pip install ./python failed (PyPI unreachable?): {}",
                 String::from_utf8_lossy(&out.stderr)
             );
-            assert!(std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(), "{why}");
-            eprintln!("skipped: {why}");
+            common::skip::skip(common::skip::Need::Python, &why);
             None
         }
     }

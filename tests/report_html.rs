@@ -20,11 +20,9 @@ use serde_json::Value;
 fn browser() -> Option<cdp::Browser> {
     match cdp::find_browser() {
         Some(b) => Some(cdp::Browser::start(&b)),
-        None if std::env::var_os("SWARM_REQUIRE_BROWSER").is_some() => {
-            panic!("no chromium on PATH and SWARM_REQUIRE_BROWSER is set")
-        }
         None => {
-            eprintln!("skipped: no headless browser (chromium) on PATH; set SWARM_BROWSER");
+            let why = "no headless browser (chromium) on PATH; set SWARM_BROWSER";
+            common::skip::skip(common::skip::Need::Browser, why);
             None
         }
     }

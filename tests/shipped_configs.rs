@@ -97,10 +97,6 @@ fn every_shipped_config_meets_its_expectations() {
     // Python-agent configs need python/.venv: CI has it (and requires it); without it the
     // suite reports them as skipped, with the set-up command, not as bad configs.
     let python = dir.join("../python/.venv/bin/python").exists();
-    assert!(
-        python || std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(),
-        "python/.venv is missing"
-    );
     let needs_python = |name: &str| {
         std::fs::read_to_string(dir.join(name)).is_ok_and(|t| t.contains("python/.venv"))
     };
@@ -113,8 +109,10 @@ fn every_shipped_config_meets_its_expectations() {
     let unset = if python {
         0
     } else {
-        eprintln!("the Python-agent configs are skipped: python/.venv is missing");
-        names.iter().filter(|n| needs_python(n)).count()
+        let skipped: Vec<&String> = names.iter().filter(|n| needs_python(n)).collect();
+        let why = format!("python/.venv is missing, so {skipped:?} are not run");
+        common::skip::skip(common::skip::Need::Python, &why);
+        skipped.len()
     };
     let paths: Vec<String> = names
         .iter()

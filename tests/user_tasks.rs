@@ -99,11 +99,8 @@ fn same_as_integration(
 fn cyclic_pursuit_in_python_forms_a_hexagon_as_the_law_integrates() {
     let python = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python/.venv/bin/python");
     if !python.exists() {
-        assert!(
-            std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(),
-            "no python/.venv"
-        );
-        eprintln!("skipped: {} is missing", python.display());
+        let why = format!("{} is missing", python.display());
+        common::skip::skip(common::skip::Need::Python, &why);
         return;
     }
     let (cfg, starts) = swarm("cyclic-pursuit-python.toml");

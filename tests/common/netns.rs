@@ -76,7 +76,10 @@ impl Net {
     pub fn create() -> Option<Self> {
         // SAFETY: geteuid(2) has no preconditions.
         if unsafe { libc::geteuid() } != 0 {
-            eprintln!("skipped: network namespaces need root (ip netns add)");
+            super::skip::skip(
+                super::skip::Need::Root,
+                "network namespaces need root (ip netns add)",
+            );
             return None;
         }
         remove_stale_namespaces();
@@ -93,7 +96,8 @@ impl Net {
         };
         for name in [net.a.clone(), net.b.clone()] {
             if let Err(e) = ip(&["netns", "add", &name]) {
-                eprintln!("skipped: this machine does not allow network namespaces: {e}");
+                let why = format!("this machine does not allow network namespaces: {e}");
+                super::skip::skip(super::skip::Need::Root, &why);
                 return None;
             }
             net.made.push(name);
@@ -104,7 +108,8 @@ impl Net {
             "-n", &a, "link", "add", VETH_A, "type", "veth", "peer", "name", VETH_B, "netns", &b,
         ];
         if let Err(e) = ip(&veth) {
-            eprintln!("skipped: no veth pair on this machine: {e}");
+            let why = format!("no veth pair on this machine: {e}");
+            super::skip::skip(super::skip::Need::Root, &why);
             return None;
         }
         for (ns, dev, addr) in [(&a, VETH_A, &net.addr_a), (&b, VETH_B, &net.addr_b)] {

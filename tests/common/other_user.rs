@@ -8,7 +8,6 @@
 
 use std::collections::BTreeSet;
 use std::ffi::CString;
-use std::io::Write;
 use std::os::unix::fs::{FileTypeExt, OpenOptionsExt, PermissionsExt};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
@@ -32,10 +31,9 @@ const LIMIT: Duration = Duration::from_secs(600);
 pub fn other_user() -> Option<(libc::uid_t, libc::gid_t)> {
     // SAFETY: geteuid cannot fail.
     if unsafe { libc::geteuid() } != 0 {
-        // Straight to stderr, past the test harness's capture: a skip must be seen.
-        let _ = writeln!(
-            std::io::stderr(),
-            "skipped: needs root to create a second user"
+        super::skip::skip(
+            super::skip::Need::Root,
+            "needs root to start a process as another user",
         );
         return None;
     }
