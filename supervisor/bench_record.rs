@@ -2,7 +2,7 @@
 //! the row without (same run), so the table shows the recording's share. At 64 agents, and
 //! at the run's largest agent count above that: drawing every robot's scene grows with the
 //! swarm, and a cost that is small at 64 robots was most of the supervisor's time at 1,024
-//! (BENCHMARKS.md, "Where the vCPUs go in a tick, traced"), which no row showed.
+//! (BENCHMARKS.md, "Recording cost"; commit 93df4b8), which no row showed.
 
 use anyhow::Result;
 use swarm::config::model::Scenario;

@@ -3,7 +3,7 @@
 //! name, for both server and client authentication) and its private key (mode 0600) — at
 //! the paths of each host's `tls` entry. The CA's own key is not written: nothing can sign
 //! another certificate for this CA afterwards (run the command again, for every host, to
-//! change the set). README, "Secure links", gives the same with openssl.
+//! change the set). docs/guides/across-machines.md, "Secure links", gives the same with openssl.
 
 use std::io::Write;
 use std::os::unix::fs::{DirBuilderExt, OpenOptionsExt};

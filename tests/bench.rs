@@ -236,7 +236,7 @@ fn bench_adds_python_rows_beside_the_built_in_agent() {
             std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(),
             "python/.venv is missing"
         );
-        eprintln!("skipped: python/.venv is missing (see the README's Python set-up)");
+        eprintln!("skipped: python/.venv is missing (see the Python set-up in docs/guides/controllers.md)");
         return;
     }
     let mut sb = Sandbox::new("bench-python");

@@ -1,7 +1,7 @@
 //! The fuzz target's property on the stable toolchain, in every CI run: mutated shipped
 //! configs (bytes replaced, inserted or deleted, lines dropped or repeated) give a scenario
 //! or an error naming the file, never a panic (with, beside them, a two-host config whose
-//! hosts have `tls` credentials, which no shipped config has). `cargo fuzz` (fuzz/, see the README) searches
+//! hosts have `tls` credentials, which no shipped config has). `cargo fuzz` (fuzz/, see docs/guides/configs.md) searches
 //! far deeper; this keeps the property from regressing between fuzzing sessions.
 
 use std::path::Path;

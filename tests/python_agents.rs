@@ -4,7 +4,7 @@
 //! run; a Python program that opens its port with the wrong type is refused by iceoryx2's
 //! type check and named; NaN from Python is contained like NaN from Rust.
 //!
-//! Needs `python/.venv` (README: "Writing your own controller"). Without it each test says
+//! Needs `python/.venv` (docs/guides/controllers.md: "The Python set-up"). Without it each test says
 //! so and returns, unless `SWARM_REQUIRE_PYTHON` is set (CI sets it), where it fails.
 
 mod common;

@@ -20,7 +20,7 @@ use crate::state::StatePorts;
 /// How long before a tick boundary the world's absolute sleep ends and it watches the clock
 /// instead: a sleeping vCPU takes tens of microseconds to run again (36 µs median measured
 /// here at 64 agents), which no timer removes. 60 µs of watching per tick, 6 % of a core at
-/// 1 kHz, bring the tick start to within ~10 µs of its schedule (BENCHMARKS.md).
+/// 1 kHz, bring the tick start to within ~10 µs of its schedule (BENCHMARKS.md, "Ideas tried", commit 9a1d4f9).
 const SPIN_LEAD_NS: u64 = 60_000;
 
 /// The reason a command for a tick the world has not reached is refused under (the report's

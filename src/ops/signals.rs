@@ -7,7 +7,7 @@
 //! signal for its own waits), so iceoryx2's WaitSet and `Node::wait` still return on a
 //! termination request. Looking at iceoryx2's record instead takes its global signal mutex:
 //! at 1,024 agents, where every tick of an agent looked, that was about a tenth of the
-//! agents' CPU time (BENCHMARKS.md, "A stop flag that costs one load").
+//! agents' CPU time (BENCHMARKS.md, "Ideas tried", commit fff1d7f).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;

@@ -5,7 +5,7 @@
 //! a late answer). A write is a
 //! store into a lock-free cell and a read a load of it; the command queue it replaces cost a
 //! loan, a send and a reclaim per command in the agent and a receive and a release in the
-//! world (the A/B is in BENCHMARKS.md, 2026-12-21).
+//! world (the A/B is in BENCHMARKS.md, "Ideas tried", commit 3e2e624).
 //!
 //! **Ordering.** The agent writes its board (a release store) before it counts itself off
 //! the countdown (an acquire-release compare-and-swap), and the world reads the countdown

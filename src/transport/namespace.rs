@@ -16,7 +16,7 @@ pub const MAX_NAMESPACE_LEN: usize = 60;
 /// they left (iceoryx2's default is 128). Every service of a run has one publisher at a time
 /// (a restarted agent's comes after its predecessor's was removed), so a few suffice. Each
 /// slot is set up when the subscriber is created: at 128 that was a quarter of the world's
-/// CPU while it created 1,024 robots' ports (BENCHMARKS.md, "A stop flag that costs one load").
+/// CPU while it created 1,024 robots' ports (BENCHMARKS.md, "Ideas tried", commit 2a5a0a6).
 pub const EXPIRED_CONNECTIONS: usize = 8;
 
 /// Why a [`Namespace`] cannot be turned into an iceoryx2 config: every process of the run

@@ -203,7 +203,7 @@ pub fn open_command(node: &Node<ipc::Service>, id: u32) -> Result<CommandService
 /// writer (the agent) and one reader (the world), holding the latest `Command`. A write is
 /// a store into a lock-free cell and a read a load of it, where the command queue costs a
 /// loan, a send and a reclaim on the agent's side and a receive and a release on the
-/// world's (measured in BENCHMARKS.md, 2026-12-21).
+/// world's (measured in BENCHMARKS.md, "Ideas tried", commit 3e2e624).
 pub fn create_command_board(
     node: &Node<ipc::Service>,
     id: u32,

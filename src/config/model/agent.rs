@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 
 /// The interpreter of the repository's Python agents, as its shipped configs name it: the
-/// venv the README's Python set-up ([`PYTHON_SETUP`]) makes.
+/// venv the Python set-up of docs/guides/controllers.md ([`PYTHON_SETUP`]) makes.
 pub const PYTHON_VENV: &str = "python/.venv/bin/python";
 
-/// The README's Python set-up, run from the repository root: the venv of [`PYTHON_VENV`]
+/// The Python set-up (docs/guides/controllers.md), run from the repository root: the venv of [`PYTHON_VENV`]
 /// with the `swarm_agent` package (python/pyproject.toml) installed in it.
 pub const PYTHON_SETUP: &str =
     "python3 -m venv python/.venv && python/.venv/bin/pip install ./python";

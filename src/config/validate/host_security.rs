@@ -28,7 +28,7 @@ pub(crate) fn security(
         (None, false) => Err(ck.fail_shown(
             format!("hosts.{name}"),
             format!("endpoint {:?} without credentials", h.endpoint),
-            "a split run's links need `tls = { ca = \"…\", cert = \"…\", key = \"…\" }` (README: \"Secure links\"), or `insecure = true` said explicitly for loopback or a trusted network",
+            "a split run's links need `tls = { ca = \"…\", cert = \"…\", key = \"…\" }` (docs/guides/across-machines.md: \"Secure links\"), or `insecure = true` said explicitly for loopback or a trusted network",
         )),
         (None, true) if tls_endpoint => Err(ck.fail(
             field("endpoint"),
@@ -103,7 +103,7 @@ pub fn credentials(file: &Path, host: &Host) -> Result<(), ConfigError> {
             return Err(ck.fail_shown(
                 field(f),
                 &shown,
-                format!("is not {what} (no `{marker}` line): README, \"Secure links\", makes them"),
+                format!("is not {what} (no `{marker}` line): docs/guides/across-machines.md, \"Secure links\", makes them"),
             ));
         }
         Ok(())
