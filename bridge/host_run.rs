@@ -24,8 +24,8 @@ use swarm::wire::bridge::Entries;
 use swarm::wire::messages::{Neighbour, ObservationHeader};
 use swarm::wire::names::service;
 
-use crate::children::{sibling_binary, stop_all, RunChild};
 use crate::session;
+use swarm::ops::children::{sibling_binary, stop_all, RunChild};
 use swarm::run::agent_args::{self, RunPlace};
 use swarm::transport::link::{Transport, WaitMode};
 
@@ -134,7 +134,7 @@ impl HostRun {
             if let Some(dir) = &launch.dir {
                 command.current_dir(dir);
             }
-            let log = crate::children::Log::capped(
+            let log = swarm::ops::children::Log::capped(
                 logs.join(format!("{host}-agent-{id}.log")),
                 scn.agent_log_cap,
             );

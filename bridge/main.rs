@@ -9,9 +9,6 @@
 //! Exit codes: 0 stopped, 2 usage, 3 runtime failure, 4 a host was silent past its timeout
 //! or lost its agents (world side).
 
-#[path = "../supervisor/children.rs"]
-#[allow(dead_code)]
-mod children;
 mod host_run;
 mod link_watch;
 mod serve;

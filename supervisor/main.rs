@@ -6,48 +6,13 @@
 //! usage (an output directory another command holds included), 3 runtime failure (a process
 //! died, the run was interrupted, a replayed recording was cut short before its verdict).
 
-mod agents;
 mod bench;
-mod bench_floor;
-mod bench_hosts;
-mod bench_machine;
-mod bench_medians;
-mod bench_output;
-mod bench_overload;
-mod bench_payload;
-mod bench_python;
-mod bench_record;
-mod bench_stop;
-mod bench_workload;
-mod bridge;
-#[cfg(feature = "zenoh")]
-mod certs;
-mod check;
-mod children;
-mod clean;
 mod cli;
-mod flag_values;
-mod out_lock;
-mod outdir;
-mod progress;
-mod replay;
+mod output;
 mod run;
-mod run_options;
-mod simulate;
-mod slow_agents;
-mod state_batch;
-mod supervision;
+mod suite;
 mod sweep;
-mod sweep_output;
-mod sweep_plots;
-mod test_collect;
-mod test_output;
-mod test_suite;
-mod transport_choice;
-mod verdict;
-mod world_args;
-mod world_progress;
-mod world_stall;
+mod tools;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -71,9 +36,9 @@ fn main() -> ExitCode {
         Cmd::Sweep(args) => with_scenario(&args.config.clone(), |scn| sweep_command(scn, args)),
         Cmd::Check(args) => with_scenario(&args.config.clone(), |scn| check_command(scn, args)),
         Cmd::Bench(args) => bench_command(args),
-        Cmd::Replay(args) => replay::command(args),
-        Cmd::Clean(args) => clean::clean(&args),
-        Cmd::Test(args) => test_suite::test(args),
+        Cmd::Replay(args) => tools::replay::command(args),
+        Cmd::Clean(args) => tools::clean::clean(&args),
+        Cmd::Test(args) => suite::command::test(args),
         #[cfg(feature = "zenoh")]
         Cmd::Certs(args) => with_scenario(&args.config.clone(), |scn| certs_command(&scn, &args)),
     }
@@ -81,11 +46,11 @@ fn main() -> ExitCode {
 
 #[cfg(feature = "zenoh")]
 fn certs_command(scn: &Scenario, args: &cli::CertsArgs) -> ExitCode {
-    let opts = certs::CertsOptions {
+    let opts = tools::certs::CertsOptions {
         days: args.days,
         force: args.force,
     };
-    match certs::make(scn, &opts) {
+    match tools::certs::make(scn, &opts) {
         Ok(files) => {
             for f in files {
                 println!("wrote {}", f.display());
@@ -133,10 +98,10 @@ fn namespace(prefix: Option<String>, root: Option<PathBuf>) -> Result<Option<Nam
         .transpose()
 }
 
-/// Takes output directory `dir` for the command's life (see [`out_lock`]); exit 2, naming
+/// Takes output directory `dir` for the command's life (see [`output::out_lock`]); exit 2, naming
 /// it (and the holder's pid), when another command holds it or it cannot be created.
-fn take_out(dir: &Path) -> Result<out_lock::OutLock, ExitCode> {
-    out_lock::lock(dir).map_err(|e| {
+fn take_out(dir: &Path) -> Result<output::out_lock::OutLock, ExitCode> {
+    output::out_lock::lock(dir).map_err(|e| {
         eprintln!("error: {:#}", anyhow::Error::from(e));
         ExitCode::from(2)
     })
@@ -152,7 +117,7 @@ fn failure(e: anyhow::Error) -> ExitCode {
 fn finished(result: anyhow::Result<Report>, out: &Path) -> ExitCode {
     match result {
         Ok(report) => {
-            verdict::print(&report, out);
+            output::verdict::print(&report, out);
             ExitCode::from(report.outcome.exit_code() as u8)
         }
         Err(e) => failure(e),
@@ -170,10 +135,10 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     if let Err(code) = world_credentials(&scn, &args.config) {
         return code;
     }
-    if let Err(code) = world_args::priority_allowed(args.control.world_priority) {
+    if let Err(code) = run::world_args::priority_allowed(args.control.world_priority) {
         return code;
     }
-    let transport = match transport_choice::choose(&scn, args.control.transport) {
+    let transport = match run::transport_choice::choose(&scn, args.control.transport) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("error: {e}");
@@ -182,7 +147,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     };
     let out = args
         .out
-        .unwrap_or_else(|| outdir::default_for(&scn.name, "run"));
+        .unwrap_or_else(|| output::outdir::default_for(&scn.name, "run"));
     let _out = match take_out(&out) {
         Ok(lock) => lock,
         Err(code) => return code,
@@ -197,15 +162,18 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
     }
     // Leftovers of dead runs (a SIGKILLed supervisor) go before this run starts.
     swarm::ops::cleanup::clean_dead_runs(false, swarm::transport::iox::DEAD_NODE_STALL).log();
-    check::print(&scn);
+    tools::check::print(&scn);
     // Real time: the world's own count beside the report (overruns, tick-start jitter).
-    let timing = args.control.rate.map(|_| out.join(run::REALTIME_TIMING));
+    let timing = args
+        .control
+        .rate
+        .map(|_| out.join(run::launch::REALTIME_TIMING));
     let tick_period = match (args.control.rate, args.pace) {
         (Some(rate), _) => Duration::from_secs_f64(1.0 / rate),
         (None, Some(pace)) => Duration::from_secs_f64(scn.dt / pace),
         (None, None) => Duration::ZERO,
     };
-    let mut stall = world_stall::StallLimits::defaults(scn.deadline, tick_period);
+    let mut stall = run::world_stall::StallLimits::defaults(scn.deadline, tick_period);
     if let Some(warn) = args.world_stall_warn {
         stall.warn = warn;
         stall.fail = stall.fail.max(warn);
@@ -232,7 +200,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         world_priority: args.control.world_priority,
         stall,
     };
-    finished(run::run(&scn, &opts), &opts.out)
+    finished(run::launch::run(&scn, &opts), &opts.out)
 }
 
 /// The scenario with `run`'s fault-injection and restart flags applied (validated again).
@@ -278,14 +246,15 @@ fn simulate_command(scn: Scenario, args: SimulateArgs) -> ExitCode {
     }
     let out = args
         .out
-        .unwrap_or_else(|| outdir::default_for(&scn.name, "sim"));
+        .unwrap_or_else(|| output::outdir::default_for(&scn.name, "sim"));
     let _out = match take_out(&out) {
         Ok(lock) => lock,
         Err(code) => return code,
     };
-    check::print(&scn);
+    tools::check::print(&scn);
     finished(
-        simulate::simulate(&scn, &args.config, &out, !args.no_record).map(|(report, _)| report),
+        tools::simulate::simulate(&scn, &args.config, &out, !args.no_record)
+            .map(|(report, _)| report),
         &out,
     )
 }
@@ -294,12 +263,12 @@ fn check_command(scn: Scenario, args: CheckArgs) -> ExitCode {
     if let Err(code) = world_credentials(&scn, &args.config) {
         return code;
     }
-    check::print(&scn);
+    tools::check::print(&scn);
     if scn.has_user_agents() {
         println!("  no certificate: it concerns the paper's law, and this config's robots run their own programs");
         return ExitCode::SUCCESS;
     }
-    check::print_certificate(&scn);
+    tools::check::print_certificate(&scn);
     ExitCode::SUCCESS
 }
 
@@ -308,17 +277,17 @@ fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
         return code;
     }
     let gains = match args.gains {
-        Some(text) => match sweep::parse_gains(&text, args.log_gains) {
+        Some(text) => match sweep::search::parse_gains(&text, args.log_gains) {
             Ok(g) => g,
             Err(e) => {
                 eprintln!("error: {e:#}");
                 return ExitCode::from(2);
             }
         },
-        None => sweep::default_gains(&scn),
+        None => sweep::search::default_gains(&scn),
     };
-    check::print(&scn);
-    let opts = sweep::SweepOptions {
+    tools::check::print(&scn);
+    let opts = sweep::search::SweepOptions {
         config: args.config,
         starts: args.starts,
         gains,
@@ -333,13 +302,13 @@ fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
         },
         out: args
             .out
-            .unwrap_or_else(|| outdir::default_for(&scn.name, "sweep")),
+            .unwrap_or_else(|| output::outdir::default_for(&scn.name, "sweep")),
     };
     let _out = match take_out(&opts.out) {
         Ok(lock) => lock,
         Err(code) => return code,
     };
-    match sweep::sweep(&scn, &opts) {
+    match sweep::search::sweep(&scn, &opts) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => {
             eprintln!("error: the multi-process replay disagreed with the in-process runs");
@@ -350,17 +319,17 @@ fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
 }
 
 fn bench_command(args: BenchArgs) -> ExitCode {
-    if let Err(code) = world_args::priority_allowed(args.world_priority) {
+    if let Err(code) = run::world_args::priority_allowed(args.world_priority) {
         return code;
     }
-    let opts = bench::BenchOptions {
+    let opts = bench::plan::BenchOptions {
         agents: args.agents,
         ticks: args.ticks,
         transports: args.transport,
         waits: args.wait,
         out: args
             .out
-            .unwrap_or_else(|| outdir::default_for("bench", "run")),
+            .unwrap_or_else(|| output::outdir::default_for("bench", "run")),
         namespace: match namespace(args.iox_prefix, args.iox_root) {
             Ok(given) => given,
             Err(code) => return code,
@@ -390,7 +359,7 @@ fn bench_command(args: BenchArgs) -> ExitCode {
     if let Err(e) = swarm::ops::rlimit::raise_open_files(8 * most + 256) {
         eprintln!("warning: {:#}", anyhow::Error::from(e));
     }
-    match bench::bench(&opts) {
+    match bench::plan::bench(&opts) {
         Ok(_) => {
             println!("results: {}/bench.json, bench.csv, tick-latency-vs-agents.svg, tick-latency-cdf.svg", opts.out.display());
             ExitCode::SUCCESS

@@ -16,8 +16,8 @@ use swarm::wire::messages::{
     RobotState, STATUS_APPLIED, STATUS_MISSED, STATUS_REJECTED, STATUS_SATURATED,
 };
 
-use crate::agents::AgentSpawner;
-use crate::children::RunChild;
+use crate::run::agents::AgentSpawner;
+use swarm::ops::children::RunChild;
 
 /// Where a robot's agent is in its life.
 #[derive(Debug, Clone, Copy)]

@@ -1,12 +1,24 @@
 //! What one multi-process run is given besides its scenario ([`RunOptions`]), shared by
 //! `run`, `sweep`'s replays and `bench`'s cases.
 
+pub mod agents;
+pub mod bridge;
+pub mod launch;
+pub mod progress;
+pub mod slow_agents;
+pub mod state_batch;
+pub mod supervision;
+pub mod transport_choice;
+pub mod world_args;
+pub mod world_progress;
+pub mod world_stall;
+
 use std::path::PathBuf;
 
 use swarm::transport::link::{Transport, WaitMode};
 use swarm::transport::namespace::Namespace;
 
-use crate::world_stall::StallLimits;
+use crate::run::world_stall::StallLimits;
 
 /// What `run` needs besides the scenario.
 pub struct RunOptions {
@@ -22,7 +34,7 @@ pub struct RunOptions {
     pub transport: Transport,
     /// How the world and agents wait for messages.
     pub wait: WaitMode,
-    /// Where the world writes its latency measurements, if anywhere ([`REALTIME_TIMING`](crate::run::REALTIME_TIMING) in
+    /// Where the world writes its latency measurements, if anywhere ([`REALTIME_TIMING`](crate::run::launch::REALTIME_TIMING) in
     /// the run directory for a real-time `run`, a case's file for `bench`).
     pub measure: Option<PathBuf>,
     /// Pin the world to CPU 0 and agent k to CPU k+1 (spinning benchmarks on free cores).

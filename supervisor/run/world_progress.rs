@@ -13,7 +13,7 @@ use swarm::transport::namespace::Namespace;
 use swarm::transport::services::{open_state, StateService};
 use swarm::transport::ticksync::{self, TickSync};
 
-use crate::children::RunChild;
+use swarm::ops::children::RunChild;
 
 /// How long the world may take to create its tick-sync file, or one robot's services.
 const PATIENCE: Duration = Duration::from_secs(30);

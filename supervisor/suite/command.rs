@@ -12,10 +12,10 @@ use swarm::config::model::Scenario;
 use swarm::run::expect::{judge, Check, Measured};
 use swarm::transport::namespace::Namespace;
 
-use crate::children::{stop_all, RunChild};
 use crate::cli::TestArgs;
-use crate::test_collect::{collect, Found};
-use crate::test_output::{self, Status, Verdict};
+use crate::suite::collect::{collect, Found};
+use crate::suite::output::{self, Status, Verdict};
+use swarm::ops::children::{stop_all, RunChild};
 
 /// How long a child `supervisor run` has to stop its run in order after SIGTERM.
 const STOP_GRACE: Duration = Duration::from_secs(15);
@@ -42,7 +42,7 @@ pub fn test(args: TestArgs) -> ExitCode {
     let root = args
         .out
         .clone()
-        .unwrap_or_else(|| crate::outdir::default_dir("test"));
+        .unwrap_or_else(|| crate::output::outdir::default_dir("test"));
     let found = match collect(&args.paths, &root, args.repeat) {
         Ok(found) => found,
         Err(e) => {
@@ -99,7 +99,7 @@ pub fn test(args: TestArgs) -> ExitCode {
         done[s].push(run);
         if done[s].len() == args.repeat as usize {
             let v = conclude(&args, &found[s], std::mem::take(&mut done[s]));
-            println!("{}", test_output::line(&v));
+            println!("{}", output::line(&v));
             verdicts[s] = Some(v);
         }
     });
@@ -107,7 +107,7 @@ pub fn test(args: TestArgs) -> ExitCode {
     for (s, runs) in done.into_iter().enumerate() {
         if !runs.is_empty() {
             let v = conclude(&args, &found[s], runs);
-            println!("{}", test_output::line(&v));
+            println!("{}", output::line(&v));
             verdicts[s] = Some(v);
         }
     }
@@ -127,10 +127,10 @@ pub fn test(args: TestArgs) -> ExitCode {
             (Found::Scenario { .. }, None) => {} // interrupted before it ran
         }
     }
-    let summary = test_output::summary(&all, started.elapsed(), interrupted);
+    let summary = output::summary(&all, started.elapsed(), interrupted);
     println!("{summary}");
     if let Some(file) = &args.junit {
-        let xml = test_output::junit(&all, started.elapsed());
+        let xml = output::junit(&all, started.elapsed());
         if let Err(e) = std::fs::write(file, xml) {
             eprintln!("error: write {}: {e}", file.display());
             return ExitCode::from(3);

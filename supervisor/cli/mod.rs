@@ -5,12 +5,14 @@
 
 #![allow(rustdoc::invalid_html_tags)]
 
+pub mod flag_values;
+
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use swarm::transport::link::{Transport, WaitMode};
 
-use crate::bench_hosts::BenchTransport;
+use crate::bench::hosts::BenchTransport;
 
 /// Launch and judge robot swarms as real processes over iceoryx2 shared memory.
 #[derive(Debug, Parser)]
@@ -101,11 +103,11 @@ pub struct RunArgs {
     pub control: ControlArgs,
     /// Make robot ID's agent wait US microseconds before each answer: `ID:US`
     /// (repeatable; for tests and demonstrations).
-    #[arg(long, value_parser = crate::flag_values::parse_delay)]
+    #[arg(long, value_parser = crate::cli::flag_values::parse_delay)]
     pub agent_delay: Vec<(u32, u64)>,
     /// Make robot ID's agent send bad commands: `ID:nan`, `ID:inf` or `ID:fast`
     /// (repeatable; fault injection for tests and demonstrations).
-    #[arg(long, value_parser = crate::flag_values::parse_bad_agent)]
+    #[arg(long, value_parser = crate::cli::flag_values::parse_bad_agent)]
     pub bad_agent: Vec<(u32, String)>,
     /// Inject a fault: `KIND:ID@TICK` (kill, stop) or `KIND:ID@TICK+TICKS` (nan, inf, fast);
     /// repeatable, added to the config's `[[faults]]`.
@@ -121,11 +123,11 @@ pub struct RunArgs {
     pub restart: Option<swarm::config::schema::recovery::RestartMode>,
     /// Warn when the world publishes no new state for this many seconds while it has ticks
     /// left (default: twice the lockstep deadline or the paced tick, at least 5 s).
-    #[arg(long, value_name = "SECONDS", value_parser = crate::flag_values::parse_seconds)]
+    #[arg(long, value_name = "SECONDS", value_parser = crate::cli::flag_values::parse_seconds)]
     pub world_stall_warn: Option<std::time::Duration>,
     /// End the run as failed when the world publishes no new state for this many seconds
     /// while it has ticks left (default: four times the warning, at least 60 s).
-    #[arg(long, value_name = "SECONDS", value_parser = crate::flag_values::parse_seconds)]
+    #[arg(long, value_name = "SECONDS", value_parser = crate::cli::flag_values::parse_seconds)]
     pub world_stall_limit: Option<std::time::Duration>,
 }
 

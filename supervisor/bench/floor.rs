@@ -7,15 +7,15 @@ use anyhow::{bail, Context, Result};
 use swarm::transport::link::WaitMode;
 use swarm::transport::namespace::Namespace;
 
-use crate::bench::{BenchRow, Machine};
-use crate::bench_hosts::BenchTransport;
-use crate::children::sibling_binary;
+use crate::bench::hosts::BenchTransport;
+use crate::bench::plan::{BenchRow, Machine};
+use swarm::ops::children::sibling_binary;
 
 /// Runs `floor lead` with `n` followers for `ticks` ticks through a tick-sync file of
 /// `namespace` (in its root, which is removed afterwards; named as the namespace's own, so
 /// that `supervisor clean` removes it after a killed bench) and turns its line into a row.
 pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> Result<BenchRow> {
-    crate::bench_stop::check()?;
+    crate::bench::stop::check()?;
     let dir = &namespace.root;
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
     let output = Command::new(sibling_binary("floor")?)
@@ -32,7 +32,7 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
         .context("run the floor benchmark");
     let _ = std::fs::remove_dir_all(dir);
     // Ctrl-C reaches the floor's processes too: that is the interruption, not a failure.
-    crate::bench_stop::check()?;
+    crate::bench::stop::check()?;
     let output = output?;
     if !output.status.success() {
         bail!(

@@ -1,8 +1,8 @@
 //! `supervisor sweep`: many in-process runs over starts drawn from W and a range of gains;
 //! the measured fraction that converges, the traps, and pictures. `--processes K` replays K
 //! of the starts through the real multi-process runtime and checks they agree. Here the
-//! gains, the runs and the traps; what they leave is written by [`crate::sweep_output`] and
-//! [`crate::sweep_plots`].
+//! gains, the runs and the traps; what they leave is written by [`crate::sweep::output`] and
+//! [`crate::sweep::plots`].
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -19,8 +19,8 @@ use swarm::math::bounds::GainBound;
 use swarm::run::report::write_json;
 use swarm::transport::namespace::Namespace;
 
-use crate::sweep_output::{self, SweepReport};
-use crate::sweep_plots;
+use crate::sweep::output::{self, SweepReport};
+use crate::sweep::plots;
 
 /// What the user asked for.
 pub struct SweepOptions {
@@ -136,13 +136,13 @@ pub fn sweep(scn: &Scenario, opts: &SweepOptions) -> Result<bool> {
     let focus = closest(&opts.gains, bound.configured);
     let (critical_points, trap_points) = traps(scn, &runs, &opts.gains, opts.gains[focus]);
     let replay = if opts.processes > 0 {
-        Some(sweep_output::replay(opts, &starts, &runs, focus)?)
+        Some(output::replay(opts, &starts, &runs, focus)?)
     } else {
         None
     };
-    let statement = sweep_output::statement(&bound, &summaries, &critical_points);
-    sweep_output::write_csv(&opts.out.join("sweep.csv"), &starts, &runs)?;
-    sweep_plots::write(
+    let statement = output::statement(&bound, &summaries, &critical_points);
+    output::write_csv(&opts.out.join("sweep.csv"), &starts, &runs)?;
+    plots::write(
         scn,
         &opts.out,
         &bound,
@@ -170,7 +170,7 @@ pub fn sweep(scn: &Scenario, opts: &SweepOptions) -> Result<bool> {
         statement,
     };
     write_json(&opts.out.join("sweep.json"), &report)?;
-    sweep_output::print_table(&report);
+    output::print_table(&report);
     println!(
         "  results: {}/sweep.json, sweep.csv, fraction.svg{}",
         opts.out.display(),

@@ -10,11 +10,11 @@ use swarm::run::report::write_json;
 use swarm::transport::link::WaitMode;
 use swarm::transport::namespace::Namespace;
 
-use crate::bench_hosts::{self, BenchTransport};
-pub use crate::bench_machine::Machine;
-use crate::bench_output;
-use crate::bench_workload::workload;
-use crate::run::{run_costed, RunOptions};
+use crate::bench::hosts::{self, BenchTransport};
+pub use crate::bench::machine::Machine;
+use crate::bench::output;
+use crate::bench::workload::workload;
+use crate::run::{launch::run_costed, RunOptions};
 
 /// What the user asked for.
 #[derive(Clone)]
@@ -146,13 +146,13 @@ pub(crate) fn derived(opts: &BenchOptions, k: usize) -> Namespace {
 /// SIGTERM ends the bench after the running case (which is not counted): the rows measured
 /// before it are written all the same, and the error says so.
 pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
-    crate::bench_stop::watch();
+    crate::bench::stop::watch();
     let machine = Machine::read();
     std::fs::create_dir_all(opts.out.join("configs"))?;
     let mut rows = Vec::new();
     let measured = measure(opts, &machine, &mut rows);
     if let Err(e) = measured {
-        if !e.is::<crate::bench_stop::Interrupted>() {
+        if !e.is::<crate::bench::stop::Interrupted>() {
             return Err(e);
         }
         if rows.is_empty() {
@@ -190,19 +190,19 @@ fn measure(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> 
         rows[first..].iter_mut().for_each(|r| r.repeat = round);
         done?;
     }
-    crate::bench_payload::payload_sweep(opts, machine, rows)?;
-    crate::bench_python::cases(opts, machine, rows)?;
-    crate::bench_record::recording_cost(opts, machine, rows)
+    crate::bench::payload::payload_sweep(opts, machine, rows)?;
+    crate::bench::python::cases(opts, machine, rows)?;
+    crate::bench::record::recording_cost(opts, machine, rows)
 }
 
 /// Writes bench.json, bench.csv and the plots of `rows` and prints their table.
 fn publish(opts: &BenchOptions, machine: &Machine, rows: &mut [BenchRow]) -> Result<()> {
-    crate::bench_floor::fractions(rows);
+    crate::bench::floor::fractions(rows);
     write_json(&opts.out.join("bench.json"), &rows)?;
-    bench_output::write_csv(&opts.out.join("bench.csv"), rows)?;
-    bench_output::plots(&opts.out, rows)?;
-    bench_output::print_table(rows, machine);
-    crate::bench_medians::print(rows);
+    output::write_csv(&opts.out.join("bench.csv"), rows)?;
+    output::plots(&opts.out, rows)?;
+    output::print_table(rows, machine);
+    crate::bench::medians::print(rows);
     Ok(())
 }
 
@@ -223,13 +223,13 @@ fn scaling_round(
             if transport == BenchTransport::Limit {
                 eprintln!("  limit (the floor) with {n} agents, {} ticks…", opts.ticks);
                 let namespace = derived(opts, rows.len());
-                rows.push(crate::bench_floor::case(
+                rows.push(crate::bench::floor::case(
                     n, opts.ticks, &namespace, machine,
                 )?);
                 continue;
             }
             let (scn, config) = match transport {
-                BenchTransport::Zenoh => bench_hosts::split(&config, &local)?,
+                BenchTransport::Zenoh => hosts::split(&config, &local)?,
                 _ => (local.clone(), config.clone()),
             };
             for &wait in &opts.waits {
@@ -262,7 +262,8 @@ fn scaling_round(
             }
             for &rate in &opts.rates {
                 let label = name(transport, WaitMode::Event);
-                if let Some(reached) = crate::bench_overload::too_slow_for(rows, transport, n, rate)
+                if let Some(reached) =
+                    crate::bench::overload::too_slow_for(rows, transport, n, rate)
                 {
                     eprintln!("  skip {label} real-time at {rate} Hz with {n} agents: lockstep reached {reached:.0} ticks/s, every tick would overrun");
                     continue;
@@ -296,7 +297,7 @@ pub(crate) fn case(
     opts: &BenchOptions,
     machine: &Machine,
 ) -> Result<BenchRow> {
-    crate::bench_stop::check()?;
+    crate::bench::stop::check()?;
     let stem = config
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -326,14 +327,17 @@ pub(crate) fn case(
         live: None,
         pace: None,
         world_priority: opts.world_priority,
-        stall: crate::world_stall::StallLimits::defaults(scn.deadline, std::time::Duration::ZERO),
+        stall: crate::run::world_stall::StallLimits::defaults(
+            scn.deadline,
+            std::time::Duration::ZERO,
+        ),
     };
     let _far_host = match transport {
-        BenchTransport::Zenoh => Some(bench_hosts::Daemon::start(config, &namespace, &dir)?),
+        BenchTransport::Zenoh => Some(hosts::Daemon::start(config, &namespace, &dir)?),
         _ => None,
     };
     let (report, cost) = run_costed(scn, &run_opts)?;
-    crate::bench_stop::check_case(&report.outcome)?;
+    crate::bench::stop::check_case(&report.outcome)?;
     let text = std::fs::read_to_string(&measure)
         .with_context(|| format!("the world wrote no measurements ({})", report.summary))?;
     let m: serde_json::Value = serde_json::from_str(&text)?;

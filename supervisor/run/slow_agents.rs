@@ -17,7 +17,7 @@ pub const FACTOR: f64 = 10.0;
 /// deadline this runtime uses, however it compares with the others.
 pub const FLOOR_US: f64 = 1000.0;
 
-/// One robot's answers as the world wrote them ([`crate::world_args::ANSWER_TIMES`]).
+/// One robot's answers as the world wrote them ([`crate::run::world_args::ANSWER_TIMES`]).
 #[derive(Debug, Clone, Copy, Deserialize)]
 struct AnswerTime {
     answers: u64,

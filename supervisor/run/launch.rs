@@ -14,15 +14,15 @@ use swarm::transport::link::Transport;
 use swarm::transport::waiter::{self, Pass, Waiter, Wake};
 use swarm::wire::names::service;
 
-use crate::agents::AgentSpawner;
-use crate::children::{sibling_binary, stop_all, RunChild, Usage};
-use crate::progress::Progress;
-pub use crate::run_options::RunOptions;
-use crate::state_batch::StateBatch;
-use crate::supervision::Supervision;
-use crate::world_progress::WorldProgress;
-use crate::world_stall::{StallCheck, StallWatch};
+use super::RunOptions;
+use crate::run::agents::AgentSpawner;
+use crate::run::progress::Progress;
+use crate::run::state_batch::StateBatch;
+use crate::run::supervision::Supervision;
+use crate::run::world_progress::WorldProgress;
+use crate::run::world_stall::{StallCheck, StallWatch};
 use std::sync::Arc;
+use swarm::ops::children::{sibling_binary, stop_all, RunChild, Usage};
 use swarm::run::live::LiveServer;
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
@@ -99,11 +99,16 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         agent_exits,
         recovery: followed.recovery,
         hosts: scn.hosts.as_ref().and_then(|_| read_hosts_json(&opts.out)),
-        refused_input: std::fs::read_to_string(opts.out.join(crate::world_args::REFUSED_INPUT))
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok()),
+        refused_input: std::fs::read_to_string(
+            opts.out.join(crate::run::world_args::REFUSED_INPUT),
+        )
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok()),
         world_stalls: followed.stalls,
-        slow_agents: crate::slow_agents::read(scn, &opts.out.join(crate::world_args::ANSWER_TIMES)),
+        slow_agents: crate::run::slow_agents::read(
+            scn,
+            &opts.out.join(crate::run::world_args::ANSWER_TIMES),
+        ),
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),
@@ -166,7 +171,7 @@ fn drive(
     children.push(RunChild::spawn(
         "world".into(),
         &sibling_binary("world")?,
-        &crate::world_args::world_args(opts),
+        &crate::run::world_args::world_args(opts),
         logs.join("world.log"),
         opts.pin.then_some(0),
     )?);
@@ -196,7 +201,7 @@ fn drive(
     } else {
         Agents::Later(spawner)
     };
-    let state_service = crate::world_progress::wait_for_state(&node, &mut children[0])?;
+    let state_service = crate::run::world_progress::wait_for_state(&node, &mut children[0])?;
     let states = state_service
         .subscriber_builder()
         .buffer_size(swarm::transport::services::STATE_BUFFER)
@@ -222,7 +227,7 @@ fn drive(
             children,
         )?,
     };
-    crate::bridge::spawn(scn, opts, logs, children)?;
+    crate::run::bridge::spawn(scn, opts, logs, children)?;
     tracing::info!(
         agents = scn.robots.len(),
         elapsed_ms = started.elapsed().as_millis() as u64,
@@ -252,7 +257,7 @@ fn drive(
         // never starves it; block only after a pass that found nothing.
         let mut ended = None;
         let pass = waiter.settle(|_| -> Result<Pass> {
-            // Bounded in states and in time (crate::state_batch says why).
+            // Bounded in states and in time (crate::run::state_batch says why).
             let mut batch = StateBatch::start(Instant::now(), HEALTH_PERIOD);
             while batch.more(Instant::now()) {
                 let Some(sample) = states
@@ -296,7 +301,7 @@ fn drive(
         }
         if last_health_check.elapsed() >= HEALTH_PERIOD {
             last_health_check = Instant::now();
-            let exits = crate::children::any_exited();
+            let exits = swarm::ops::children::any_exited();
             if let Some(reason) = exits.then(|| dead_helper(children, &agent_slots)).flatten() {
                 break Outcome::Failed { reason };
             }

@@ -9,8 +9,8 @@ use anyhow::{bail, Result};
 use swarm::config::model::Scenario;
 use swarm::run::agent_args::{launch, AgentLaunch, RunPlace};
 
-use crate::children::{sibling_binary, Log, RunChild};
 use crate::run::RunOptions;
+use swarm::ops::children::{sibling_binary, Log, RunChild};
 
 /// Everything needed to (re)start any agent of the run.
 pub struct AgentSpawner {

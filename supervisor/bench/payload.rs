@@ -5,9 +5,9 @@ use anyhow::Result;
 use swarm::config::model::Scenario;
 use swarm::transport::link::WaitMode;
 
-use crate::bench::{case, derived, name, BenchOptions, BenchRow, Machine};
-use crate::bench_hosts::BenchTransport;
-use crate::bench_workload::payload_workload;
+use crate::bench::hosts::BenchTransport;
+use crate::bench::plan::{case, derived, name, BenchOptions, BenchRow, Machine};
+use crate::bench::workload::payload_workload;
 
 /// Lockstep with one agent and observations of each payload size, both transports, spinning
 /// (pinned) where two cores are free, else blocking.

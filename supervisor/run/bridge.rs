@@ -7,8 +7,8 @@ use std::path::Path;
 use anyhow::Result;
 use swarm::config::model::Scenario;
 
-use crate::children::{sibling_binary, RunChild};
 use crate::run::RunOptions;
+use swarm::ops::children::{sibling_binary, RunChild};
 
 /// Starts `bridge world` in the run's namespace when the config places robots on other
 /// hosts; does nothing for a one-machine run.

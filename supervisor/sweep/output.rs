@@ -14,7 +14,7 @@ use swarm::config::model::Scenario;
 use swarm::math::bounds::GainBound;
 use swarm::transport::namespace::Namespace;
 
-use crate::sweep::{SweepOptions, TrapPoint};
+use crate::sweep::search::{SweepOptions, TrapPoint};
 
 /// `sweep.json`.
 #[derive(Serialize)]
@@ -114,12 +114,12 @@ pub fn replay(
             live: None,
             pace: None,
             world_priority: None,
-            stall: crate::world_stall::StallLimits::defaults(
+            stall: crate::run::world_stall::StallLimits::defaults(
                 replay_scn.deadline,
                 std::time::Duration::ZERO,
             ),
         };
-        let report = crate::run::run(&replay_scn, &run_opts)?;
+        let report = crate::run::launch::run(&replay_scn, &run_opts)?;
         let expected = runs
             .iter()
             .find(|r| r.start == s && r.gain == gain)

@@ -11,7 +11,7 @@ use swarm::config::model::Scenario;
 use swarm::transport::link::Transport;
 use swarm::transport::namespace::Namespace;
 
-use crate::children::{sibling_binary, stop_all, RunChild};
+use swarm::ops::children::{sibling_binary, stop_all, RunChild};
 
 /// What carries the control loop in a bench case.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]

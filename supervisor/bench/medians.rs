@@ -1,8 +1,8 @@
 //! The medians of `bench --repeat K`: one line per case over its K rounds, with every
 //! round's value beside the median, so the spread a noisy machine gives stays in view.
 
-use crate::bench::BenchRow;
-use crate::bench_output::q;
+use crate::bench::output::q;
+use crate::bench::plan::BenchRow;
 
 /// The median of `values` (the mean of the middle two for an even count); NaN if empty.
 pub fn median(values: &mut [f64]) -> f64 {

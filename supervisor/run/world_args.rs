@@ -8,7 +8,7 @@ use crate::run::RunOptions;
 /// The world's tally of refused input, in the run directory (read into the report).
 pub const REFUSED_INPUT: &str = "refused-input.json";
 /// How long each robot's answers took, as the world timed them, in the run directory (read
-/// to name slow controllers: [`crate::slow_agents`]).
+/// to name slow controllers: [`crate::run::slow_agents`]).
 pub const ANSWER_TIMES: &str = "answer-times.json";
 
 /// Refuses a `--world-priority` this machine would not grant, before anything starts (the

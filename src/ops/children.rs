@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::ops::capped_log::CappedLog;
 use anyhow::{Context, Result};
-use swarm::ops::capped_log::CappedLog;
 
 /// A process of the run, with the log file its output goes to.
 pub struct RunChild {
@@ -30,7 +30,7 @@ pub struct RunChild {
 pub struct Log {
     /// The file.
     path: PathBuf,
-    /// At most this many bytes of it (see [`swarm::ops::capped_log`]).
+    /// At most this many bytes of it (see [`crate::ops::capped_log`]).
     cap: Option<u64>,
 }
 
@@ -121,7 +121,7 @@ impl RunChild {
     }
 
     /// [`Self::spawn_with`] for a program that sets its own parent-death signal at start
-    /// ([`swarm::ops::parent_death::die_with_parent`], which the built-in `agent` calls):
+    /// ([`crate::ops::parent_death::die_with_parent`], which the built-in `agent` calls):
     /// without a hook between fork and exec the standard library starts it with
     /// `posix_spawn`, which does not copy the supervisor's page tables (a fork and the wait
     /// for the child's exec cost about 1.7 ms per agent on the benchmark machine).
@@ -131,7 +131,7 @@ impl RunChild {
         log: impl Into<Log>,
     ) -> Result<Self> {
         command.env(
-            swarm::ops::parent_death::ENV_PARENT_PID,
+            crate::ops::parent_death::ENV_PARENT_PID,
             std::process::id().to_string(),
         );
         Self::start(name, command, log.into())
@@ -265,7 +265,7 @@ impl RunChild {
     pub fn is_stopped(&self) -> bool {
         let stat =
             std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).unwrap_or_default();
-        swarm::ops::cleanup::parse_stat_comm_state(&stat).is_some_and(|(_, state)| state == 'T')
+        crate::ops::cleanup::parse_stat_comm_state(&stat).is_some_and(|(_, state)| state == 'T')
     }
 
     /// SIGKILLs the process (stopped or not) and waits for it.

@@ -8,8 +8,8 @@
 //! 1,024 agents at 1 kHz once ran at 2 ticks/s, over 15 minutes for 2,000 ticks, where its
 //! lockstep case took 40 s). Such a case is skipped, and says so.
 
-use crate::bench::BenchRow;
-use crate::bench_hosts::BenchTransport;
+use crate::bench::hosts::BenchTransport;
+use crate::bench::plan::BenchRow;
 use swarm::transport::link::WaitMode;
 
 /// A real-time case is skipped when its transport's lockstep case reached less than this
