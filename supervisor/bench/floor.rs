@@ -8,7 +8,7 @@ use swarm::transport::link::WaitMode;
 use swarm::transport::namespace::Namespace;
 
 use crate::bench::hosts::BenchTransport;
-use crate::bench::plan::{BenchRow, Machine};
+use crate::bench::{BenchRow, Machine};
 use swarm::ops::children::sibling_binary;
 
 /// Runs `floor lead` with `n` followers for `ticks` ticks through a tick-sync file of

@@ -2,7 +2,7 @@
 //! round's value beside the median, so the spread a noisy machine gives stays in view.
 
 use crate::bench::output::q;
-use crate::bench::plan::BenchRow;
+use crate::bench::BenchRow;
 
 /// The median of `values` (the mean of the middle two for an even count); NaN if empty.
 pub fn median(values: &mut [f64]) -> f64 {

@@ -7,7 +7,7 @@ use anyhow::Result;
 use swarm::plot::bench::{write_cdf_svg, write_scaling_svg, Series};
 
 use crate::bench::hosts::BenchTransport;
-use crate::bench::plan::{name, BenchRow, Machine};
+use crate::bench::{name, BenchRow, Machine};
 
 /// Writes every row, one line each: lockstep, real-time and payload rows alike (the
 /// `rate_hz` and `payload_entries` columns say which; the real-time columns come last).

@@ -9,7 +9,7 @@
 //! lockstep case took 40 s). Such a case is skipped, and says so.
 
 use crate::bench::hosts::BenchTransport;
-use crate::bench::plan::BenchRow;
+use crate::bench::BenchRow;
 use swarm::transport::link::WaitMode;
 
 /// A real-time case is skipped when its transport's lockstep case reached less than this

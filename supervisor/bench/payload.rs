@@ -5,9 +5,10 @@ use anyhow::Result;
 use swarm::config::model::Scenario;
 use swarm::transport::link::WaitMode;
 
+use crate::bench::case::{case, derived};
 use crate::bench::hosts::BenchTransport;
-use crate::bench::plan::{case, derived, name, BenchOptions, BenchRow, Machine};
 use crate::bench::workload::payload_workload;
+use crate::bench::{name, BenchOptions, BenchRow, Machine};
 
 /// Lockstep with one agent and observations of each payload size, both transports, spinning
 /// (pinned) where two cores are free, else blocking.

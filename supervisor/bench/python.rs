@@ -8,9 +8,10 @@ use anyhow::{bail, Result};
 use swarm::config::model::Scenario;
 use swarm::transport::link::WaitMode;
 
+use crate::bench::case::{case, derived};
 use crate::bench::hosts::BenchTransport;
-use crate::bench::plan::{case, derived, BenchOptions, BenchRow, Machine};
 use crate::bench::workload::workload;
+use crate::bench::{BenchOptions, BenchRow, Machine};
 
 /// The agent counts of the Python rows.
 pub const PYTHON_AGENTS: [usize; 2] = [1, 16];

@@ -8,8 +8,9 @@ use anyhow::Result;
 use swarm::config::model::Scenario;
 use swarm::transport::link::WaitMode;
 
+use crate::bench::case::{case, derived};
 use crate::bench::hosts::BenchTransport;
-use crate::bench::plan::{case, derived, BenchOptions, BenchRow, Machine};
+use crate::bench::{BenchOptions, BenchRow, Machine};
 
 /// The recording's cost at each of [`recorded_counts`], the lockstep iceoryx2 case again
 /// with run.mcap written, next to the row without.

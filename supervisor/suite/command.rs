@@ -50,14 +50,14 @@ pub fn test(args: TestArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let _out = match crate::take_out(&root) {
+    let _out = match crate::output::take_out(&root) {
         Ok(lock) => lock,
         Err(code) => return code,
     };
     let jobs = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    let base = match crate::namespace(args.iox_prefix.clone(), args.iox_root.clone()) {
+    let base = match crate::output::namespace(args.iox_prefix.clone(), args.iox_root.clone()) {
         Ok(given) => given.unwrap_or_else(Namespace::unique),
         Err(code) => return code,
     };

@@ -14,7 +14,7 @@ use swarm::config::model::Scenario;
 use swarm::math::bounds::GainBound;
 use swarm::transport::namespace::Namespace;
 
-use crate::sweep::search::{SweepOptions, TrapPoint};
+use crate::sweep::{SweepOptions, TrapPoint};
 
 /// `sweep.json`.
 #[derive(Serialize)]

@@ -5,52 +5,20 @@
 //! [`crate::sweep::plots`].
 
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
-use serde::Serialize;
-use swarm::analysis::critical::{self, CriticalPoint, Kind};
+use swarm::analysis::critical::{self, CriticalPoint};
 use swarm::analysis::field::NavigationField;
 use swarm::analysis::sweep::{self, navigation_region, SweepRun};
 use swarm::config::model::Scenario;
 use swarm::math::bounds::GainBound;
 use swarm::run::report::write_json;
-use swarm::transport::namespace::Namespace;
 
 use crate::sweep::output::{self, SweepReport};
 use crate::sweep::plots;
-
-/// What the user asked for.
-pub struct SweepOptions {
-    /// The config file.
-    pub config: PathBuf,
-    /// Starts per gain.
-    pub starts: usize,
-    /// Gains to run.
-    pub gains: Vec<f64>,
-    /// Seed of the start sampler.
-    pub seed: u64,
-    /// Worker threads.
-    pub threads: usize,
-    /// Starts to replay through the processes.
-    pub processes: usize,
-    /// Base namespace of the replays (each replay derives its own from it).
-    pub namespace: Option<Namespace>,
-    /// Output directory.
-    pub out: PathBuf,
-}
-
-/// A place where trapped runs came to rest.
-#[derive(Serialize)]
-pub struct TrapPoint {
-    gain: f64,
-    at: [f64; 2],
-    runs: usize,
-    /// The critical point it matches, if one was found there.
-    kind: Option<Kind>,
-}
+use crate::sweep::{SweepOptions, TrapPoint};
 
 /// Parses `a:b:n` (n values from a to b); geometric when `log` is set.
 pub fn parse_gains(text: &str, log: bool) -> Result<Vec<f64>> {

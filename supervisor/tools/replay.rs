@@ -42,16 +42,16 @@ pub fn command(args: ReplayArgs) -> ExitCode {
             eprintln!("error: {:#}", anyhow::Error::from(e));
             return ExitCode::from(2);
         }
-        Err(e) => return crate::failure(e.into()),
+        Err(e) => return crate::output::failure(e.into()),
     };
     let out = args.out.unwrap_or_else(|| default_out(&args.recording));
-    let _out = match crate::take_out(&out) {
+    let _out = match crate::output::take_out(&out) {
         Ok(lock) => lock,
         Err(code) => return code,
     };
     let done = match replay(&args.recording, rec, &out) {
         Ok(done) => done,
-        Err(e) => return crate::failure(e),
+        Err(e) => return crate::output::failure(e),
     };
     let ticks = done.report.ticks;
     let again = done.report.outcome.name();
@@ -82,7 +82,7 @@ pub fn command(args: ReplayArgs) -> ExitCode {
             "replayed {ticks} ticks{cut}: verdict {again}: the {ticks} ticks recovered end before a verdict"
         ),
     }
-    crate::finished(Ok(done.report), &out)
+    crate::output::finished(Ok(done.report), &out)
 }
 
 /// Rebuilds `rec`, read from `recording`, into `out`.
