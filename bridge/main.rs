@@ -14,6 +14,7 @@ mod link_watch;
 mod serve;
 mod session;
 mod world_down;
+mod world_plan;
 mod world_side;
 mod world_up;
 
@@ -85,8 +86,8 @@ fn main() -> ExitCode {
             .map(|ns| world_side::run(&config, &ns, &out))
         {
             Err(code) => code,
-            Ok(Ok(world_side::End::Stopped)) => ExitCode::SUCCESS,
-            Ok(Ok(world_side::End::HostFailed(reason))) => {
+            Ok(Ok(world_plan::End::Stopped)) => ExitCode::SUCCESS,
+            Ok(Ok(world_plan::End::HostFailed(reason))) => {
                 eprintln!("error: {reason}");
                 ExitCode::from(4)
             }

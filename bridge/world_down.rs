@@ -15,7 +15,7 @@ use swarm::wire::bridge::{Kind, Stop, WorldBeat};
 use swarm::wire::names::service;
 
 use crate::session;
-use crate::world_side::Plan;
+use crate::world_plan::Plan;
 
 /// Observations out: waits on the remote robots' wake listeners, forwards every
 /// observation of a host that is not silent, and sends the heartbeat.

@@ -8,8 +8,8 @@
 //! `down` ([`crate::world_down`]) waits on the remote robots' wake listeners and sends
 //! observations and the world's heartbeat; the main thread ([`crate::world_up`]) receives the
 //! hosts' frames, watches their heartbeats ([`swarm::transport::host_watch`]) and holds the
-//! command publishers. This module holds what both read, starts them, and writes
-//! `hosts.json`. A host's robots have
+//! command publishers. This module starts them (what both read is
+//! [`crate::world_plan`]) and writes `hosts.json`. A host's robots have
 //! publishers only while it is live: a silent host's publishers are dropped, so the world
 //! sees its robots as absent (and, until it treats them so, misses their deadline), and are
 //! recreated when it is heard again.
@@ -20,8 +20,6 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{anyhow, Result};
-use swarm::config::model::placement;
-use swarm::config::model::placement::Placement;
 use swarm::config::model::Scenario;
 use swarm::transport::host_watch::Silence;
 use swarm::transport::namespace::Namespace;
@@ -29,76 +27,8 @@ use swarm::transport::namespace::Namespace;
 use crate::link_watch;
 use crate::session;
 use crate::world_down;
+use crate::world_plan::{End, Plan};
 use crate::world_up::Up;
-
-/// A remote robot: its id, its index in the world's order, and its host (index into the
-/// placement's remote hosts).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Remote {
-    /// The robot's id.
-    pub(crate) id: u32,
-    /// Its index in the world's order of robots (its world-wake event id).
-    pub(crate) index: usize,
-    /// Its host: an index into [`Plan::hosts`].
-    pub(crate) host: usize,
-}
-
-/// The world side's fixed facts.
-pub(crate) struct Plan {
-    /// This run's id, sent in the world's heartbeat.
-    pub(crate) run: u64,
-    /// Fingerprint of the config file, which every host must share.
-    pub(crate) config: u64,
-    /// The scenario's name, in every Zenoh key.
-    pub(crate) name: String,
-    /// The remote hosts, in the placement's order.
-    pub(crate) hosts: Vec<placement::Host>,
-    /// The robots placed on them.
-    pub(crate) robots: Vec<Remote>,
-}
-
-impl Plan {
-    fn new(scn: &Scenario, placement: &Placement, config: u64) -> Self {
-        let hosts: Vec<placement::Host> = placement.remote_hosts().cloned().collect();
-        let robots = scn
-            .robots
-            .iter()
-            .enumerate()
-            .filter_map(|(index, r)| {
-                let host = hosts.iter().position(|h| h.robots.contains(&r.id))?;
-                Some(Remote {
-                    id: r.id,
-                    index,
-                    host,
-                })
-            })
-            .collect();
-        Self {
-            run: run_id(),
-            config,
-            name: scn.name.clone(),
-            hosts,
-            robots,
-        }
-    }
-}
-
-/// A run id no earlier run used: time and pid.
-fn run_id() -> u64 {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_nanos() as u64)
-        .unwrap_or_default();
-    (nanos ^ ((std::process::id() as u64) << 40)).max(1)
-}
-
-/// Why the world side ended.
-pub enum End {
-    /// Asked to stop (the run is over).
-    Stopped,
-    /// A host stayed silent past its timeout, or lost its agents.
-    HostFailed(String),
-}
 
 /// Runs the world side until SIGTERM or a failed host; writes `out/hosts.json` either way.
 pub fn run(config_path: &Path, ns: &Namespace, out: &Path) -> Result<End> {

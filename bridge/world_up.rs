@@ -18,7 +18,7 @@ use swarm::wire::messages::Command;
 use swarm::wire::names::service;
 
 use crate::session;
-use crate::world_side::{End, Plan};
+use crate::world_plan::{End, Plan};
 
 /// A remote robot's command publisher, as its agent would hold it.
 type CommandPublisher = Publisher<ipc::Service, Command, ()>;

@@ -25,6 +25,7 @@ use swarm::transport::waiter::Waiter;
 use swarm::wire::messages::{Command, Neighbour, ObservationHeader};
 
 use crate::shm_publish::{send_exact, Loans, ObservationPublisher};
+use crate::shm_wait::Commands;
 
 /// One agent's ends, seen from the world.
 struct AgentPorts {
@@ -186,28 +187,6 @@ impl<'a> ShmLink<'a> {
 }
 
 impl ShmPorts {
-    /// Robots served.
-    pub(crate) fn robots(&self) -> usize {
-        self.agents.len()
-    }
-
-    /// Takes every command waiting, robot by robot; true once `on_command` has what it needs.
-    pub(crate) fn take_all(&self, on_command: &mut OnCommand<'_>) -> Result<bool> {
-        let taken_ns = now_ns();
-        for i in 0..self.agents.len() {
-            if self.take_until(i, None, taken_ns, on_command)? {
-                return Ok(true);
-            }
-        }
-        Ok(false)
-    }
-
-    /// Takes robot `i`'s commands until its queue is empty; true once `on_command` has what it
-    /// needs.
-    pub(crate) fn take(&self, i: usize, on_command: &mut OnCommand<'_>) -> Result<bool> {
-        self.take_until(i, None, now_ns(), on_command)
-    }
-
     /// Takes robot `i`'s newest command from its board if not taken before, then, unless
     /// that is the one for `tick` (the tick the world waits for), its queued commands,
     /// stopping after the one for `tick` (nothing newer can be queued behind it) or when
@@ -248,9 +227,33 @@ impl ShmPorts {
         }
         Ok(false)
     }
+}
 
-    /// [`Self::take_until`] for every robot.
-    pub(crate) fn take_all_until(&self, tick: u64, on_command: &mut OnCommand<'_>) -> Result<bool> {
+impl Commands for ShmPorts {
+    /// Robots served.
+    fn robots(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Takes every command waiting, robot by robot; true once `on_command` has what it needs.
+    fn take_all(&self, on_command: &mut OnCommand<'_>) -> Result<bool> {
+        let taken_ns = now_ns();
+        for i in 0..self.agents.len() {
+            if self.take_until(i, None, taken_ns, on_command)? {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// Takes robot `i`'s commands until its queue is empty; true once `on_command` has what it
+    /// needs.
+    fn take(&self, i: usize, on_command: &mut OnCommand<'_>) -> Result<bool> {
+        self.take_until(i, None, now_ns(), on_command)
+    }
+
+    /// [`ShmPorts::take_until`] for every robot.
+    fn take_all_until(&self, tick: u64, on_command: &mut OnCommand<'_>) -> Result<bool> {
         let taken_ns = now_ns();
         for i in 0..self.agents.len() {
             if self.take_until(i, Some(tick), taken_ns, on_command)? {

@@ -8,13 +8,28 @@ use swarm::transport::link::{Flow, OnCommand, WaitMode};
 use swarm::transport::ticksync::{remaining, TickSync, Waited};
 use swarm::transport::waiter::{Pass, Waiter, Wake};
 
-use crate::shm_link::ShmPorts;
+/// What the waits take commands from: the world's ports, one per robot, each taking the
+/// commands its agent wrote ([`crate::shm_link`] implements it for the world's iceoryx2
+/// ports).
+pub(crate) trait Commands {
+    /// Robots served.
+    fn robots(&self) -> usize;
+    /// Takes every command waiting, robot by robot; true once `on_command` has what it
+    /// needs.
+    fn take_all(&self, on_command: &mut OnCommand<'_>) -> Result<bool>;
+    /// Takes robot `i`'s commands until its queue is empty; true once `on_command` has
+    /// what it needs.
+    fn take(&self, i: usize, on_command: &mut OnCommand<'_>) -> Result<bool>;
+    /// Takes every robot's commands up to the one for `tick`; true once `on_command` has
+    /// what it needs.
+    fn take_all_until(&self, tick: u64, on_command: &mut OnCommand<'_>) -> Result<bool>;
+}
 
 /// Waits on the countdown word: the last agent to answer wakes the world once per tick;
 /// then takes every robot's command for `tick` (the countdown is read, with acquire
 /// ordering, before the boards: see [`swarm::transport::command_board`]).
 pub(crate) fn futex(
-    ports: &ShmPorts,
+    ports: &impl Commands,
     sync: &TickSync,
     tick: u64,
     mode: WaitMode,
@@ -76,7 +91,7 @@ const FALLBACK_POLL: Duration = Duration::from_micros(200);
 
 /// Waits on the world's wake event: one notification per command.
 pub(crate) fn events(
-    ports: &ShmPorts,
+    ports: &impl Commands,
     waiter: &mut Waiter<'_>,
     mode: WaitMode,
     until: Instant,
