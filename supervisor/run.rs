@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context, Result};
 use swarm::config::model::Scenario;
+use swarm::run::impair::ImpairmentCounts;
 use swarm::run::recorder::{Recorder, RunFacts};
 use swarm::run::recovery_log::RecoveryLog;
 use swarm::run::report::Report;
@@ -104,6 +105,11 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
             .and_then(|t| serde_json::from_str(&t).ok()),
         world_stalls: followed.stalls,
         slow_agents: crate::slow_agents::read(scn, &opts.out.join(crate::world_args::ANSWER_TIMES)),
+        impairments: scn.impairments.and_then(|_| {
+            let path = opts.out.join(crate::world_args::IMPAIRMENTS);
+            let text = std::fs::read_to_string(path).ok()?;
+            ImpairmentCounts::from_csv(&text, followed.recorder.ticks().saturating_sub(1))
+        }),
     };
     let cost = RunCost {
         world: children.first().and_then(RunChild::usage),

@@ -33,6 +33,7 @@ pub fn simulate(
         wall: started.elapsed(),
         saturated: swarm.saturated(),
         rejected: swarm.rejected(),
+        impairments: swarm.impairment_counts(),
         restarts: vec![0; scn.robots.len()],
         ..RunFacts::default()
     };

@@ -10,6 +10,9 @@ pub const REFUSED_INPUT: &str = "refused-input.json";
 /// How long each robot's answers took, as the world timed them, in the run directory (read
 /// to name slow controllers: [`crate::slow_agents`]).
 pub const ANSWER_TIMES: &str = "answer-times.json";
+/// What the config's `[impairments]` did, counted after each tick by the world, in the run
+/// directory (read into the report at its last judged tick).
+pub const IMPAIRMENTS: &str = "impairments.csv";
 
 /// Refuses a `--world-priority` this machine would not grant, before anything starts (the
 /// world would otherwise fail only once every agent has connected): exit code 2.
@@ -46,6 +49,8 @@ pub fn world_args(opts: &RunOptions) -> Vec<String> {
     }
     args.push("--answer-times".into());
     args.push(opts.out.join(ANSWER_TIMES).display().to_string());
+    args.push("--impairments".into());
+    args.push(opts.out.join(IMPAIRMENTS).display().to_string());
     args.push("--refused-input".into());
     args.push(opts.out.join(REFUSED_INPUT).display().to_string());
     if let Some((rate, max_age)) = opts.realtime {

@@ -110,6 +110,14 @@ const CASES: &[(&str, &str, &str, &str, &[&str])] = &[
     ("duration on a kill", "F", "version = 1", "version = 1\n[[faults]]\nrobot = 1\nat_tick = 10\nkind = \"kill\"\nticks = 5", &["faults[0].ticks"]),
     ("random fault ticks reversed", "F", "version = 1", "version = 1\n[random_faults]\nseed = 1\ncount = 2\nticks = [500, 100]", &["random_faults.ticks"]),
     ("zero agent log cap", "F", "version = 1", "version = 1\n[agent]\nlog_cap_bytes = 0", &["agent.log_cap_bytes"]),
+    ("dropout above one", "F", "version = 1", "version = 1\n[impairments]\ndropout = 1.5", &["impairments.dropout", "1.5"]),
+    ("negative command loss", "F", "version = 1", "version = 1\n[impairments]\ncommand_loss = -0.1", &["impairments.command_loss", "-0.1"]),
+    ("nan command loss", "F", "version = 1", "version = 1\n[impairments]\ncommand_loss = nan", &["impairments.command_loss", "NaN"]),
+    ("negative noise", "F", "version = 1", "version = 1\n[impairments]\nposition_noise_std = -1.0", &["impairments.position_noise_std", "-1.0"]),
+    ("nan noise", "N", "version = 1", "version = 1\n[impairments]\nposition_noise_std = nan", &["impairments.position_noise_std", "NaN"]),
+    ("infinite noise growth", "N", "version = 1", "version = 1\n[impairments]\nposition_noise_growth = inf", &["impairments.position_noise_growth", "inf"]),
+    ("delay too long", "F", "version = 1", "version = 1\n[impairments]\ndelay_ticks = 100000", &["impairments.delay_ticks", "100000"]),
+    ("unknown impairment", "F", "version = 1", "version = 1\n[impairments]\nlatency = 3", &["latency"]),
     ("no random faults", "F", "version = 1", "version = 1\n[random_faults]\nseed = 1\ncount = 0\nticks = [1, 100]", &["random_faults.count"]),
 ];
 

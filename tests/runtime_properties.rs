@@ -9,23 +9,11 @@ use common::{config, trajectory, Sandbox};
 use swarm::config::model::{Scenario, Task};
 
 fn run(name: &str, extra: &[&str]) -> Sandbox {
-    let mut sb = Sandbox::new(name.trim_end_matches(".toml"));
-    let path = config(name);
-    let mut args = vec!["run", path.to_str().unwrap()];
-    args.extend_from_slice(extra);
-    let done = sb.run(&args);
-    assert!(
-        done.code == 0 || done.code == 1,
-        "exit {}: {}",
-        done.code,
-        done.stderr
-    );
-    sb.assert_clean();
-    sb
+    common::run_to_verdict(name.trim_end_matches(".toml"), &config(name), extra)
 }
 
 fn csv(sb: &Sandbox) -> Vec<u8> {
-    std::fs::read(sb.out.join("trajectory.csv")).expect("trajectory.csv")
+    common::trajectory_bytes(sb)
 }
 
 #[test]

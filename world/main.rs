@@ -67,6 +67,10 @@ struct Args {
     /// stops.
     #[arg(long)]
     answer_times: Option<PathBuf>,
+    /// Write what the config's impairments did (CSV: counts after each tick) here when the
+    /// world stops; nothing without `[impairments]`.
+    #[arg(long)]
+    impairments: Option<PathBuf>,
     /// Seconds to wait for every agent and the supervisor to connect (default: the config's
     /// `run.connect_timeout_s`, 30 s unless it says otherwise).
     #[arg(long)]
@@ -177,6 +181,9 @@ fn run(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(path) = &args.answer_times {
         measure.write_answer_times(path, scn.robots.len())?;
+    }
+    if let Some(path) = &args.impairments {
+        state.write_impairments(path)?;
     }
     if let Some(decoding) = link.refused() {
         refused.merge(decoding);

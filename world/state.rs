@@ -1,11 +1,14 @@
 //! The world's state stream to the supervisor (always iceoryx2, whatever the control loop's
 //! transport): created last, so that it existing tells the supervisor the world is ready.
 
+use std::cell::RefCell;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Result};
 use iceoryx2::port::{notifier::Notifier, publisher::Publisher, BackpressureAction};
 use iceoryx2::prelude::*;
+use swarm::run::impair::ImpairmentCounts;
 use swarm::run::stepper::Stepper;
 use swarm::transport::services::{EventService, StateService};
 use swarm::wire::messages::{RobotState, StateHeader};
@@ -19,6 +22,8 @@ pub struct StatePorts {
     wake: Notifier<ipc::Service>,
     service: StateService,
     _wake_service: EventService,
+    /// What the impairments had done after each published tick (impaired runs only).
+    impaired: RefCell<Vec<(u64, ImpairmentCounts)>>,
 }
 
 impl StatePorts {
@@ -49,6 +54,7 @@ impl StatePorts {
             wake,
             service,
             _wake_service: wake_service,
+            impaired: RefCell::new(Vec::new()),
         })
     }
 
@@ -81,6 +87,9 @@ impl StatePorts {
             saturated: stepper.saturated(),
             rejected: stepper.rejected(),
         };
+        if let Some(counts) = stepper.impairment_counts() {
+            self.impaired.borrow_mut().push((tick, counts));
+        }
         let mut sample = self
             .publisher
             .loan_slice_uninit(record.len())
@@ -97,5 +106,23 @@ impl StatePorts {
                 .map_err(|e| anyhow!("wake state readers: {e:?}"))?;
         }
         Ok(())
+    }
+
+    /// Writes what the impairments had done after each published tick to `path` (CSV,
+    /// [`ImpairmentCounts::CSV_HEADER`]), for the report to read at its last judged tick;
+    /// nothing for a run without impairments.
+    pub fn write_impairments(&self, path: &Path) -> Result<()> {
+        let rows = self.impaired.borrow();
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let mut text = String::with_capacity(32 * (rows.len() + 1));
+        text.push_str(ImpairmentCounts::CSV_HEADER);
+        text.push('\n');
+        for (tick, counts) in rows.iter() {
+            text.push_str(&counts.csv_row(*tick));
+            text.push('\n');
+        }
+        std::fs::write(path, text).map_err(|e| anyhow!("write {}: {e}", path.display()))
     }
 }

@@ -1,4 +1,5 @@
-//! What a run does: step the world ([`stepper`], also in one process: [`sim`]), judge it
+//! What a run does: step the world ([`stepper`], with its [`impair`]ments; also in one
+//! process: [`sim`]), judge it
 //! ([`verdict`]), record and report it ([`recorder`], [`report`] with [`float_text`], [`html_report`],
 //! [`recovery_log`], [`mcap`], [`live`]), decide restarts ([`restart`]), give each agent its
 //! command line ([`agent_args`]), and judge a finished run against its config's `[expect]`
@@ -8,6 +9,7 @@ pub mod agent_args;
 pub mod expect;
 pub mod float_text;
 pub mod html_report;
+pub mod impair;
 pub mod live;
 pub mod mcap;
 pub mod recorder;

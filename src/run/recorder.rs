@@ -50,6 +50,8 @@ pub struct RunFacts {
     pub world_stalls: Vec<crate::run::report::WorldStall>,
     /// Robots whose controllers answered far slower than the others'.
     pub slow_agents: Vec<crate::run::report::SlowAgent>,
+    /// What the config's `[impairments]` did up to the last judged tick (`None` without).
+    pub impairments: Option<crate::run::impair::ImpairmentCounts>,
 }
 
 /// Why recording a run failed: its output directory, one of its files, or its picture.
@@ -172,6 +174,11 @@ impl Recorder {
         Ok(self)
     }
 
+    /// Ticks recorded so far (the last recorded tick + 1).
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
     /// Records tick `tick` and returns the outcome once the run has ended.
     pub fn tick(
         &mut self,
@@ -270,7 +277,8 @@ impl Recorder {
         let measures = self.judge.measures().clone();
         let summary = summary::sentence(&self.scn, &outcome, self.ticks, &measures)
             + &summary::rejections(&self.scn, &self.rejected)
-            + &summary::refusals(facts.refused_input.as_ref());
+            + &summary::refusals(facts.refused_input.as_ref())
+            + &summary::impairments(facts.impairments.as_ref());
         Report {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
@@ -300,6 +308,7 @@ impl Recorder {
             refused_input: facts.refused_input.clone(),
             world_stalls: facts.world_stalls.clone(),
             slow_agents: facts.slow_agents.clone(),
+            impairments: facts.impairments,
         }
     }
 

@@ -111,6 +111,10 @@ pub struct Report {
     /// Robots whose controllers answered far slower than the others' (empty when none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub slow_agents: Vec<SlowAgent>,
+    /// What the config's `[impairments]` did up to the last judged tick: entries dropped,
+    /// observations delayed, commands lost; absent without the table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impairments: Option<crate::run::impair::ImpairmentCounts>,
 }
 
 /// A robot whose controller answered far slower than the rest of the swarm's (see the

@@ -49,6 +49,11 @@ impl InProcess {
         self.stepper.saturated()
     }
 
+    /// What the config's `[impairments]` did so far (`None` without the table).
+    pub fn impairment_counts(&self) -> Option<crate::run::impair::ImpairmentCounts> {
+        self.stepper.impairment_counts()
+    }
+
     /// Non-finite commands the world rejected so far.
     pub fn rejected(&self) -> u64 {
         self.stepper.rejected()
@@ -63,7 +68,7 @@ pub(crate) struct SimResult {
     /// Ticks judged (the last judged tick + 1).
     pub(crate) ticks: u64,
     /// The judge's measurements.
-    measures: Measures,
+    pub(crate) measures: Measures,
     /// The last judged tick's record.
     pub(crate) last: Vec<RobotState>,
 }

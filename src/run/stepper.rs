@@ -12,9 +12,10 @@ use crate::config::model::Scenario;
 use crate::math::dynamics::{admissible, integrate, Admission};
 use crate::math::sensing::Sensing;
 use crate::math::sensing_grid::{SensingGrid, GRID_FROM};
+use crate::run::impair::{Impair, ImpairmentCounts};
 use crate::wire::messages::{
-    Neighbour, ObservationHeader, RobotState, STATUS_ABSENT, STATUS_APPLIED, STATUS_MISSED,
-    STATUS_REJECTED, STATUS_SATURATED, STATUS_STALE,
+    Neighbour, ObservationHeader, RobotState, STATUS_ABSENT, STATUS_APPLIED, STATUS_LOST,
+    STATUS_MISSED, STATUS_REJECTED, STATUS_SATURATED, STATUS_STALE,
 };
 
 /// What the world has for one robot when a tick ends.
@@ -37,6 +38,8 @@ pub struct Stepper {
     /// Built for large swarms only (see [`GRID_FROM`]), over the current positions.
     grid: Option<SensingGrid>,
     scratch: RefCell<Vec<usize>>,
+    /// The config's `[impairments]`, if any.
+    impair: Option<Impair>,
     ids: Vec<u32>,
     positions: Vec<Point2<f64>>,
     dt: f64,
@@ -61,6 +64,9 @@ impl Stepper {
             sensing,
             grid,
             scratch: RefCell::new(Vec::new()),
+            impair: scn
+                .impairments
+                .map(|params| Impair::new(params, &positions)),
             ids: scn.robots.iter().map(|r| r.id).collect(),
             positions,
             dt: scn.dt,
@@ -92,18 +98,45 @@ impl Stepper {
         self.rejected
     }
 
-    /// Robot index `i`'s observation for the current tick (entries into `out`).
+    /// What the config's `[impairments]` did so far (`None` without the table).
+    pub fn impairment_counts(&self) -> Option<ImpairmentCounts> {
+        self.impair.as_ref().map(Impair::counts)
+    }
+
+    /// Robot index `i`'s observation for the current tick (entries into `out`), impaired
+    /// as the config's `[impairments]` say.
     pub fn observe(&self, i: usize, out: &mut Vec<Neighbour>) -> ObservationHeader {
+        let Some(impair) = &self.impair else {
+            return self.observe_exactly(i, &self.positions, out);
+        };
+        let (shown, delayed) = impair.shown(self.tick, &self.positions);
+        let mut header = if delayed {
+            // The grid holds the current positions: the full scan senses the old ones.
+            self.sensing.observe(self.tick, shown, i, out)
+        } else {
+            self.observe_exactly(i, shown, out)
+        };
+        impair.observation(self.tick, i, delayed, &mut header, out);
+        header
+    }
+
+    /// Robot index `i`'s exact observation of the robots at `positions` (the current ones).
+    fn observe_exactly(
+        &self,
+        i: usize,
+        positions: &[Point2<f64>],
+        out: &mut Vec<Neighbour>,
+    ) -> ObservationHeader {
         match &self.grid {
             Some(grid) => self.sensing.observe_near(
                 self.tick,
-                &self.positions,
+                positions,
                 grid,
                 i,
                 &mut self.scratch.borrow_mut(),
                 out,
             ),
-            None => self.sensing.observe(self.tick, &self.positions, i, out),
+            None => self.sensing.observe(self.tick, positions, i, out),
         }
     }
 
@@ -112,7 +145,14 @@ impl Stepper {
     pub fn advance(&mut self, inputs: &[Input], record: &mut Vec<RobotState>) {
         record.clear();
         for (i, input) in inputs.iter().enumerate() {
+            let lost = match (input, &self.impair) {
+                (Input::Command(_), Some(impair)) => impair.lost_command(self.tick, i),
+                _ => None,
+            };
             let (velocity, status) = match input {
+                Input::Command(_) if lost.is_some() => {
+                    (lost.unwrap_or_else(Vector2::zeros), STATUS_LOST)
+                }
                 Input::Command(u) => match admissible(*u, self.speed_limit) {
                     (v, Admission::Accepted) => (v, STATUS_APPLIED),
                     (v, Admission::Saturated) => {
@@ -134,6 +174,9 @@ impl Stepper {
                     (Vector2::zeros(), STATUS_STALE)
                 }
             };
+            if let (Some(impair), Input::Command(_)) = (&mut self.impair, input) {
+                impair.applied(i, velocity);
+            }
             let q = self.positions[i];
             record.push(RobotState {
                 id: self.ids[i],
@@ -145,6 +188,9 @@ impl Stepper {
         }
         if let Some(grid) = &mut self.grid {
             grid.rebuild(&self.positions);
+        }
+        if let Some(impair) = &mut self.impair {
+            impair.advanced(&self.positions);
         }
         self.tick += 1;
     }

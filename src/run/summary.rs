@@ -1,6 +1,7 @@
 //! The words of a run's verdict: the one sentence a person reads first (in the task's own
 //! terms), and what it adds when the world rejected or refused a robot's commands, since a
-//! robot held still by its own bad input would otherwise read as merely trapped.
+//! robot held still by its own bad input would otherwise read as merely trapped, or when the
+//! world impaired what the robots saw and sent.
 
 use crate::config::model::task::TaskKind;
 use crate::config::model::{Scenario, Task};
@@ -43,6 +44,17 @@ pub(crate) fn refusals(refused: Option<&crate::wire::refusals::Refusals>) -> Str
         robots.join(", "),
         reasons.join(", ")
     )
+}
+
+/// What the summary adds for an impaired run: what the impairments did, so that a run that
+/// failed under them does not read as the controller's fault alone. Empty without.
+pub(crate) fn impairments(counts: Option<&crate::run::impair::ImpairmentCounts>) -> String {
+    counts.map_or_else(String::new, |c| {
+        format!(
+            "; impairments: {} entries dropped, {} observations delayed, {} commands lost",
+            c.dropped_entries, c.delayed_observations, c.lost_commands
+        )
+    })
 }
 
 /// One sentence a person reads first.

@@ -115,6 +115,9 @@ pub const STATUS_SATURATED: u32 = 4;
 /// Robot status (real-time mode): commands came, but none answered an observation younger
 /// than the age limit; the robot held still.
 pub(crate) const STATUS_STALE: u32 = 5;
+/// Robot status (`[impairments] command_loss`): the command was lost on its way to the world,
+/// which applied the robot's last applied velocity again.
+pub const STATUS_LOST: u32 = 6;
 
 /// Header of the world's state sample: one per tick, for the supervisor and tools.
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
@@ -141,7 +144,7 @@ pub struct RobotState {
     /// Robot id as in the config.
     pub id: u32,
     /// What the world did with this robot's command for the tick: one of the `STATUS_*`
-    /// values (applied, missed, absent, rejected, saturated, stale).
+    /// values (applied, missed, absent, rejected, saturated, stale, lost).
     pub status: u32,
     /// Position q_i(k).
     pub position: [f64; 2],

@@ -279,6 +279,28 @@ pub fn keep_if_failed(dir: &Path, logs: Option<&Path>) {
     eprintln!("kept: {}", dir.display());
 }
 
+/// `supervisor run CONFIG EXTRA…` in a fresh sandbox tagged `tag`: the run must end with a
+/// verdict (exit 0 or 1) and leave no file of its namespace behind.
+pub fn run_to_verdict(tag: &str, config: &Path, extra: &[&str]) -> Sandbox {
+    let mut sb = Sandbox::new(tag);
+    let mut args = vec!["run", config.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let done = sb.run(&args);
+    assert!(
+        done.code == 0 || done.code == 1,
+        "exit {}: {}",
+        done.code,
+        done.stderr
+    );
+    sb.assert_clean();
+    sb
+}
+
+/// The bytes of a run's `trajectory.csv`.
+pub fn trajectory_bytes(sb: &Sandbox) -> Vec<u8> {
+    std::fs::read(sb.out.join("trajectory.csv")).expect("trajectory.csv")
+}
+
 /// One row of `trajectory.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Row {

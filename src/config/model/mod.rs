@@ -14,6 +14,7 @@ pub mod expect;
 pub mod placement;
 pub mod recovery;
 pub mod task;
+pub mod world;
 
 /// A circular obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,6 +136,9 @@ pub struct Scenario {
     pub agent_log_cap: u64,
     /// Which robots run on which machine; `None` for one machine (see [`crate::config::model::placement`]).
     pub hosts: Option<crate::config::model::placement::Placement>,
+    /// Seeded impairments of sensing and communication (`[impairments]`); `None`: the
+    /// paper's perfect world.
+    pub impairments: Option<crate::config::model::world::Impairments>,
     /// What a run must show (`[expect]`), for `supervisor test`; `None` without one.
     pub expect: Option<crate::config::model::expect::Expectations>,
 }

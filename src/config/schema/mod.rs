@@ -13,6 +13,7 @@ pub mod expect;
 pub mod hosts;
 pub mod recovery;
 pub mod task;
+pub mod world;
 
 /// The only config format version this build reads.
 pub(crate) const CONFIG_VERSION: u32 = 1;
@@ -68,6 +69,10 @@ pub struct ConfigFile {
     /// [`crate::config::model::placement`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hosts: Option<crate::config::schema::hosts::HostsSection>,
+    /// Seeded sensing and communication impairments (default: none, the paper's perfect
+    /// world); see [`world::ImpairmentsSection`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) impairments: Option<world::ImpairmentsSection>,
     /// What a run must show for `supervisor test` to pass it (see [`expect`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub expect: Option<crate::config::schema::expect::ExpectSection>,

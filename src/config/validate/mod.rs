@@ -26,6 +26,7 @@ pub mod hosts;
 mod program;
 pub mod recovery;
 pub mod task;
+pub mod world;
 
 /// Most robots one run may hold: every agent is a process of its own (about 6 MB of memory
 /// and a few dozen file descriptors each), and the world holds a few descriptors per agent.
@@ -122,6 +123,7 @@ pub(crate) fn scenario(
         agent_transports,
         agent_log_cap,
         hosts,
+        impairments: world::impairments(&ck, cfg.impairments.as_ref())?,
         expect,
     })
 }

@@ -11,6 +11,7 @@ use crate::config::model::recovery::{
 use crate::config::model::Robot;
 use crate::config::schema::recovery::{FaultKind, FaultSection};
 use crate::config::schema::ConfigFile;
+use crate::math::keyed_random::splitmix;
 
 /// Checks `[restart]`, `[[faults]]` and `[random_faults]` of `cfg` for `robots`.
 pub(crate) fn resolve(
@@ -201,16 +202,7 @@ fn fault(
     })
 }
 
-/// SplitMix64: a tiny, well-known generator; enough to spread faults reproducibly.
-fn splitmix(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// `count` faults drawn from `seed`: robot from `pool`, kind from `kinds`, tick uniform in
+/// `count` faults drawn from `seed` (SplitMix64: enough to spread faults reproducibly): robot from `pool`, kind from `kinds`, tick uniform in
 /// `[first, last]`.
 fn draw_faults(
     seed: u64,

@@ -1,0 +1,67 @@
+//! The world the robots meet once `[impairments]` is checked: the seeded impairments of
+//! sensing and communication (applied by [`crate::run::impair`]).
+
+/// Most ticks an observation may be delayed: the world keeps that many past states.
+pub const MAX_DELAY_TICKS: u64 = 1000;
+
+/// The seed of a config's `[impairments]` without one.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// Sensing and communication impairments, every draw from `seed`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Impairments {
+    /// Seed of every draw.
+    pub seed: u64,
+    /// Standard deviation of the noise on each coordinate of a position, at range 0.
+    pub position_noise_std: f64,
+    /// Added to that deviation per unit of range from the robot to the entry.
+    pub position_noise_growth: f64,
+    /// Probability that an entry is left out of an observation.
+    pub dropout: f64,
+    /// Ticks the observations lag behind the world.
+    pub delay_ticks: u64,
+    /// Probability that a command is lost (the last applied velocity is held).
+    pub command_loss: f64,
+}
+
+/// The impairment parameter a sweep varies (see `supervisor sweep --impairment`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImpairmentParameter {
+    /// `position_noise_std`.
+    NoiseStd,
+    /// `dropout`.
+    Dropout,
+    /// `command_loss`.
+    CommandLoss,
+}
+
+impl Impairments {
+    /// No impairment at all, drawn from `seed`: what a config without one of the fields
+    /// starts from.
+    pub fn none(seed: u64) -> Self {
+        Self {
+            seed,
+            position_noise_std: 0.0,
+            position_noise_growth: 0.0,
+            dropout: 0.0,
+            delay_ticks: 0,
+            command_loss: 0.0,
+        }
+    }
+
+    /// Whether positions are noisy.
+    pub(crate) fn noisy(&self) -> bool {
+        self.position_noise_std > 0.0 || self.position_noise_growth > 0.0
+    }
+
+    /// The same impairments with `parameter` set to `value`.
+    pub fn with(&self, parameter: ImpairmentParameter, value: f64) -> Self {
+        let mut out = *self;
+        match parameter {
+            ImpairmentParameter::NoiseStd => out.position_noise_std = value,
+            ImpairmentParameter::Dropout => out.dropout = value,
+            ImpairmentParameter::CommandLoss => out.command_loss = value,
+        }
+        out
+    }
+}
