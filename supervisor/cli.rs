@@ -177,6 +177,11 @@ pub struct SweepArgs {
     /// Output directory (default: runs/<config>-sweep-<UTC time>).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Sweep an impairment instead of the gain: `NAME=a:b:n` with NAME `noise`
+    /// (position_noise_std), `dropout` or `command-loss`; each value runs from the configured
+    /// start with --starts seeds of the impairments (1, 2, …).
+    #[arg(long, conflicts_with_all = ["gains", "processes"])]
+    pub impairment: Option<String>,
 }
 
 /// Benchmark the control loop through real processes: iceoryx2 against Unix datagram

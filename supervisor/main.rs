@@ -38,6 +38,7 @@ mod slow_agents;
 mod state_batch;
 mod supervision;
 mod sweep;
+mod sweep_impairment;
 mod sweep_output;
 mod sweep_plots;
 mod test_collect;
@@ -306,6 +307,29 @@ fn check_command(scn: Scenario, args: CheckArgs) -> ExitCode {
 fn sweep_command(scn: Scenario, args: SweepArgs) -> ExitCode {
     if let Err(code) = in_process_only(&scn, "sweep") {
         return code;
+    }
+    if let Some(text) = &args.impairment {
+        let (parameter, values) = match sweep_impairment::parse(text) {
+            Ok(parsed) => parsed,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                return ExitCode::from(2);
+            }
+        };
+        let out = args
+            .out
+            .unwrap_or_else(|| outdir::default_for(&scn.name, "sweep"));
+        let _out = match take_out(&out) {
+            Ok(lock) => lock,
+            Err(code) => return code,
+        };
+        let threads = args
+            .threads
+            .unwrap_or_else(swarm::analysis::sweep::default_threads);
+        return match sweep_impairment::sweep(&scn, parameter, &values, args.starts, threads, &out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => failure(e),
+        };
     }
     let gains = match args.gains {
         Some(text) => match sweep::parse_gains(&text, args.log_gains) {

@@ -179,3 +179,31 @@ fn check_reports_a_formation_whose_w_gives_too_few_starts() {
         "{text}"
     );
 }
+
+#[test]
+fn an_impairment_sweep_measures_each_value_over_its_seeds() {
+    let args = ["--impairment", "dropout=0:0.6:3", "--starts", "3"];
+    let (a, report) = sweep("paper-fig2-d-large.toml", &args);
+    assert_eq!(report["impairment"], "dropout");
+    let values = report["values"].as_array().unwrap();
+    assert_eq!(values.len(), 3);
+    assert!(values.iter().all(|v| v["runs"] == 3), "{values:?}");
+    // Without dropout every seed is the shipped run, which converges.
+    assert_eq!(values[0]["gain"], 0.0);
+    assert_eq!(values[0]["fraction"], 1.0);
+    assert!(values[0]["max_final_error"].as_f64().unwrap() < 1e-4);
+    // The seeds draw different dropouts: the runs at 0.6 are not all alike.
+    let csv = std::fs::read_to_string(a.out.join("sweep.csv")).unwrap();
+    let at_most: Vec<&str> = csv.lines().filter(|l| l.starts_with("0.6,")).collect();
+    assert_eq!(at_most.len(), 3);
+    assert!(
+        at_most[0] != at_most[1] || at_most[1] != at_most[2],
+        "{at_most:?}"
+    );
+    // And the study is reproducible to the byte.
+    let (b, _) = sweep("paper-fig2-d-large.toml", &args);
+    assert_eq!(
+        csv,
+        std::fs::read_to_string(b.out.join("sweep.csv")).unwrap()
+    );
+}

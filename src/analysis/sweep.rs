@@ -63,12 +63,14 @@ impl Class {
 pub struct SweepRun {
     /// Index into the sweep's starts.
     pub start: usize,
-    /// The gain of this run.
+    /// The gain of this run (in an impairment sweep: the impairment's value).
     pub gain: f64,
     /// How it ended.
     pub class: Class,
     /// Ticks it took.
     pub ticks: u64,
+    /// The task's error at its last tick (distance to goal, largest formation error).
+    pub final_error: f64,
     /// Final position of each robot.
     pub final_positions: Vec<[f64; 2]>,
 }
@@ -252,10 +254,6 @@ pub fn run(
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Vec<SweepRun> {
-    let total = starts.len() * gains.len();
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<SweepRun>>> = Mutex::new(vec![None; total]);
     let configured = scn
         .robots
         .iter()
@@ -270,6 +268,25 @@ pub fn run(
             s
         })
         .collect();
+    let prepare = |scene: &Scenario, s: usize| scene.with_starts(&starts[s]);
+    run_scenes(&scenes, gains, starts.len(), &prepare, threads, progress)
+}
+
+/// Runs `per_value` runs of each of `scenes` (one per swept value, `values[g]` for
+/// `scenes[g]`), run `s` of a scene being `prepare(scene, s)`, on `threads` threads; results
+/// come value-major, run-minor, whatever the threads did.
+pub fn run_scenes(
+    scenes: &[Scenario],
+    values: &[f64],
+    per_value: usize,
+    prepare: &(dyn Fn(&Scenario, usize) -> Scenario + Sync),
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<SweepRun> {
+    let total = per_value * scenes.len();
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<SweepRun>>> = Mutex::new(vec![None; total]);
     std::thread::scope(|scope| {
         for _ in 0..threads.max(1) {
             scope.spawn(|| loop {
@@ -277,14 +294,14 @@ pub fn run(
                 if k >= total {
                     break;
                 }
-                let (g, s) = (k / starts.len(), k % starts.len());
-                let run_scn = scenes[g].with_starts(&starts[s]);
-                let result = simulate(&run_scn);
+                let (g, s) = (k / per_value, k % per_value);
+                let result = simulate(&prepare(&scenes[g], s));
                 let run = SweepRun {
                     start: s,
-                    gain: gains[g],
+                    gain: values[g],
                     class: Class::of(&result.outcome),
                     ticks: result.ticks,
+                    final_error: result.measures.final_error,
                     final_positions: result.last.iter().map(|r| r.position).collect(),
                 };
                 results.lock().expect("no thread panicked")[k] = Some(run);
