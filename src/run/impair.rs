@@ -1,6 +1,6 @@
 //! The world's impairments applied: what each robot is told (noisy, thinned, late) and which
-//! commands never arrive, all from the run's [`KeyedRandom`] (see
-//! [`crate::config::schema::world::ImpairmentsSection`] for what each means).
+//! commands never arrive, all from the run's keyed random draws (`math::keyed_random`; the
+//! config's `[impairments]` table, docs/guides/world.md, says what each impairment means).
 //!
 //! The [`crate::run::stepper::Stepper`] applies them, so the world process and the
 //! in-process simulation impair alike, and what an agent receives (and records with
