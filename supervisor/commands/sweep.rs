@@ -8,13 +8,36 @@ use swarm::config::model::Scenario;
 use crate::cli::SweepArgs;
 use crate::commands::in_process_only;
 use crate::output::{failure, namespace, outdir, take_out};
-use crate::sweep::{search, SweepOptions};
+use crate::sweep::{impairment, search, SweepOptions};
 use crate::tools::check;
 
 /// Sweeps `scn` as the flags ask.
 pub fn command(scn: Scenario, args: SweepArgs) -> ExitCode {
     if let Err(code) = in_process_only(&scn, "sweep") {
         return code;
+    }
+    if let Some(text) = &args.impairment {
+        let (parameter, values) = match impairment::parse(text) {
+            Ok(parsed) => parsed,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                return ExitCode::from(2);
+            }
+        };
+        let out = args
+            .out
+            .unwrap_or_else(|| outdir::default_for(&scn.name, "sweep"));
+        let _out = match take_out(&out) {
+            Ok(lock) => lock,
+            Err(code) => return code,
+        };
+        let threads = args
+            .threads
+            .unwrap_or_else(swarm::analysis::sweep::default_threads);
+        return match impairment::sweep(&scn, parameter, &values, args.starts, threads, &out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => failure(e),
+        };
     }
     let gains = match args.gains {
         Some(text) => match search::parse_gains(&text, args.log_gains) {
