@@ -31,6 +31,9 @@ pub fn choose(scn: &Scenario, asked: Option<Transport>) -> Result<Transport, Str
         .find(|&t| speaks(t))
         .unwrap_or(Transport::Iceoryx2),
     };
+    if let Some(missing) = transport.missing() {
+        return Err(format!("--transport {}: {missing}", enum_name(transport)));
+    }
     if speaks(transport) {
         Ok(transport)
     } else {

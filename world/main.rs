@@ -11,6 +11,8 @@ mod shm_wait;
 mod state;
 mod tick;
 mod uds_link;
+#[cfg(feature = "zenoh")]
+mod zenoh_link;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -106,6 +108,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let waitset;
     let mut shm;
     let mut uds;
+    #[cfg(feature = "zenoh")]
+    let mut zenoh;
     let link: &mut dyn WorldLink<Error = anyhow::Error> = match args.transport {
         Transport::Iceoryx2 | Transport::Iceoryx2Events => {
             shm_ports = shm_link::ShmPorts::create(
@@ -122,6 +126,23 @@ fn run(args: &Args) -> anyhow::Result<()> {
             uds = uds_link::UdsLink::bind(&args.namespace.root, scn.robots.len(), args.wait)?
                 .with_precise_waits(args.rate.is_some());
             &mut uds
+        }
+        #[cfg(feature = "zenoh")]
+        Transport::ZenohPubsub | Transport::ZenohPubsubExpress => {
+            zenoh = zenoh_link::ZenohLink::bind(
+                &args.namespace,
+                scn.robots.len(),
+                args.transport == Transport::ZenohPubsubExpress,
+            )?;
+            &mut zenoh
+        }
+        #[cfg(not(feature = "zenoh"))]
+        other @ (Transport::ZenohPubsub | Transport::ZenohPubsubExpress) => {
+            anyhow::bail!(
+                "--transport {}: {}",
+                swarm::agent::enum_name(other),
+                other.missing().unwrap_or_default()
+            )
         }
     };
     let state = state::StatePorts::create(&node, scn.robots.len())?;

@@ -56,6 +56,8 @@ mod paper;
 mod serve;
 mod shm;
 mod uds;
+#[cfg(feature = "zenoh")]
+mod zenoh_pubsub;
 
 use nalgebra::Vector2;
 

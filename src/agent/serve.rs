@@ -64,6 +64,27 @@ pub fn serve(
             opts.index,
             opts.wait,
         )?),
+        #[cfg(feature = "zenoh")]
+        Transport::ZenohPubsub | Transport::ZenohPubsubExpress => {
+            match crate::agent::zenoh_pubsub::ZenohAgent::open(
+                &opts.namespace,
+                robot,
+                opts.index,
+                opts.transport == Transport::ZenohPubsubExpress,
+                opts.await_world,
+            )? {
+                Some(agent) => Box::new(agent),
+                None => return Ok(()), // asked to stop while waiting for the world
+            }
+        }
+        #[cfg(not(feature = "zenoh"))]
+        other @ (Transport::ZenohPubsub | Transport::ZenohPubsubExpress) => {
+            return Err(AgentError::Port {
+                robot,
+                what: "transport",
+                source: other.missing().unwrap_or_default().into(),
+            })
+        }
     };
     tracing::debug!(robot, "connected");
     link.serve(&mut |header, entries| {

@@ -30,6 +30,42 @@ pub enum Transport {
     Iceoryx2Events,
     /// Unix domain datagram sockets: one copy into the kernel and one out, per message.
     Uds,
+    /// Zenoh pub/sub between the world and each agent (a peer runtime the benchmark
+    /// compares with): one peer session per process over loopback TCP, Zenoh's defaults
+    /// (needs the `zenoh` feature).
+    ///
+    /// See [`crate::transport::zenoh_pubsub`].
+    #[value(name = "zenoh-pubsub")]
+    #[serde(rename = "zenoh-pubsub")]
+    ZenohPubsub,
+    /// Zenoh pub/sub as `zenoh-pubsub`, every message sent express (not batched): Zenoh's
+    /// documented low-latency setting (needs the `zenoh` feature).
+    #[value(name = "zenoh-pubsub-express")]
+    #[serde(rename = "zenoh-pubsub-express")]
+    ZenohPubsubExpress,
+}
+
+impl Transport {
+    /// The cargo feature this transport is built behind, and whether this build has it.
+    pub fn feature(self) -> Option<(&'static str, bool)> {
+        match self {
+            Self::ZenohPubsub | Self::ZenohPubsubExpress => {
+                Some(("zenoh", cfg!(feature = "zenoh")))
+            }
+            Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds => None,
+        }
+    }
+
+    /// Why this build cannot run this transport (a feature it was built without), if so:
+    /// the words name the feature and the build command that brings it.
+    pub fn missing(self) -> Option<String> {
+        match self.feature() {
+            Some((feature, false)) => Some(format!(
+                "this build has no `{feature}` feature (build with `cargo build --release --features {feature}`)"
+            )),
+            _ => None,
+        }
+    }
 }
 
 /// How a process waits for its next message.

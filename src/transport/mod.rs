@@ -3,7 +3,8 @@
 //! [`iox`] nodes (and the bounded removal of [`dead_nodes`]) and [`services`], the one [`waiter`] that owns the drain-then-wait rule,
 //! the world/agent [`link`] interface both transports implement, and the lockstep tick
 //! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
-//! futex path's commands on a [`command_board`] per robot.
+//! futex path's commands on a [`command_board`] per robot; with the `zenoh` feature, the
+//! Zenoh pub/sub peer transport's sessions and keys (`zenoh_pubsub`).
 
 pub mod command_board;
 pub mod dead_nodes;
@@ -17,3 +18,5 @@ pub mod services;
 pub mod socket;
 pub mod ticksync;
 pub mod waiter;
+#[cfg(feature = "zenoh")]
+pub mod zenoh_pubsub;

@@ -1,0 +1,121 @@
+//! The agent's end of the control loop over Zenoh pub/sub (a peer runtime the benchmark
+//! compares iceoryx2 with): one peer session connected to the world's endpoint only, a
+//! subscriber on the robot's observation key and a publisher on its command key.
+
+use std::time::Duration;
+
+use crate::agent::error::AgentError;
+use crate::transport::link::AgentLink;
+use crate::transport::namespace::Namespace;
+use crate::transport::zenoh_pubsub as zp;
+use crate::wire::messages::{Command, Neighbour, ObservationHeader};
+
+type Result<T> = std::result::Result<T, AgentError>;
+
+/// The agent's session and its two keys.
+pub(crate) struct ZenohAgent {
+    _session: zenoh::Session,
+    observations: zp::SampleSubscriber,
+    commands: zenoh::pubsub::Publisher<'static>,
+    index: u32,
+    robot: u32,
+}
+
+impl ZenohAgent {
+    /// Connects robot `robot` (at `index`) to the world's session, waiting at most
+    /// `patience` for the world's endpoint and its subscriber, and says hello; `None` when
+    /// asked to stop while waiting.
+    pub(crate) fn open(
+        ns: &Namespace,
+        robot: u32,
+        index: usize,
+        express: bool,
+        patience: Duration,
+    ) -> Result<Option<Self>> {
+        crate::ops::signals::install();
+        let failed = |what: &'static str| {
+            move |e: String| AgentError::Port {
+                robot,
+                what,
+                source: e.into(),
+            }
+        };
+        let stop = crate::ops::signals::stop_requested;
+        let Some(endpoint) =
+            zp::await_endpoint(&ns.root, patience, &stop).map_err(failed("zenoh endpoint"))?
+        else {
+            return Ok(None);
+        };
+        let session = zp::open(&[], &[endpoint]).map_err(failed("zenoh session"))?;
+        let observations = zp::subscriber(&session, zp::observation_key(&ns.prefix, index))
+            .map_err(failed("zenoh subscriber"))?;
+        let commands = zp::publisher(&session, zp::command_key(&ns.prefix, index), express)
+            .map_err(failed("zenoh publisher"))?;
+        // The world subscribes before it publishes its endpoint: once the connection is up
+        // its subscriber is known here, and a hello put before that would reach no one.
+        if !zp::await_match(&commands, patience.max(Duration::from_secs(10)), &stop) {
+            if stop() {
+                return Ok(None);
+            }
+            return Err(failed("zenoh hello")(
+                "the world's command subscriber did not appear".into(),
+            ));
+        }
+        zp::put(&commands, &crate::wire::uds::encode_hello(index as u32))
+            .map_err(failed("zenoh hello"))?;
+        Ok(Some(Self {
+            _session: session,
+            observations,
+            commands,
+            index: index as u32,
+            robot,
+        }))
+    }
+}
+
+impl AgentLink for ZenohAgent {
+    type Error = AgentError;
+
+    fn serve(
+        &mut self,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<()> {
+        let robot = self.robot;
+        let mut entries = Vec::new();
+        let mut out = Vec::with_capacity(64);
+        let mut refused = crate::wire::refusals::Refusals::default();
+        while !crate::ops::signals::stop_requested() {
+            let sample = match self.observations.recv_timeout(zp::SLICE) {
+                Ok(Some(sample)) => sample,
+                Ok(None) => continue,
+                Err(e) => {
+                    return Err(AgentError::Port {
+                        robot,
+                        what: "zenoh receive observation",
+                        source: e.to_string().into(),
+                    })
+                }
+            };
+            let bytes = sample.payload().to_bytes();
+            let header = match crate::wire::uds::decode_observation(&bytes, &mut entries) {
+                Ok(header) => header,
+                Err(e) => {
+                    // Counted and dropped, never the end of the agent.
+                    refused.record(e.kind(), || e.to_string());
+                    if refused.total.is_power_of_two() {
+                        tracing::warn!(robot, total = refused.total, reason = %e, "refused a malformed sample");
+                    }
+                    continue;
+                }
+            };
+            let command = respond(&header, &entries)?;
+            crate::wire::uds::encode_command(&mut out, self.index, &command);
+            zp::put(&self.commands, &out).map_err(|e| AgentError::Port {
+                robot,
+                what: "zenoh send command",
+                source: e.into(),
+            })?;
+        }
+        Ok(())
+    }
+}

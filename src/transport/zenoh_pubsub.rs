@@ -1,0 +1,180 @@
+//! The Zenoh pub/sub peer transport (`--transport zenoh-pubsub`): what a user would run a
+//! swarm over instead of iceoryx2 if they took Zenoh (the transport of ROS 2's rmw_zenoh),
+//! carrying exactly the same observations and commands so that the benchmark compares
+//! runtimes and nothing else.
+//!
+//! One peer session per process, explicit loopback TCP endpoints and no scouting: the world
+//! listens on a free port of 127.0.0.1 and writes its endpoint to a file under the run's
+//! root ([`endpoint_file`]); each agent connects to that endpoint only. Robot K's
+//! observations go out on `swarm/<prefix>/obs/K` and its commands come back on
+//! `swarm/<prefix>/cmd/K` (one key per robot), framed as the Unix-socket transport's
+//! datagrams ([`crate::wire::uds`]). Every message is sent reliably with blocking congestion
+//! control: lockstep must never lose one (Zenoh's default for a publisher drops under
+//! congestion). The `-express` variant also sends each message at once instead of batching
+//! it, Zenoh's documented low-latency setting.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use zenoh::qos::CongestionControl;
+use zenoh::{Session, Wait};
+
+/// The Zenoh release this build links (checked against Cargo.lock by a test): the
+/// benchmark's rows carry it.
+pub const ZENOH_VERSION: &str = "1.10.2";
+
+/// Longest single wait in this transport's loops, so that a termination request is seen
+/// promptly.
+pub const SLICE: Duration = Duration::from_millis(20);
+
+/// The file in which the world publishes its endpoint (`tcp/127.0.0.1:PORT`) for the
+/// agents: written whole (renamed into place) once its publishers and subscriber exist.
+pub fn endpoint_file(root: &Path) -> PathBuf {
+    root.join("zenoh-pubsub").join("world.endpoint")
+}
+
+/// Robot index `i`'s observation key.
+pub fn observation_key(prefix: &str, i: usize) -> String {
+    format!("swarm/{prefix}/obs/{i}")
+}
+
+/// Robot index `i`'s command key.
+pub fn command_key(prefix: &str, i: usize) -> String {
+    format!("swarm/{prefix}/cmd/{i}")
+}
+
+/// Every robot's command key, for the world's one subscriber.
+pub fn all_commands(prefix: &str) -> String {
+    format!("swarm/{prefix}/cmd/*")
+}
+
+/// A subscriber whose samples wait in Zenoh's bounded channel (when its reader falls behind,
+/// Zenoh's receive blocks, pushing back to the sender, rather than dropping).
+pub type SampleSubscriber =
+    zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
+
+/// Opens a peer session that listens on `listen` and connects to `connect`, with multicast
+/// and gossip scouting off: it talks to exactly the endpoints given.
+pub fn open(listen: &[String], connect: &[String]) -> Result<Session, String> {
+    let mut config = zenoh::Config::default();
+    let json = |v: &[String]| serde_json::to_string(v).expect("strings serialise");
+    for (key, value) in [
+        ("mode", "\"peer\"".to_string()),
+        ("listen/endpoints", json(listen)),
+        ("connect/endpoints", json(connect)),
+        ("scouting/multicast/enabled", "false".into()),
+        ("scouting/gossip/enabled", "false".into()),
+    ] {
+        config
+            .insert_json5(key, &value)
+            .map_err(|e| format!("zenoh config {key} = {value}: {e}"))?;
+    }
+    zenoh::open(config).wait().map_err(|e| {
+        format!("open the zenoh session (listen {listen:?}, connect {connect:?}): {e}")
+    })
+}
+
+/// A reliable publisher on `key` that blocks rather than drops under congestion, express
+/// (each message sent at once, not batched) when `express` is set.
+pub fn publisher(
+    session: &Session,
+    key: String,
+    express: bool,
+) -> Result<zenoh::pubsub::Publisher<'static>, String> {
+    session
+        .declare_publisher(key.clone())
+        .congestion_control(CongestionControl::Block)
+        .express(express)
+        .wait()
+        .map_err(|e| format!("declare zenoh publisher {key}: {e}"))
+}
+
+/// A subscriber on `key`.
+pub fn subscriber(session: &Session, key: String) -> Result<SampleSubscriber, String> {
+    session
+        .declare_subscriber(key.clone())
+        .wait()
+        .map_err(|e| format!("declare zenoh subscriber {key}: {e}"))
+}
+
+/// Whether a subscriber on `publisher`'s key is known to its session (a message put before
+/// that would reach no one).
+pub fn matched(publisher: &zenoh::pubsub::Publisher<'static>) -> bool {
+    publisher
+        .matching_status()
+        .wait()
+        .map(|s| s.matching())
+        .unwrap_or(false)
+}
+
+/// Waits until `publisher` has a subscriber, for at most `patience`; false when the time
+/// ran out or `stop()` said to stop first.
+pub fn await_match(
+    publisher: &zenoh::pubsub::Publisher<'static>,
+    patience: Duration,
+    stop: &dyn Fn() -> bool,
+) -> bool {
+    let deadline = Instant::now() + patience;
+    while !matched(publisher) {
+        if stop() || Instant::now() >= deadline {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    true
+}
+
+/// Puts `bytes` on `publisher`'s key.
+pub fn put(publisher: &zenoh::pubsub::Publisher<'static>, bytes: &[u8]) -> Result<(), String> {
+    publisher
+        .put(bytes)
+        .wait()
+        .map_err(|e| format!("zenoh put on {}: {e}", publisher.key_expr()))
+}
+
+/// Writes `endpoint` to [`endpoint_file`] under `root` (a temporary file renamed into place,
+/// so an agent never reads half of it).
+pub fn publish_endpoint(root: &Path, endpoint: &str) -> std::io::Result<()> {
+    let path = endpoint_file(root);
+    let dir = path.parent().expect("the endpoint file has a folder");
+    std::fs::create_dir_all(dir)?;
+    let partial = dir.join("world.endpoint.partial");
+    std::fs::write(&partial, endpoint)?;
+    std::fs::rename(&partial, &path)
+}
+
+/// Reads the world's endpoint from under `root`, looking again every few milliseconds for
+/// at most `patience` (the supervisor starts agents while the world is still setting up);
+/// `Ok(None)` when `stop()` said to stop first.
+pub fn await_endpoint(
+    root: &Path,
+    patience: Duration,
+    stop: &dyn Fn() -> bool,
+) -> Result<Option<String>, String> {
+    let path = endpoint_file(root);
+    let deadline = Instant::now() + patience;
+    loop {
+        match std::fs::read_to_string(&path) {
+            Ok(text) => return Ok(Some(text.trim().to_string())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(format!("read {}: {e}", path.display())),
+        }
+        if stop() {
+            return Ok(None);
+        }
+        if Instant::now() >= deadline {
+            return Err(format!(
+                "the world's zenoh endpoint {} did not appear within {patience:?}",
+                path.display()
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// A free TCP port on 127.0.0.1 (bound, read, released) for the world's listener.
+pub fn free_port() -> std::io::Result<u16> {
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")?
+        .local_addr()?
+        .port())
+}

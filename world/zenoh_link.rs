@@ -1,0 +1,176 @@
+//! The world's end of the control loop over Zenoh pub/sub (a peer runtime the benchmark
+//! compares iceoryx2 with): one publisher per robot's observation key, one subscriber on
+//! every robot's command key, in one peer session listening on loopback TCP.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, bail, Result};
+use swarm::transport::link::{Flow, OnCommand, WorldLink};
+use swarm::transport::namespace::Namespace;
+use swarm::transport::zenoh_pubsub as zp;
+use swarm::wire::messages::{Neighbour, ObservationHeader};
+use swarm::wire::uds::FromAgent;
+
+/// The world's session, its publishers (robot order) and its subscriber.
+pub struct ZenohLink {
+    _session: zenoh::Session,
+    publishers: Vec<zenoh::pubsub::Publisher<'static>>,
+    commands: zp::SampleSubscriber,
+    /// Samples that did not decode (or named no robot of the run), dropped.
+    refused: swarm::wire::refusals::Refusals,
+    send_buf: Vec<u8>,
+}
+
+/// How many free ports the world tries before giving up (another process may take a port
+/// between the look-up and Zenoh's bind).
+const PORT_TRIES: usize = 5;
+
+impl ZenohLink {
+    /// Opens the world's session on a free loopback port, declares its keys for `robots`
+    /// agents, and publishes its endpoint for them under the run's root.
+    pub fn bind(ns: &Namespace, robots: usize, express: bool) -> Result<Self> {
+        let mut last = String::new();
+        let mut opened = None;
+        for _ in 0..PORT_TRIES {
+            let endpoint = format!("tcp/127.0.0.1:{}", zp::free_port()?);
+            match zp::open(std::slice::from_ref(&endpoint), &[]) {
+                Ok(session) => {
+                    opened = Some((session, endpoint));
+                    break;
+                }
+                Err(e) => last = e,
+            }
+        }
+        let Some((session, endpoint)) = opened else {
+            bail!("{last}");
+        };
+        let publishers = (0..robots)
+            .map(|i| zp::publisher(&session, zp::observation_key(&ns.prefix, i), express))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| anyhow!(e))?;
+        let commands =
+            zp::subscriber(&session, zp::all_commands(&ns.prefix)).map_err(|e| anyhow!(e))?;
+        zp::publish_endpoint(&ns.root, &endpoint)
+            .map_err(|e| anyhow!("write {}: {e}", zp::endpoint_file(&ns.root).display()))?;
+        tracing::info!(%endpoint, express, "zenoh pub/sub session listening");
+        Ok(Self {
+            _session: session,
+            publishers,
+            commands,
+            refused: Default::default(),
+            send_buf: Vec::new(),
+        })
+    }
+
+    /// The next sample that decodes as an agent's datagram for a robot of the run, before
+    /// `until`; `None` when the time is up. Others are counted in `refused` and skipped.
+    fn receive(&mut self, until: Instant) -> Result<Option<FromAgent>> {
+        loop {
+            let slice = (Instant::now() + zp::SLICE).min(until);
+            let Some(sample) = self
+                .commands
+                .recv_deadline(slice)
+                .map_err(|e| anyhow!("receive from the agents over zenoh: {e}"))?
+            else {
+                if Instant::now() >= until {
+                    return Ok(None);
+                }
+                continue;
+            };
+            let bytes = sample.payload().to_bytes();
+            match swarm::wire::uds::decode_from_agent(&bytes) {
+                Ok(FromAgent::Command(i, _) | FromAgent::Hello(i))
+                    if i >= self.publishers.len() =>
+                {
+                    let robots = self.publishers.len();
+                    self.refused.record("robot index out of range", || {
+                        format!("sample for robot index {i}, the run has {robots}")
+                    });
+                }
+                Ok(message) => return Ok(Some(message)),
+                Err(e) => self.refused.record(e.kind(), || e.to_string()),
+            }
+        }
+    }
+}
+
+impl WorldLink for ZenohLink {
+    type Error = anyhow::Error;
+
+    /// Every agent has said hello (its publisher saw the world's subscriber) and the world's
+    /// publisher to it sees its subscriber: from then on no observation or command is put
+    /// before its reader is known.
+    fn wait_for_agents(&mut self, timeout: Duration, stop: &dyn Fn() -> bool) -> Result<bool> {
+        let deadline = Instant::now() + timeout;
+        let mut seen = vec![false; self.publishers.len()];
+        let mut missing = seen.len();
+        while missing > 0 {
+            if stop() {
+                return Ok(false);
+            }
+            if Instant::now() > deadline {
+                let silent: Vec<usize> = (0..seen.len()).filter(|&i| !seen[i]).collect();
+                bail!("{missing} agents did not say hello over zenoh within {timeout:?} (robot indices {silent:?})");
+            }
+            if let Some(FromAgent::Hello(i)) = self.receive(Instant::now() + zp::SLICE)? {
+                if !seen[i] {
+                    seen[i] = true;
+                    missing -= 1;
+                }
+            }
+        }
+        for (i, publisher) in self.publishers.iter().enumerate() {
+            if !zp::await_match(
+                publisher,
+                deadline.saturating_duration_since(Instant::now()),
+                stop,
+            ) {
+                if stop() {
+                    return Ok(false);
+                }
+                bail!("the world's zenoh publisher to robot index {i} found no subscriber within {timeout:?}");
+            }
+        }
+        Ok(true)
+    }
+
+    fn refused(&self) -> Option<&swarm::wire::refusals::Refusals> {
+        Some(&self.refused)
+    }
+
+    fn send_observation(
+        &mut self,
+        i: usize,
+        header: &ObservationHeader,
+        entries: &[Neighbour],
+    ) -> Result<()> {
+        swarm::wire::uds::encode_observation(&mut self.send_buf, header, entries);
+        zp::put(&self.publishers[i], &self.send_buf).map_err(|e| anyhow!(e))
+    }
+
+    fn receive_commands(
+        &mut self,
+        until: Instant,
+        stop: &dyn Fn() -> bool,
+        on_command: &mut OnCommand<'_>,
+    ) -> Result<Flow> {
+        loop {
+            match self.receive((Instant::now() + zp::SLICE).min(until))? {
+                Some(FromAgent::Command(i, command)) => {
+                    if on_command(i, &command, swarm::ops::clock::now_ns()) {
+                        return Ok(Flow::Done);
+                    }
+                }
+                Some(FromAgent::Hello(_)) => {}
+                None => {
+                    if stop() {
+                        return Ok(Flow::Terminate);
+                    }
+                    if Instant::now() >= until {
+                        return Ok(Flow::TimedOut);
+                    }
+                }
+            }
+        }
+    }
+}
