@@ -43,6 +43,9 @@ pub struct BenchOptions {
     /// Rounds of the scaling and real-time cases, each round running every case once in
     /// the same order (so an A/B or a noisy machine gives medians of the same minutes).
     pub repeat: u32,
+    /// The transports asked for that this build cannot measure, each with why and how to
+    /// enable it (printed under the tables).
+    pub unavailable: Vec<String>,
 }
 
 /// One measured case.
@@ -102,6 +105,9 @@ pub struct BenchRow {
     pub(crate) machine: Machine,
     /// Which round of `--repeat` the row belongs to (0 for the first or only one).
     pub(crate) repeat: u32,
+    /// The peer runtime, its version and setting (empty for the project's own transports).
+    #[serde(flatten)]
+    pub(crate) peer: crate::bench_peers::PeerIdentity,
 }
 
 impl BenchRow {
@@ -203,6 +209,7 @@ fn publish(opts: &BenchOptions, machine: &Machine, rows: &mut [BenchRow]) -> Res
     bench_output::plots(&opts.out, rows)?;
     bench_output::print_table(rows, machine);
     crate::bench_medians::print(rows);
+    crate::bench_peers::print(rows, &opts.unavailable);
     Ok(())
 }
 
@@ -233,8 +240,13 @@ fn scaling_round(
                 _ => (local.clone(), config.clone()),
             };
             for &wait in &opts.waits {
-                if wait != WaitMode::Event && transport == BenchTransport::Zenoh {
-                    continue; // the far host's agents block; spinning is a one-host case
+                if wait != WaitMode::Event
+                    && (transport == BenchTransport::Zenoh
+                        || crate::bench_peers::is_peer(transport))
+                {
+                    // The far host's agents block; the peers are measured as their users
+                    // run them, blocking in their own receive.
+                    continue;
                 }
                 if wait != WaitMode::Event && n + 1 > machine.cores {
                     eprintln!(
@@ -261,6 +273,9 @@ fn scaling_round(
                 )?);
             }
             for &rate in &opts.rates {
+                if crate::bench_peers::is_peer(transport) {
+                    continue; // the peer table compares lockstep
+                }
                 let label = name(transport, WaitMode::Event);
                 if let Some(reached) = crate::bench_overload::too_slow_for(rows, transport, n, rate)
                 {
@@ -375,5 +390,6 @@ pub(crate) fn case(
         tick_cdf: cdf,
         machine: machine.clone(),
         repeat: 0,
+        peer: crate::bench_peers::PeerIdentity::of(transport),
     })
 }

@@ -75,6 +75,7 @@ pub fn case(n: usize, ticks: u64, namespace: &Namespace, machine: &Machine) -> R
         tick_cdf: Vec::new(),
         machine: machine.clone(),
         repeat: 0,
+        peer: Default::default(),
     })
 }
 

@@ -31,6 +31,20 @@ pub enum BenchTransport {
     Uds,
     /// Two hosts: iceoryx2 on each, Zenoh (loopback TCP) between the bridges.
     Zenoh,
+    /// Peer runtime: Zenoh pub/sub between the world and each agent directly, Zenoh's
+    /// defaults (needs the `zenoh` feature).
+    #[value(name = "zenoh-pubsub")]
+    #[serde(rename = "zenoh-pubsub")]
+    ZenohPubsub,
+    /// Peer runtime: Zenoh pub/sub with express messages (no batching), Zenoh's documented
+    /// low-latency setting (needs the `zenoh` feature).
+    #[value(name = "zenoh-pubsub-express")]
+    #[serde(rename = "zenoh-pubsub-express")]
+    ZenohPubsubExpress,
+    /// Peer runtime: dora-rs Rust nodes under `dora run` (not built: the bench says why).
+    Dora,
+    /// Peer runtime: Cyclone DDS, reliable, keyed topics (not built: the bench says why).
+    Dds,
 }
 
 impl BenchTransport {
@@ -41,6 +55,10 @@ impl BenchTransport {
             Self::Iceoryx2 | Self::Limit => Transport::Iceoryx2,
             // The bridges speak the event path.
             Self::Iceoryx2Events | Self::Zenoh => Transport::Iceoryx2Events,
+            Self::ZenohPubsub => Transport::ZenohPubsub,
+            Self::ZenohPubsubExpress => Transport::ZenohPubsubExpress,
+            // Never run: `bench_peers::available` leaves them out, saying why.
+            Self::Dora | Self::Dds => Transport::Iceoryx2,
         }
     }
 
@@ -52,6 +70,10 @@ impl BenchTransport {
             Self::Iceoryx2Events => "iceoryx2-events",
             Self::Uds => "uds",
             Self::Zenoh => "zenoh",
+            Self::ZenohPubsub => "zenoh-pubsub",
+            Self::ZenohPubsubExpress => "zenoh-pubsub-express",
+            Self::Dora => "dora",
+            Self::Dds => "dds",
         }
     }
 }

@@ -26,7 +26,7 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
     for s in stats {
         header += &format!(",jitter_us_{s}");
     }
-    header += ",world_priority,repeat";
+    header += ",world_priority,repeat,peer,peer_version,setting";
     writeln!(out, "{header}")?;
     for r in rows {
         let mut line = format!(
@@ -65,7 +65,10 @@ pub fn write_csv(path: &Path, rows: &[BenchRow]) -> Result<()> {
         for s in stats {
             line += &format!(",{:.3}", q(&r.jitter_us, s));
         }
-        line += &format!(",{},{}", r.world_priority, r.repeat);
+        line += &format!(
+            ",{},{},{},{},{}",
+            r.world_priority, r.repeat, r.peer.peer, r.peer.peer_version, r.peer.setting
+        );
         writeln!(out, "{line}")?;
     }
     out.flush()?;

@@ -190,14 +190,17 @@ pub struct BenchArgs {
     /// Run the scaling and real-time cases this many times, round after round (each
     /// round every case once, in the same order), and print their medians: what an A/B on
     /// a noisy machine needs. The payload sweep, Python and recording rows run once.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=50))]
-    pub repeat: u32,
+    /// Default: 1, or 3 when a peer runtime (`zenoh-pubsub`, `dora`, `dds`) is asked for.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub repeat: Option<u32>,
     /// Lockstep ticks per case.
     #[arg(long, default_value_t = 2000)]
     pub ticks: u64,
     /// Transports, comma-separated (`limit`: the machine's floor, see the `floor` binary;
     /// `iceoryx2-events`: the per-agent event wake path; `zenoh`: every robot on a second
-    /// host, over loopback TCP, needs the `zenoh` feature).
+    /// host, over loopback TCP, needs the `zenoh` feature; the peer runtimes
+    /// `zenoh-pubsub`, `zenoh-pubsub-express`, `dora`, `dds`: the same workload over what a
+    /// user would pick instead of iceoryx2, see docs/guides/benchmark-peers.md).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![BenchTransport::Limit, BenchTransport::Iceoryx2, BenchTransport::Uds])]
     pub transport: Vec<BenchTransport>,
     /// Wait modes, comma-separated (spin runs only where every process has a core).

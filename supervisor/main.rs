@@ -15,6 +15,7 @@ mod bench_medians;
 mod bench_output;
 mod bench_overload;
 mod bench_payload;
+mod bench_peers;
 mod bench_python;
 mod bench_record;
 mod bench_stop;
@@ -353,10 +354,20 @@ fn bench_command(args: BenchArgs) -> ExitCode {
     if let Err(code) = world_args::priority_allowed(args.world_priority) {
         return code;
     }
+    let peers = args.transport.iter().any(|&t| bench_peers::is_peer(t));
+    let (transports, unavailable) = bench_peers::available(&args.transport);
+    for note in &unavailable {
+        eprintln!("not measured: {note}");
+    }
+    if transports.is_empty() {
+        eprintln!("error: none of the transports asked for can be measured by this build");
+        return ExitCode::from(2);
+    }
     let opts = bench::BenchOptions {
         agents: args.agents,
         ticks: args.ticks,
-        transports: args.transport,
+        transports,
+        unavailable,
         waits: args.wait,
         out: args
             .out
@@ -380,7 +391,9 @@ fn bench_command(args: BenchArgs) -> ExitCode {
             .contains(&cli::BenchAgent::Python)
             .then_some(args.python_dir),
         world_priority: args.world_priority,
-        repeat: args.repeat,
+        repeat: args
+            .repeat
+            .unwrap_or(if peers { bench_peers::PEER_ROUNDS } else { 1 }),
     };
     let _out = match take_out(&opts.out) {
         Ok(lock) => lock,

@@ -50,8 +50,8 @@ impl ZenohLink {
             .map_err(|e| anyhow!(e))?;
         let commands =
             zp::subscriber(&session, zp::all_commands(&ns.prefix)).map_err(|e| anyhow!(e))?;
-        zp::publish_endpoint(&ns.root, &endpoint)
-            .map_err(|e| anyhow!("write {}: {e}", zp::endpoint_file(&ns.root).display()))?;
+        zp::publish_endpoint(ns, &endpoint)
+            .map_err(|e| anyhow!("write {}: {e}", zp::endpoint_file(ns).display()))?;
         tracing::info!(%endpoint, express, "zenoh pub/sub session listening");
         Ok(Self {
             _session: session,

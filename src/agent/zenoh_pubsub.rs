@@ -42,7 +42,7 @@ impl ZenohAgent {
         };
         let stop = crate::ops::signals::stop_requested;
         let Some(endpoint) =
-            zp::await_endpoint(&ns.root, patience, &stop).map_err(failed("zenoh endpoint"))?
+            zp::await_endpoint(ns, patience, &stop).map_err(failed("zenoh endpoint"))?
         else {
             return Ok(None);
         };

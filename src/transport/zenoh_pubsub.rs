@@ -4,8 +4,8 @@
 //! runtimes and nothing else.
 //!
 //! One peer session per process, explicit loopback TCP endpoints and no scouting: the world
-//! listens on a free port of 127.0.0.1 and writes its endpoint to a file under the run's
-//! root ([`endpoint_file`]); each agent connects to that endpoint only. Robot K's
+//! listens on a free port of 127.0.0.1 and writes its endpoint to a file in the run's root
+//! ([`endpoint_file`]); each agent connects to that endpoint only. Robot K's
 //! observations go out on `swarm/<prefix>/obs/K` and its commands come back on
 //! `swarm/<prefix>/cmd/K` (one key per robot), framed as the Unix-socket transport's
 //! datagrams ([`crate::wire::uds`]). Every message is sent reliably with blocking congestion
@@ -13,11 +13,13 @@
 //! congestion). The `-express` variant also sends each message at once instead of batching
 //! it, Zenoh's documented low-latency setting.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
+
+use crate::transport::namespace::Namespace;
 
 /// The Zenoh release this build links (checked against Cargo.lock by a test): the
 /// benchmark's rows carry it.
@@ -29,8 +31,10 @@ pub const SLICE: Duration = Duration::from_millis(20);
 
 /// The file in which the world publishes its endpoint (`tcp/127.0.0.1:PORT`) for the
 /// agents: written whole (renamed into place) once its publishers and subscriber exist.
-pub fn endpoint_file(root: &Path) -> PathBuf {
-    root.join("zenoh-pubsub").join("world.endpoint")
+/// Directly in the run's root and named with its prefix, so that it is one of the
+/// namespace's own files (removed with them, by the run and by `supervisor clean`).
+pub fn endpoint_file(ns: &Namespace) -> PathBuf {
+    ns.root.join(format!("{}zenoh-pubsub.endpoint", ns.prefix))
 }
 
 /// Robot index `i`'s observation key.
@@ -132,26 +136,27 @@ pub fn put(publisher: &zenoh::pubsub::Publisher<'static>, bytes: &[u8]) -> Resul
         .map_err(|e| format!("zenoh put on {}: {e}", publisher.key_expr()))
 }
 
-/// Writes `endpoint` to [`endpoint_file`] under `root` (a temporary file renamed into place,
+/// Writes `endpoint` to the namespace's [`endpoint_file`] (a temporary file renamed into place,
 /// so an agent never reads half of it).
-pub fn publish_endpoint(root: &Path, endpoint: &str) -> std::io::Result<()> {
-    let path = endpoint_file(root);
-    let dir = path.parent().expect("the endpoint file has a folder");
-    std::fs::create_dir_all(dir)?;
-    let partial = dir.join("world.endpoint.partial");
+pub fn publish_endpoint(ns: &Namespace, endpoint: &str) -> std::io::Result<()> {
+    let path = endpoint_file(ns);
+    std::fs::create_dir_all(&ns.root)?;
+    let partial = ns
+        .root
+        .join(format!("{}zenoh-pubsub.endpoint.partial", ns.prefix));
     std::fs::write(&partial, endpoint)?;
     std::fs::rename(&partial, &path)
 }
 
-/// Reads the world's endpoint from under `root`, looking again every few milliseconds for
+/// Reads the world's endpoint from the namespace's [`endpoint_file`], looking again every few milliseconds for
 /// at most `patience` (the supervisor starts agents while the world is still setting up);
 /// `Ok(None)` when `stop()` said to stop first.
 pub fn await_endpoint(
-    root: &Path,
+    ns: &Namespace,
     patience: Duration,
     stop: &dyn Fn() -> bool,
 ) -> Result<Option<String>, String> {
-    let path = endpoint_file(root);
+    let path = endpoint_file(ns);
     let deadline = Instant::now() + patience;
     loop {
         match std::fs::read_to_string(&path) {
@@ -177,4 +182,16 @@ pub fn free_port() -> std::io::Result<u16> {
     Ok(std::net::TcpListener::bind("127.0.0.1:0")?
         .local_addr()?
         .port())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The version the benchmark's rows name is the one Cargo.lock builds.
+    #[test]
+    fn the_named_zenoh_version_is_the_locked_one() {
+        let lock = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.lock"))
+            .expect("Cargo.lock");
+        let entry = format!("name = \"zenoh\"\nversion = \"{}\"", super::ZENOH_VERSION);
+        assert!(lock.contains(&entry), "Cargo.lock has no {entry:?}");
+    }
 }
