@@ -331,6 +331,6 @@ fn bench_repeat_runs_rounds_with_their_own_floor_and_prints_medians() {
         .lines()
         .next()
         .unwrap()
-        .ends_with(",world_priority,repeat"));
+        .ends_with(",world_priority,repeat,peer,peer_version,setting"));
     sb.assert_clean();
 }

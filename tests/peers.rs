@@ -94,3 +94,106 @@ fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting(
     }
     reference.assert_clean();
 }
+
+/// `supervisor bench --transport dora,zenoh-pubsub,dds`: the peers this build lacks are
+/// named with how to enable them, Zenoh is measured in three rounds (the peer table's
+/// default) with its peer, version and setting in bench.json and bench.csv, and the peer
+/// table gives iceoryx2's ratio to it.
+#[test]
+fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
+    let mut sb = Sandbox::new("peers-bench");
+    let out = sb.out.to_str().unwrap().to_string();
+    let done = sb.run(&[
+        "bench",
+        "--transport",
+        "limit,iceoryx2,dora,zenoh-pubsub,dds",
+        "--agents",
+        "2",
+        "--ticks",
+        "20",
+        "--wait",
+        "event",
+        "--no-realtime",
+        "--no-payload",
+        "--out",
+        &out,
+    ]);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    for (peer, how) in [
+        ("dora", "dora-rs-cli"),
+        ("dds", "apt-get install cyclonedds-dev"),
+    ] {
+        let line = format!("not measured: {peer}: not built");
+        assert!(
+            done.stderr.contains(&line) && done.stdout.contains(&line) && done.stderr.contains(how),
+            "{peer} named with {how:?}:\n{}\n{}",
+            done.stdout,
+            done.stderr
+        );
+    }
+    let text = std::fs::read_to_string(sb.out.join("bench.json")).unwrap();
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    let zenoh: Vec<&serde_json::Value> = rows
+        .iter()
+        .filter(|r| r["transport"] == "zenoh-pubsub" && r["recorded"] == false)
+        .collect();
+    assert_eq!(zenoh.len(), 3, "three rounds by default: {rows:?}");
+    for (round, r) in zenoh.iter().enumerate() {
+        assert_eq!(r["repeat"], round as u64);
+        assert_eq!(r["peer"], "zenoh");
+        assert_eq!(
+            r["peer_version"],
+            swarm::transport::zenoh_pubsub::ZENOH_VERSION
+        );
+        assert_eq!(r["setting"], "defaults");
+        assert_eq!(r["ticks"], 20, "{r}");
+    }
+    let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
+    let zenoh_line = csv
+        .lines()
+        .find(|l| l.starts_with("zenoh-pubsub,"))
+        .expect("a zenoh-pubsub line");
+    assert!(
+        zenoh_line.ends_with(&format!(
+            ",zenoh,{},defaults",
+            swarm::transport::zenoh_pubsub::ZENOH_VERSION
+        )),
+        "{zenoh_line}"
+    );
+    let table = done
+        .stdout
+        .split("peer runtimes")
+        .nth(1)
+        .expect("the peer table");
+    let peer_row = table
+        .lines()
+        .find(|l| l.starts_with("zenoh-pubsub "))
+        .expect("a zenoh-pubsub row in the peer table");
+    let ratio: f64 = peer_row
+        .split_whitespace()
+        .nth(7)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("iceoryx2's ratio in {peer_row:?}"));
+    assert!(ratio > 0.0, "{peer_row}");
+    sb.assert_clean();
+}
+
+/// A bench of peers none of which this build has exits 2 naming each, and runs nothing.
+#[test]
+fn bench_of_only_missing_peers_is_refused_naming_each() {
+    let mut sb = Sandbox::new("peers-missing");
+    let out = sb.out.to_str().unwrap().to_string();
+    let done = sb.run(&["bench", "--transport", "dora,dds", "--out", &out]);
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    assert!(
+        done.stderr.contains("not measured: dora: "),
+        "{}",
+        done.stderr
+    );
+    assert!(
+        done.stderr.contains("not measured: dds: "),
+        "{}",
+        done.stderr
+    );
+    assert!(!sb.out.join("bench.json").exists());
+}
