@@ -3,10 +3,8 @@
 //! over Zenoh pub/sub, with Zenoh's defaults and with express messages, and leaves nothing
 //! of the run behind.
 //!
-//! Built only with the `zenoh` feature (the peer transports are kept out of the default
-//! build).
-
-#![cfg(feature = "zenoh")]
+//! The Zenoh tests are built only with the `zenoh` feature (the peer transports are kept out
+//! of the default build); a build without it refuses them, naming the feature.
 
 mod common;
 
@@ -54,6 +52,7 @@ offset = [-0.4, 0.4]
 
 /// Runs the ring over `transport`; returns its sandbox once the run has ended on its tick
 /// limit with every agent exiting 0 and nothing refused.
+#[cfg(feature = "zenoh")]
 fn run_over(transport: &str) -> Sandbox {
     let config = ConfigCopy::write("ring4.toml", RING4);
     let mut sb = Sandbox::new(&format!("peers-{transport}"));
@@ -76,6 +75,7 @@ fn run_over(transport: &str) -> Sandbox {
     sb
 }
 
+#[cfg(feature = "zenoh")]
 #[test]
 fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
     let reference = run_over("iceoryx2");
@@ -99,6 +99,7 @@ fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting(
 /// named with how to enable them, Zenoh is measured in three rounds (the peer table's
 /// default) with its peer, version and setting in bench.json and bench.csv, and the peer
 /// table gives iceoryx2's ratio to it.
+#[cfg(feature = "zenoh")]
 #[test]
 fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
     let mut sb = Sandbox::new("peers-bench");
@@ -196,4 +197,37 @@ fn bench_of_only_missing_peers_is_refused_naming_each() {
         done.stderr
     );
     assert!(!sb.out.join("bench.json").exists());
+}
+
+/// Without the `zenoh` feature, a run or a bench over Zenoh pub/sub is refused (exit 2)
+/// naming the feature, before anything starts. Built with the feature, it is listed as
+/// ignored, naming the command that runs it.
+#[test]
+#[cfg_attr(
+    feature = "zenoh",
+    ignore = "for a build without the zenoh feature: cargo test --release --test peers"
+)]
+fn a_build_without_zenoh_refuses_its_peer_naming_the_feature() {
+    let config = ConfigCopy::write("ring4.toml", RING4);
+    let mut sb = Sandbox::new("peers-nofeature");
+    let done = sb.run(&["run", config.arg(), "--transport", "zenoh-pubsub"]);
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    assert!(done.stderr.contains("--features zenoh"), "{}", done.stderr);
+    assert!(!sb.out.join("trajectory.csv").exists());
+    let out = sb.out.join("bench");
+    let done = sb.run(&[
+        "bench",
+        "--transport",
+        "zenoh-pubsub",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    assert!(
+        done.stderr.contains("not measured: zenoh-pubsub: ")
+            && done.stderr.contains("--features zenoh"),
+        "{}",
+        done.stderr
+    );
+    sb.assert_clean();
 }
