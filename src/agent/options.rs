@@ -23,7 +23,8 @@ pub const ENV_PARAMS: &str = "SWARM_PARAMS";
 pub const ENV_IOX_PREFIX: &str = "SWARM_IOX_PREFIX";
 /// The run's iceoryx2 root directory.
 pub const ENV_IOX_ROOT: &str = "SWARM_IOX_ROOT";
-/// The control loop's transport: `iceoryx2`, `iceoryx2-events` or `uds`.
+/// The control loop's transport: `iceoryx2`, `iceoryx2-events`, `uds`, or (built with the
+/// `zenoh` feature) `zenoh-pubsub` or `zenoh-pubsub-express`.
 pub const ENV_TRANSPORT: &str = "SWARM_TRANSPORT";
 /// How to wait for observations: `event`, `spin` or `adaptive`.
 pub const ENV_WAIT: &str = "SWARM_WAIT";
