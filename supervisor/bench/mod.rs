@@ -9,6 +9,7 @@ pub mod medians;
 pub mod output;
 pub mod overload;
 pub mod payload;
+pub mod peers;
 pub mod plan;
 pub mod python;
 pub mod record;
@@ -51,6 +52,9 @@ pub struct BenchOptions {
     /// Rounds of the scaling and real-time cases, each round running every case once in
     /// the same order (so an A/B or a noisy machine gives medians of the same minutes).
     pub repeat: u32,
+    /// The transports asked for that this build cannot measure, each with why and how to
+    /// enable it (printed under the tables).
+    pub unavailable: Vec<String>,
 }
 
 /// One measured case.
@@ -110,6 +114,9 @@ pub struct BenchRow {
     pub(crate) machine: Machine,
     /// Which round of `--repeat` the row belongs to (0 for the first or only one).
     pub(crate) repeat: u32,
+    /// The peer runtime, its version and setting (empty for the project's own transports).
+    #[serde(flatten)]
+    pub(crate) peer: crate::bench::peers::PeerIdentity,
 }
 
 impl BenchRow {

@@ -75,6 +75,7 @@ fn publish(opts: &BenchOptions, machine: &Machine, rows: &mut [BenchRow]) -> Res
     output::plots(&opts.out, rows)?;
     output::print_table(rows, machine);
     crate::bench::medians::print(rows);
+    crate::bench::peers::print(rows, &opts.unavailable);
     Ok(())
 }
 
@@ -105,8 +106,13 @@ fn scaling_round(
                 _ => (local.clone(), config.clone()),
             };
             for &wait in &opts.waits {
-                if wait != WaitMode::Event && transport == BenchTransport::Zenoh {
-                    continue; // the far host's agents block; spinning is a one-host case
+                if wait != WaitMode::Event
+                    && (transport == BenchTransport::Zenoh
+                        || crate::bench::peers::is_peer(transport))
+                {
+                    // The far host's agents block; the peers are measured as their users
+                    // run them, blocking in their own receive.
+                    continue;
                 }
                 if wait != WaitMode::Event && n + 1 > machine.cores {
                     eprintln!(
@@ -133,6 +139,9 @@ fn scaling_round(
                 )?);
             }
             for &rate in &opts.rates {
+                if crate::bench::peers::is_peer(transport) {
+                    continue; // the peer table compares lockstep
+                }
                 let label = name(transport, WaitMode::Event);
                 if let Some(reached) =
                     crate::bench::overload::too_slow_for(rows, transport, n, rate)

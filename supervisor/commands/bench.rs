@@ -3,7 +3,7 @@
 
 use std::process::ExitCode;
 
-use crate::bench::{plan, BenchOptions};
+use crate::bench::{peers, plan, BenchOptions};
 use crate::cli::{self, BenchArgs};
 use crate::output::{failure, namespace, outdir, take_out};
 use crate::run::world_args;
@@ -13,10 +13,20 @@ pub fn command(args: BenchArgs) -> ExitCode {
     if let Err(code) = world_args::priority_allowed(args.world_priority) {
         return code;
     }
+    let peers = args.transport.iter().any(|&t| peers::is_peer(t));
+    let (transports, unavailable) = peers::available(&args.transport);
+    for note in &unavailable {
+        eprintln!("not measured: {note}");
+    }
+    if transports.is_empty() {
+        eprintln!("error: none of the transports asked for can be measured by this build");
+        return ExitCode::from(2);
+    }
     let opts = BenchOptions {
         agents: args.agents,
         ticks: args.ticks,
-        transports: args.transport,
+        transports,
+        unavailable,
         waits: args.wait,
         out: args
             .out
@@ -40,7 +50,9 @@ pub fn command(args: BenchArgs) -> ExitCode {
             .contains(&cli::BenchAgent::Python)
             .then_some(args.python_dir),
         world_priority: args.world_priority,
-        repeat: args.repeat,
+        repeat: args
+            .repeat
+            .unwrap_or(if peers { peers::PEER_ROUNDS } else { 1 }),
     };
     let _out = match take_out(&opts.out) {
         Ok(lock) => lock,

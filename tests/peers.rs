@@ -1,0 +1,233 @@
+//! The peer runtimes the benchmark compares iceoryx2 with carry exactly the same lockstep
+//! work: a 4-robot formation for 200 ticks gives iceoryx2's trajectory.csv byte for byte
+//! over Zenoh pub/sub, with Zenoh's defaults and with express messages, and leaves nothing
+//! of the run behind.
+//!
+//! The Zenoh tests are built only with the `zenoh` feature (the peer transports are kept out
+//! of the default build); a build without it refuses them, naming the feature.
+
+mod common;
+
+use common::{ConfigCopy, Sandbox};
+
+/// Four robots in a ring formation that does not converge within 200 ticks: every tick
+/// carries real work, and the run ends on its tick limit (exit 1, "timeout").
+const RING4: &str = "version = 1
+description = \"four robots, 200 ticks\"
+[run]
+dt = 0.001
+max_ticks = 200
+[repulsive]
+k_r = 1e-6
+d = 0.01
+[convergence]
+tolerance = 1e-300
+speed_tolerance = 1e-300
+hold_time = 1.0
+[formation]
+robot_radius = 0.01
+gain = 1.0
+[[formation.robots]]
+id = 1
+start = [0.8, 0.0]
+[[formation.robots]]
+id = 2
+start = [0.0, 0.8]
+[[formation.robots]]
+id = 3
+start = [-0.8, 0.0]
+[[formation.robots]]
+id = 4
+start = [0.0, -0.8]
+[[formation.edges]]
+robots = [1, 2]
+offset = [0.4, -0.4]
+[[formation.edges]]
+robots = [2, 3]
+offset = [0.4, 0.4]
+[[formation.edges]]
+robots = [3, 4]
+offset = [-0.4, 0.4]
+";
+
+/// Runs the ring over `transport`; returns its sandbox once the run has ended on its tick
+/// limit with every agent exiting 0 and nothing refused.
+#[cfg(feature = "zenoh")]
+fn run_over(transport: &str) -> Sandbox {
+    let config = ConfigCopy::write("ring4.toml", RING4);
+    let mut sb = Sandbox::new(&format!("peers-{transport}"));
+    let done = sb.run(&["run", config.arg(), "--no-record", "--transport", transport]);
+    assert_eq!(
+        done.code, 1,
+        "{transport}: {}\n{}",
+        done.stdout, done.stderr
+    );
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "timeout", "{report:#}");
+    assert_eq!(
+        report["transport"],
+        format!("{transport}, event wait"),
+        "{report:#}"
+    );
+    for agent in report["agents"].as_array().unwrap() {
+        assert_eq!(agent["exit"], "exit status: 0", "{transport}: {agent}");
+    }
+    sb
+}
+
+#[cfg(feature = "zenoh")]
+#[test]
+fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
+    let reference = run_over("iceoryx2");
+    let theirs = std::fs::read(reference.out.join("trajectory.csv")).unwrap();
+    assert_eq!(common::trajectory(&reference.out).len(), 4 * 200);
+    for transport in ["zenoh-pubsub", "zenoh-pubsub-express"] {
+        let sb = run_over(transport);
+        let ours = std::fs::read(sb.out.join("trajectory.csv")).unwrap();
+        assert!(
+            ours == theirs,
+            "{transport}'s trajectory differs from iceoryx2's ({} bytes against {})",
+            ours.len(),
+            theirs.len()
+        );
+        sb.assert_clean();
+    }
+    reference.assert_clean();
+}
+
+/// `supervisor bench --transport dora,zenoh-pubsub,dds`: the peers this build lacks are
+/// named with how to enable them, Zenoh is measured in three rounds (the peer table's
+/// default) with its peer, version and setting in bench.json and bench.csv, and the peer
+/// table gives iceoryx2's ratio to it.
+#[cfg(feature = "zenoh")]
+#[test]
+fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
+    let mut sb = Sandbox::new("peers-bench");
+    let out = sb.out.to_str().unwrap().to_string();
+    let done = sb.run(&[
+        "bench",
+        "--transport",
+        "limit,iceoryx2,dora,zenoh-pubsub,dds",
+        "--agents",
+        "2",
+        "--ticks",
+        "20",
+        "--wait",
+        "event",
+        "--no-realtime",
+        "--no-payload",
+        "--out",
+        &out,
+    ]);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    for (peer, how) in [
+        ("dora", "dora-rs-cli"),
+        ("dds", "apt-get install cyclonedds-dev"),
+    ] {
+        let line = format!("not measured: {peer}: not built");
+        assert!(
+            done.stderr.contains(&line) && done.stdout.contains(&line) && done.stderr.contains(how),
+            "{peer} named with {how:?}:\n{}\n{}",
+            done.stdout,
+            done.stderr
+        );
+    }
+    let text = std::fs::read_to_string(sb.out.join("bench.json")).unwrap();
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    let zenoh: Vec<&serde_json::Value> = rows
+        .iter()
+        .filter(|r| r["transport"] == "zenoh-pubsub" && r["recorded"] == false)
+        .collect();
+    assert_eq!(zenoh.len(), 3, "three rounds by default: {rows:?}");
+    for (round, r) in zenoh.iter().enumerate() {
+        assert_eq!(r["repeat"], round as u64);
+        assert_eq!(r["peer"], "zenoh");
+        assert_eq!(
+            r["peer_version"],
+            swarm::transport::zenoh_pubsub::ZENOH_VERSION
+        );
+        assert_eq!(r["setting"], "defaults");
+        assert_eq!(r["ticks"], 20, "{r}");
+    }
+    let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
+    let zenoh_line = csv
+        .lines()
+        .find(|l| l.starts_with("zenoh-pubsub,"))
+        .expect("a zenoh-pubsub line");
+    assert!(
+        zenoh_line.ends_with(&format!(
+            ",zenoh,{},defaults",
+            swarm::transport::zenoh_pubsub::ZENOH_VERSION
+        )),
+        "{zenoh_line}"
+    );
+    let table = done
+        .stdout
+        .split("peer runtimes")
+        .nth(1)
+        .expect("the peer table");
+    let peer_row = table
+        .lines()
+        .find(|l| l.starts_with("zenoh-pubsub "))
+        .expect("a zenoh-pubsub row in the peer table");
+    let ratio: f64 = peer_row
+        .split_whitespace()
+        .nth(7)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("iceoryx2's ratio in {peer_row:?}"));
+    assert!(ratio > 0.0, "{peer_row}");
+    sb.assert_clean();
+}
+
+/// A bench of peers none of which this build has exits 2 naming each, and runs nothing.
+#[test]
+fn bench_of_only_missing_peers_is_refused_naming_each() {
+    let mut sb = Sandbox::new("peers-missing");
+    let out = sb.out.to_str().unwrap().to_string();
+    let done = sb.run(&["bench", "--transport", "dora,dds", "--out", &out]);
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    assert!(
+        done.stderr.contains("not measured: dora: "),
+        "{}",
+        done.stderr
+    );
+    assert!(
+        done.stderr.contains("not measured: dds: "),
+        "{}",
+        done.stderr
+    );
+    assert!(!sb.out.join("bench.json").exists());
+}
+
+/// Without the `zenoh` feature, a run or a bench over Zenoh pub/sub is refused (exit 2)
+/// naming the feature, before anything starts. Built with the feature, it is listed as
+/// ignored, naming the command that runs it.
+#[test]
+#[cfg_attr(
+    feature = "zenoh",
+    ignore = "for a build without the zenoh feature: cargo test --release --test peers"
+)]
+fn a_build_without_zenoh_refuses_its_peer_naming_the_feature() {
+    let config = ConfigCopy::write("ring4.toml", RING4);
+    let mut sb = Sandbox::new("peers-nofeature");
+    let done = sb.run(&["run", config.arg(), "--transport", "zenoh-pubsub"]);
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    assert!(done.stderr.contains("--features zenoh"), "{}", done.stderr);
+    assert!(!sb.out.join("trajectory.csv").exists());
+    let out = sb.out.join("bench");
+    let done = sb.run(&[
+        "bench",
+        "--transport",
+        "zenoh-pubsub",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    assert!(
+        done.stderr.contains("not measured: zenoh-pubsub: ")
+            && done.stderr.contains("--features zenoh"),
+        "{}",
+        done.stderr
+    );
+    sb.assert_clean();
+}
