@@ -93,6 +93,10 @@ pub struct RunArgs {
     /// 127.0.0.1:8765: loopback only unless an address is given).
     #[arg(long, num_args = 0..=1, default_missing_value = swarm::run::live::DEFAULT_ADDR, value_name = "ADDR")]
     pub live: Option<String>,
+    /// After the verdict, keep the live view up until its clients leave, at most SECONDS
+    /// (default 60); then it closes their connections (status 1000, the verdict as reason).
+    #[arg(long, requires = "live", value_name = "SECONDS", value_parser = crate::flag_values::parse_linger)]
+    pub live_linger: Option<std::time::Duration>,
     /// Lockstep: run at most PACE times real time, so a person can watch (e.g. 1).
     #[arg(long, conflicts_with = "rate")]
     pub pace: Option<f64>,
@@ -138,8 +142,19 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Do not write run.mcap.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "live")]
     pub no_record: bool,
+    /// Serve the simulation live over the Foxglove WebSocket protocol on ADDR (default
+    /// 127.0.0.1:8765), as `run --live` does.
+    #[arg(long, num_args = 0..=1, default_missing_value = swarm::run::live::DEFAULT_ADDR, value_name = "ADDR")]
+    pub live: Option<String>,
+    /// After the verdict, keep the live view up until its clients leave, at most SECONDS
+    /// (default 60).
+    #[arg(long, requires = "live", value_name = "SECONDS", value_parser = crate::flag_values::parse_linger)]
+    pub live_linger: Option<std::time::Duration>,
+    /// Simulate at most PACE times real time, so a person can watch (e.g. 1).
+    #[arg(long)]
+    pub pace: Option<f64>,
 }
 
 /// Many in-process runs over starts drawn from W and a range of gains: the measured

@@ -26,6 +26,15 @@ pub fn parse_seconds(text: &str) -> Result<Duration, String> {
         .ok_or_else(|| format!("{text:?} is not a number of seconds above 0"))
 }
 
+/// Parses a number of seconds of at least 0, such as `--live-linger 0`.
+pub fn parse_linger(text: &str) -> Result<Duration, String> {
+    text.parse::<f64>()
+        .ok()
+        .filter(|s| *s >= 0.0)
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+        .ok_or_else(|| format!("{text:?} is not a number of seconds of at least 0"))
+}
+
 /// Parses `ID:US` for `--agent-delay`.
 pub fn parse_delay(text: &str) -> Result<(u32, u64), String> {
     let (id, us) = text

@@ -27,6 +27,7 @@ mod children;
 mod clean;
 mod cli;
 mod flag_values;
+mod live_view;
 mod out_lock;
 mod outdir;
 mod progress;
@@ -227,7 +228,7 @@ fn run_command(scn: Scenario, args: RunArgs) -> ExitCode {
         agent_delays: args.agent_delay,
         bad_agents: args.bad_agent,
         record: !args.no_record,
-        live: args.live,
+        live: live_view::options(args.live, args.live_linger),
         pace: args.pace,
         world_priority: args.control.world_priority,
         stall,
@@ -283,9 +284,25 @@ fn simulate_command(scn: Scenario, args: SimulateArgs) -> ExitCode {
         Ok(lock) => lock,
         Err(code) => return code,
     };
+    let period = match args.pace {
+        Some(pace) => match std::time::Duration::try_from_secs_f64(scn.dt / pace) {
+            Ok(period) if pace > 0.0 => Some(period),
+            _ => {
+                eprintln!("error: --pace {pace}: expected a number above 0");
+                return ExitCode::from(2);
+            }
+        },
+        None => None,
+    };
     check::print(&scn);
+    let live = live_view::options(args.live, args.live_linger);
+    let how = simulate::Simulation {
+        record: !args.no_record,
+        live: live.as_ref(),
+        period,
+    };
     finished(
-        simulate::simulate(&scn, &args.config, &out, !args.no_record).map(|(report, _)| report),
+        simulate::simulate(&scn, &args.config, &out, &how).map(|(report, _)| report),
         &out,
     )
 }

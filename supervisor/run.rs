@@ -23,7 +23,7 @@ use crate::supervision::Supervision;
 use crate::world_progress::WorldProgress;
 use crate::world_stall::{StallCheck, StallWatch};
 use std::sync::Arc;
-use swarm::run::live::LiveServer;
+use swarm::run::live::{LiveLog, LiveServer};
 
 /// What `run` returns besides the report: the processes' cost and the spawn time.
 pub struct RunCost {
@@ -114,12 +114,8 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     // error of their own, not a reason to lose the run.
     let report = followed.recorder.finish(followed.outcome, facts)?;
     cleanup.context("remove the run's iceoryx2 files")?;
-    if let Some(server) = followed.live.and_then(|live| Arc::try_unwrap(live).ok()) {
-        let stats = server.stop();
-        eprintln!(
-            "live view: {} client(s), {} messages sent, {} dropped for slow clients",
-            stats.clients, stats.sent, stats.dropped
-        );
+    if let Some(live) = &opts.live {
+        crate::live_view::close(followed.live, live, &report.outcome);
     }
     Ok((report, cost))
 }
@@ -147,13 +143,9 @@ fn drive(
         recorder = recorder.with_mcap()?;
     }
     let live = match &opts.live {
-        Some(addr) => {
-            let server = Arc::new(LiveServer::start(addr)?);
-            println!(
-                "live view: ws://{} (foxglove.websocket.v1; in Foxglove: Open connection → Foxglove WebSocket)",
-                server.local_addr()
-            );
-            recorder = recorder.with_live(server.clone());
+        Some(live) => {
+            let (with_live, server) = crate::live_view::start(live, recorder)?;
+            recorder = with_live;
             Some(server)
         }
         None => None,
@@ -246,6 +238,7 @@ fn drive(
         stalls: Vec::new(),
     };
     let mut stall = StallWatch::new(opts.stall);
+    let mut live_log = LiveLog::default();
     let mut waiter = Waiter::new(&waitset, &[&wake])?;
     let outcome = loop {
         // One batch of states per pass, then the health check, so that a world running fast
@@ -302,6 +295,10 @@ fn drive(
             }
             if let Some(reason) = supervision.poll(children, exits)? {
                 break Outcome::Failed { reason };
+            }
+            if let Some(live) = &followed.live {
+                let (faults, restarts) = supervision.records();
+                live_log.follow(live, scn.dt, faults, restarts);
             }
             match stall.check(Instant::now(), expected_tick < scn.max_ticks) {
                 StallCheck::Fine => {}

@@ -36,7 +36,7 @@ pub struct RunOptions {
     /// Record the run into `run.mcap` (off for benchmark cases unless measured).
     pub record: bool,
     /// Serve the live view (Foxglove WebSocket protocol) on this address.
-    pub live: Option<String>,
+    pub live: Option<swarm::run::live::LiveOptions>,
     /// Lockstep: run at most this many times real time (the world waits), for watching.
     pub pace: Option<f64>,
     /// When a world without progress is warned about and when it fails the run.

@@ -372,6 +372,11 @@ impl<'a> Supervision<'a> {
         self.watches.iter().map(|w| w.generation).collect()
     }
 
+    /// The faults planned (in order) and the restarts so far, as they stand now.
+    pub fn records(&self) -> (impl Iterator<Item = &FaultRecord>, &[RestartRecord]) {
+        (self.planned.iter().map(|p| &p.record), &self.restarts)
+    }
+
     /// The run's record of restarts and faults.
     pub fn finish(self) -> RecoveryLog {
         RecoveryLog {

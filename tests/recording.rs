@@ -80,9 +80,9 @@ fn run_and_replay(name: &str, verdict: &str, code: i32) -> Sandbox {
 fn a_navigation_run_replays_to_the_same_verdict_and_trajectory() {
     let sb = run_and_replay("paper-fig1-trapped.toml", "trapped", 1);
     let ch = channels(&sb.out.join("run.mcap"));
-    let (schema, scenes) = &ch["/scene"];
+    let (schema, scenes) = &ch["/scene/static"];
     assert_eq!(schema, "foxglove.SceneUpdate");
-    // The first scene is the scenario: the three obstacles (and their sensing bands).
+    // The scenario: the three obstacles (and their sensing bands).
     let first: serde_json::Value = serde_json::from_slice(&scenes[0]).unwrap();
     assert_eq!(first["entities"][0]["id"], "scenario");
     assert_eq!(

@@ -58,6 +58,11 @@ fn check_kept_run(name: &str, dir: &Path) {
             );
         }
     }
+    // Every message of its recording validates against its schema (Foxglove's official
+    // ones for the foxglove.* channels).
+    let recording = dir.join("run.mcap");
+    assert!(recording.is_file(), "{name}: no run.mcap");
+    common::schema_check::check_recording(&recording);
     let rows = trajectory(dir);
     assert_eq!(
         rows.last().unwrap().tick + 1,

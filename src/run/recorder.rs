@@ -191,7 +191,11 @@ impl Recorder {
         self.last.clear();
         self.last.extend_from_slice(robots);
         self.ticks = tick + 1;
-        Ok(self.judge.observe(tick, robots))
+        let outcome = self.judge.observe(tick, robots);
+        if let Some(mcap) = self.mcap.as_mut() {
+            mcap.measure(tick, self.judge.measures())?;
+        }
+        Ok(outcome)
     }
 
     /// Completes the primary record first, `run.mcap`, then `report.json` and

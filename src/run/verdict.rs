@@ -103,7 +103,7 @@ pub struct Measures {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) final_turn_error: Option<f64>,
     /// Largest robot speed at the last judged tick.
-    final_max_speed: f64,
+    pub(crate) final_max_speed: f64,
 }
 
 /// Watches the states of a run and says when and how it ended.

@@ -13,6 +13,7 @@ pub mod netns;
 pub mod other_user;
 pub mod procs;
 pub mod runs;
+pub mod schema_check;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

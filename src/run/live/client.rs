@@ -7,10 +7,12 @@ use std::net::{SocketAddr, TcpStream};
 use std::sync::atomic::Ordering;
 use std::sync::mpsc::Receiver;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use serde_json::json;
 use tungstenite::handshake::server::{Request, Response};
+use tungstenite::protocol::frame::coding::CloseCode;
+use tungstenite::protocol::CloseFrame;
 use tungstenite::{Message, WebSocket};
 
 use crate::run::live::{Frame, Hub};
@@ -21,8 +23,8 @@ pub(crate) const SUBPROTOCOL: &str = "foxglove.websocket.v1";
 const MESSAGE_DATA: u8 = 1;
 
 /// Serves one client until it leaves, fails, or the server stops.
-pub(crate) fn serve(stream: TcpStream, peer: SocketAddr, rx: Receiver<Arc<Frame>>, hub: Arc<Hub>) {
-    if let Err(e) = session(stream, &rx, &hub) {
+pub(crate) fn serve(stream: TcpStream, peer: SocketAddr, rx: Receiver<Arc<Frame>>, hub: &Hub) {
+    if let Err(e) = session(stream, &rx, hub) {
         tracing::info!(%peer, reason = %e, "live view: client gone");
     }
 }
@@ -85,10 +87,37 @@ fn session(stream: TcpStream, rx: &Receiver<Arc<Frame>>, hub: &Hub) -> Result<()
             }
         }
     }
-    let _ = ws.close(None);
-    let _ = ws.flush();
+    let reason = hub.reason.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let close = CloseFrame {
+        code: CloseCode::Normal,
+        reason: reason.into(),
+    };
+    let _ = ws.close(Some(close));
+    // Reading on sends the close frame and takes the client's answer, which ends the
+    // connection; a client that does not answer is left after a while.
+    let until = Instant::now() + CLOSE_ANSWER;
+    while Instant::now() < until {
+        match ws.read() {
+            Ok(_) => {}
+            Err(tungstenite::Error::Io(e)) if nothing_yet(&e) => {
+                let _ = ws.flush();
+            }
+            Err(_) => break,
+        }
+    }
     Ok(())
 }
+
+/// Whether a read found nothing waiting (its timeout passed), which is not an error.
+fn nothing_yet(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+    )
+}
+
+/// How long a client is given to answer the server's close frame.
+const CLOSE_ANSWER: Duration = Duration::from_secs(2);
 
 /// Takes the client's requests that have arrived (none waiting is not an error).
 fn read_requests(
@@ -121,14 +150,7 @@ fn read_requests(
             }
             Ok(Message::Close(_)) => return Err("closed by the client".into()),
             Ok(_) => {}
-            Err(tungstenite::Error::Io(e))
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) =>
-            {
-                return Ok(())
-            }
+            Err(tungstenite::Error::Io(e)) if nothing_yet(&e) => return Ok(()),
             Err(e) => return Err(e.to_string()),
         }
     }

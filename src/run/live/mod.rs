@@ -5,15 +5,22 @@
 //! A client never slows or stops the run: each client has a bounded queue, a publish that
 //! finds it full drops the message for that client (counted), and the client's own thread
 //! does the socket writes, with a write timeout.
+//!
+//! At the end ([`LiveServer::close`]) the server waits for its clients to leave, at most a
+//! linger time, then closes each connection with status 1000 (normal closure) and a reason
+//! that names the verdict.
 
 mod client;
+mod log;
 
 use std::net::{SocketAddr, TcpListener};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{sync_channel, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
+
+pub use log::LiveLog;
 
 use crate::run::mcap::schemas;
 
@@ -22,6 +29,14 @@ pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 
 /// Messages a client's queue holds before further ones are dropped for it.
 const QUEUE: usize = 256;
+
+/// How long [`LiveServer::close`] waits, after the linger, for each client's connection to
+/// close (the close handshake of a client that still answers).
+const CLOSE_WAIT: Duration = Duration::from_secs(3);
+
+/// How long the server waits after the verdict for its clients to leave, unless told
+/// (`--live-linger`).
+pub const DEFAULT_LINGER: Duration = Duration::from_secs(60);
 
 /// One advertised channel.
 pub(crate) struct LiveChannel {
@@ -43,7 +58,11 @@ pub(crate) struct Hub {
     pub(crate) channels: Vec<LiveChannel>,
     clients: Mutex<Vec<SyncSender<Arc<Frame>>>>,
     pub(crate) stop: AtomicBool,
+    /// Why the server closes the connections (the close frame's reason).
+    pub(crate) reason: Mutex<String>,
     connected: AtomicU64,
+    /// Clients whose connection is open now.
+    active: AtomicU64,
     sent: AtomicU64,
     dropped: AtomicU64,
 }
@@ -64,6 +83,16 @@ pub struct LiveStats {
     pub sent: u64,
     /// Messages dropped because a client's queue was full.
     pub dropped: u64,
+}
+
+/// What `--live` asks for: where to listen, and how long to wait after the verdict for
+/// the clients to leave.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LiveOptions {
+    /// The address to listen on.
+    pub addr: String,
+    /// The longest wait after the verdict ([`DEFAULT_LINGER`] unless `--live-linger`).
+    pub linger: Duration,
 }
 
 /// A running live-view server.
@@ -113,7 +142,9 @@ impl LiveServer {
             ],
             clients: Mutex::new(Vec::new()),
             stop: AtomicBool::new(false),
+            reason: Mutex::new("the run ended".into()),
             connected: AtomicU64::new(0),
+            active: AtomicU64::new(0),
             sent: AtomicU64::new(0),
             dropped: AtomicU64::new(0),
         });
@@ -159,11 +190,32 @@ impl LiveServer {
         });
     }
 
-    /// Stops serving (clients are closed) and says what the live view did.
+    /// Clients connected now.
+    pub fn clients(&self) -> u64 {
+        self.hub.active.load(Ordering::Relaxed)
+    }
+
+    /// Ends the live view: waits until every client has left or `linger` has passed, then
+    /// closes each connection with status 1000 and `reason`, and says what the live view did.
+    pub fn close(self, reason: &str, linger: Duration) -> LiveStats {
+        *self.hub.reason.lock().unwrap_or_else(|e| e.into_inner()) = reason.to_string();
+        let until = Instant::now() + linger;
+        while self.clients() > 0 && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        self.stop()
+    }
+
+    /// Stops serving (clients are closed, each given at most [`CLOSE_WAIT`] to answer) and
+    /// says what the live view did.
     pub fn stop(mut self) -> LiveStats {
         self.hub.stop.store(true, Ordering::Relaxed);
         if let Some(accept) = self.accept.take() {
             let _ = accept.join();
+        }
+        let until = Instant::now() + CLOSE_WAIT;
+        while self.clients() > 0 && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(20));
         }
         self.hub
             .clients
@@ -189,11 +241,16 @@ fn accept_loop(listener: TcpListener, hub: Arc<Hub>) {
                     .unwrap_or_else(|e| e.into_inner())
                     .push(tx);
                 hub.connected.fetch_add(1, Ordering::Relaxed);
+                hub.active.fetch_add(1, Ordering::Relaxed);
                 let shared = hub.clone();
                 let spawned = std::thread::Builder::new()
                     .name("live-client".into())
-                    .spawn(move || client::serve(stream, peer, rx, shared));
+                    .spawn(move || {
+                        client::serve(stream, peer, rx, &shared);
+                        shared.active.fetch_sub(1, Ordering::Relaxed);
+                    });
                 if let Err(e) = spawned {
+                    hub.active.fetch_sub(1, Ordering::Relaxed);
                     tracing::warn!(%peer, error = %e, "live view: no thread for a client");
                 }
             }

@@ -2,30 +2,41 @@
 //! replay`. LZ4-compressed chunks; message log times are simulated time (tick · dt).
 //!
 //! Channels:
-//! - `/swarm/state` (message encoding `swarm-state`, no schema): every tick, exactly as the
-//!   world published it: the tick (u64) and one `RobotState` per robot in index order
-//!   (docs/PROTOCOL.md §3), native byte order. Exact to the bit, so a replay rebuilds
-//!   `trajectory.csv` byte for byte.
-//! - `/scene` (`foxglove.SceneUpdate`, JSON): the scenario once (obstacles, goals, formation
-//!   targets), and the robots (bodies, sensing discs, velocity arrows, ids, communication
-//!   edges) at most 50 times per simulated second and at the last tick.
+//! - `/swarm/state` (`swarm.State`, JSON): every tick, exactly as the world published it:
+//!   the tick and each robot's id, status, position and velocity as columns in index order
+//!   ([`state_text`]). Shortest round-trip numbers, so a replay rebuilds `trajectory.csv`
+//!   byte for byte, and Foxglove plots `/swarm/state.x[0]`.
+//! - `/scene/static` (`foxglove.SceneUpdate`, JSON): the scenario (obstacles with their
+//!   sensing bands, goals, formation targets), at the start and again as the first message
+//!   of every chunk, so a player that seeks anywhere finds it in the chunk it reads.
+//! - `/scene` (`foxglove.SceneUpdate`, JSON): the robots (bodies, sensing discs, velocity
+//!   arrows, ids, communication edges) at most 50 times per simulated second and at the
+//!   last tick.
 //! - `/poses` (`foxglove.PosesInFrame`, JSON): every robot's pose, at the scene's ticks.
+//! - `/swarm/measure` (`swarm.Measure`, JSON): the task's measure (what the verdict compares
+//!   with the tolerance), the speed and the separation, at the scene's ticks ([`measure`]).
 //! - `/log` (`foxglove.Log`, JSON): faults, restarts and the verdict.
+//!
+//! Every channel has a JSON schema; Foxglove's are the official ones
+//! ([`schemas::FOXGLOVE_SCHEMAS_VERSION`]).
 //! - `/swarm/agent/<id>/observation` (`swarm.Observation`, JSON), with
 //!   `--record-observations`: what each agent received, one message per observation.
 //! - `/swarm/config` and `/swarm/outcome` (`swarm.Text`, JSON): the config file's text and
 //!   the outcome as report.json writes it, for the replay.
 //!
 //! The first chunk holds the channels, the config and the scenario alone, closed as soon as
-//! they are written; every later chunk closes at 1 MiB of messages. A run that dies mid-way
+//! they are written; every later chunk closes at [`CHUNK_BYTES`] of messages. A run that dies mid-way
 //! (SIGKILL, a full disk) leaves every closed chunk readable ([`read_recording`] stops at the
 //! first that is not whole).
 
+pub(crate) mod log_lines;
+mod measure;
 mod observations;
 mod read;
-mod scene;
+pub(crate) mod scene;
 mod scene_text;
 pub(crate) mod schemas;
+mod state_text;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -35,6 +46,15 @@ use std::path::{Path, PathBuf};
 use serde_json::json;
 
 pub use read::{read_recording, Recording, ReplayError};
+pub use schemas::FOXGLOVE_SCHEMAS_VERSION;
+
+/// Messages (data and record headers) a chunk holds before the next message starts a new
+/// one, which begins with the scenario again.
+pub const CHUNK_BYTES: usize = 1024 * 1024;
+
+/// The bytes of a message record besides its data (opcode, length, channel, sequence, log
+/// and publish time), counted toward [`CHUNK_BYTES`].
+const MESSAGE_RECORD: usize = 1 + 8 + 2 + 4 + 8 + 8;
 
 use crate::config::model::Scenario;
 use crate::run::recovery_log::RecoveryLog;
@@ -67,8 +87,10 @@ pub enum McapLogError {
 /// The channel ids of one recording.
 struct Channels {
     state: u16,
+    scene_static: u16,
     scene: u16,
     poses: u16,
+    measure: u16,
     log: u16,
     config: u16,
     outcome: u16,
@@ -85,7 +107,14 @@ pub struct McapLog {
     every: u64,
     sequence: u32,
     last_drawn: Option<u64>,
-    buf: Vec<u8>,
+    /// Message bytes in the open chunk (see [`CHUNK_BYTES`]); `None` before the first.
+    chunk: Option<usize>,
+    /// The scenario's `SceneUpdate` text, written first in every chunk.
+    static_update: String,
+    /// The text of the tick's state message, reused.
+    state_text: String,
+    /// What the task's measure is ([`measure::name`]).
+    measure_name: &'static str,
     /// The live view, fed the same scene, poses and log messages.
     live: Option<std::sync::Arc<crate::run::live::LiveServer>>,
     /// The static scenario entity, sent to the live view with every drawn tick (a client
@@ -116,6 +145,8 @@ impl McapLog {
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Lz4))
             .profile("")
+            // Chunks are closed here, at CHUNK_BYTES, so each can begin with the scenario.
+            .chunk_size(None)
             .library(concat!("swarm ", env!("CARGO_PKG_VERSION")));
         let mut writer = options.create(BufWriter::new(file)).map_err(fail)?;
         let none = BTreeMap::new();
@@ -128,7 +159,16 @@ impl McapLog {
         };
         let channels = (|| -> Result<Channels, mcap::McapError> {
             Ok(Channels {
-                state: channel("/swarm/state", None, "swarm-state")?,
+                state: channel(
+                    "/swarm/state",
+                    Some(("swarm.State", state_text::schema())),
+                    "json",
+                )?,
+                scene_static: channel(
+                    "/scene/static",
+                    Some(("foxglove.SceneUpdate", schemas::scene_update())),
+                    "json",
+                )?,
                 scene: channel(
                     "/scene",
                     Some(("foxglove.SceneUpdate", schemas::scene_update())),
@@ -137,6 +177,11 @@ impl McapLog {
                 poses: channel(
                     "/poses",
                     Some(("foxglove.PosesInFrame", schemas::poses_in_frame())),
+                    "json",
+                )?,
+                measure: channel(
+                    "/swarm/measure",
+                    Some(("swarm.Measure", measure::schema())),
                     "json",
                 )?,
                 log: channel("/log", Some(("foxglove.Log", schemas::log())), "json")?,
@@ -163,7 +208,10 @@ impl McapLog {
             every: ((1.0 / 50.0) / scn.dt).ceil().max(1.0) as u64,
             sequence: 0,
             last_drawn: None,
-            buf: Vec::new(),
+            chunk: None,
+            static_update: String::new(),
+            state_text: String::new(),
+            measure_name: measure::name(scn),
             live: None,
             scenario: String::new(),
             text: String::new(),
@@ -176,12 +224,14 @@ impl McapLog {
         )?;
         let entity = scene::static_entity(scn, &me.style);
         me.scenario = entity.to_string();
-        let scenario = json!({"deletions": [], "entities": [entity]});
-        me.json(me.channels.scene, 0.0, &scenario)?;
+        me.static_update = json!({"deletions": [], "entities": [entity]}).to_string();
+        let first = me.static_update.clone();
+        me.write(me.channels.scene_static, 0.0, first.as_bytes())?;
         // The channels and the config end the first chunk at once: a recording cut short
         // later (a killed run) keeps them, and with them every chunk completed after.
         let flushed = me.writer.flush();
         flushed.map_err(me.fail())?;
+        me.chunk = None;
         Ok(me)
     }
 
@@ -205,7 +255,39 @@ impl McapLog {
         }
     }
 
+    /// Writes one message; one that would take the open chunk past [`CHUNK_BYTES`] closes it
+    /// and starts the next with the scenario.
     fn write(&mut self, channel: u16, seconds: f64, data: &[u8]) -> Result<(), McapLogError> {
+        let size = MESSAGE_RECORD + data.len();
+        match self.chunk {
+            Some(held) if held + size <= CHUNK_BYTES => self.chunk = Some(held + size),
+            Some(_) => {
+                let flushed = self.writer.flush();
+                flushed.map_err(self.fail())?;
+                self.begin_chunk(seconds)?;
+                self.chunk = self.chunk.map(|held| held + size);
+            }
+            None => {
+                if channel != self.channels.scene_static && channel != self.channels.config {
+                    self.begin_chunk(seconds)?;
+                }
+                self.chunk = Some(self.chunk.unwrap_or(0) + size);
+            }
+        }
+        self.message(channel, seconds, data)
+    }
+
+    /// Starts a chunk with the scenario, at `seconds`.
+    fn begin_chunk(&mut self, seconds: f64) -> Result<(), McapLogError> {
+        let text = std::mem::take(&mut self.static_update);
+        let written = self.message(self.channels.scene_static, seconds, text.as_bytes());
+        self.chunk = Some(MESSAGE_RECORD + text.len());
+        self.static_update = text;
+        written
+    }
+
+    /// Writes one message into the open chunk.
+    fn message(&mut self, channel: u16, seconds: f64, data: &[u8]) -> Result<(), McapLogError> {
         self.sequence += 1;
         let header = mcap::records::MessageHeader {
             channel_id: channel,
@@ -230,12 +312,10 @@ impl McapLog {
     /// Records tick `tick`: its state always, the robots' scene and poses at the scene rate.
     pub fn tick(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
         let seconds = tick as f64 * self.scn.dt;
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        buf.extend_from_slice(&tick.to_ne_bytes());
-        buf.extend_from_slice(bytemuck::cast_slice(robots));
-        let written = self.write(self.channels.state, seconds, &buf);
-        self.buf = buf;
+        let mut text = std::mem::take(&mut self.state_text);
+        state_text::write(&mut text, tick, robots);
+        let written = self.write(self.channels.state, seconds, text.as_bytes());
+        self.state_text = text;
         written?;
         if tick.is_multiple_of(self.every) {
             self.draw(tick, robots)?;
@@ -266,6 +346,24 @@ impl McapLog {
         written?;
         self.last_drawn = Some(tick);
         Ok(())
+    }
+
+    /// Records the task's measure `measures` after tick `tick` was judged, if the tick was
+    /// drawn.
+    pub fn measure(
+        &mut self,
+        tick: u64,
+        measures: &crate::run::verdict::Measures,
+    ) -> Result<(), McapLogError> {
+        if self.last_drawn != Some(tick) {
+            return Ok(());
+        }
+        let mut text = std::mem::take(&mut self.text);
+        measure::write(&mut text, self.measure_name, tick, measures);
+        let seconds = tick as f64 * self.scn.dt;
+        let written = self.write(self.channels.measure, seconds, text.as_bytes());
+        self.text = text;
+        written
     }
 
     /// Adds the agents' observation logs in `dir`, one channel per robot.
@@ -313,46 +411,15 @@ impl McapLog {
         };
         let dt = self.scn.dt;
         let mut logs: Vec<(f64, u8, String)> = Vec::new();
-        for f in &recovery.faults {
-            let at = f.injected_at_tick.map_or(end, |t| t as f64 * dt);
-            logs.push((
-                at,
-                3,
-                format!("fault {} on robot {}: {}", f.fault, f.robot, f.result),
-            ));
-        }
-        for r in &recovery.restarts {
-            let at = r.detected_at_tick as f64 * dt;
-            let what = match r.restart_number {
-                0 => "not restarted".to_string(),
-                n => format!("restart {n} after {:.0} ms backoff", r.backoff_ms),
-            };
-            logs.push((
-                at,
-                4,
-                format!(
-                    "robot {}: agent {} (detected by {}); {what}",
-                    r.robot, r.cause, r.detected_by
-                ),
-            ));
-        }
+        logs.extend(recovery.faults.iter().map(|f| log_lines::fault(f, dt, end)));
+        logs.extend(recovery.restarts.iter().map(|r| log_lines::restart(r, dt)));
         logs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let level = if matches!(outcome, Outcome::Converged) {
-            2
-        } else {
-            4
-        };
-        logs.push((
-            end,
-            level,
-            format!("verdict: {}: {summary}", outcome.name()),
-        ));
+        let verdict = log_lines::verdict(outcome, summary, end);
+        // The live view had the faults and restarts as they happened; the verdict is new.
+        self.to_live("/log", end, &log_lines::entry(end, verdict.1, &verdict.2));
+        logs.push(verdict);
         for (at, level, message) in logs {
-            let log = json!({
-                "timestamp": scene::time(at), "level": level, "message": message,
-                "name": "supervisor", "file": "", "line": 0
-            });
-            self.to_live("/log", at, &log);
+            let log = log_lines::entry(at, level, &message);
             self.json(self.channels.log, at, &log)?;
         }
         if let Some(dir) = observations {

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use mcap::records::Record;
 
 use crate::config::bounded_read::{self, ReadError, RECORDING_CAP};
+use crate::run::mcap::state_text;
 use crate::run::verdict::Outcome;
 use crate::wire::messages::RobotState;
 
@@ -196,7 +197,9 @@ impl<'a> Contents<'a> {
             what,
         };
         match topic {
-            "/swarm/state" => self.states.push(state(data).map_err(malformed)?),
+            "/swarm/state" => self
+                .states
+                .push(state_text::parse(data).map_err(malformed)?),
             "/swarm/config" => {
                 self.config_text = Some(text(data).map_err(malformed)?);
                 self.name = serde_json::from_slice::<serde_json::Value>(data)
@@ -225,23 +228,6 @@ impl<'a> Contents<'a> {
             cut_short,
         })
     }
-}
-
-/// A `/swarm/state` message: the tick, then whole `RobotState`s.
-fn state(data: &[u8]) -> Result<(u64, Vec<RobotState>), String> {
-    let size = std::mem::size_of::<RobotState>();
-    if data.len() < 8 || !(data.len() - 8).is_multiple_of(size) {
-        return Err(format!(
-            "{} bytes is not a tick and whole robot states",
-            data.len()
-        ));
-    }
-    let tick = u64::from_ne_bytes(data[..8].try_into().unwrap_or_default());
-    let robots = data[8..]
-        .chunks_exact(size)
-        .map(bytemuck::pod_read_unaligned::<RobotState>)
-        .collect();
-    Ok((tick, robots))
 }
 
 /// The `text` of a `swarm.Text` JSON message.

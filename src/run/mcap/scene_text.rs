@@ -16,8 +16,9 @@ use crate::config::model::{Scenario, Task};
 use crate::run::mcap::scene::{time_parts, SceneStyle, FRAME};
 use crate::wire::messages::RobotState;
 
-/// Appends a number as `serde_json` writes an `f64`.
-fn num(out: &mut String, x: f64) {
+/// Appends a number as `serde_json` writes an `f64` (shortest round-trip text; `null` for
+/// a value that is not finite).
+pub(crate) fn num(out: &mut String, x: f64) {
     if x.is_finite() {
         out.push_str(ryu::Buffer::new().format_finite(x));
     } else {

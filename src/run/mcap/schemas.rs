@@ -1,70 +1,26 @@
-//! The JSON schemas of the recording's Foxglove channels, written for the fields this
-//! project sends. Foxglove recognises a channel by its schema name (`foxglove.SceneUpdate`,
-//! `foxglove.PosesInFrame`, `foxglove.Log`); the schema text describes the JSON it gets.
+//! The JSON schemas of the recording's channels. Foxglove's own (`foxglove.SceneUpdate`,
+//! `foxglove.PosesInFrame`, `foxglove.Log`) are the official schemas of `@foxglove/schemas`
+//! as published (in `foxglove/`, minified), so a player checks the messages against exactly
+//! what it expects; the run's own (`swarm.Text`, `swarm.Observation`, `swarm.State`) are
+//! written here.
 
-/// `foxglove.Time` / `foxglove.Duration`: seconds and nanoseconds.
-const TIME: &str =
-    r#"{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}}"#;
-/// `foxglove.Vector3` / `foxglove.Point3`.
-const XYZ: &str = r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}}"#;
-/// `foxglove.Quaternion`.
-const QUAT: &str = r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}"#;
-/// `foxglove.Color`.
-const COLOR: &str = r#"{"type":"object","properties":{"r":{"type":"number"},"g":{"type":"number"},"b":{"type":"number"},"a":{"type":"number"}}}"#;
+/// The version of the npm package `@foxglove/schemas` whose JSON schemas the recording
+/// embeds (docs/guides/foxglove.md names it too).
+pub const FOXGLOVE_SCHEMAS_VERSION: &str = "2.1.0";
 
-/// `foxglove.Pose`.
-fn pose() -> String {
-    format!(r#"{{"type":"object","properties":{{"position":{XYZ},"orientation":{QUAT}}}}}"#)
-}
-
-/// The schema of `foxglove.SceneUpdate` as this project fills it: cylinders (robots,
-/// obstacles, sensing discs), arrows (velocities), spheres (goals, targets), lines (edges)
-/// and texts (ids).
+/// The official JSON schema of `foxglove.SceneUpdate` ([`FOXGLOVE_SCHEMAS_VERSION`]).
 pub(crate) fn scene_update() -> String {
-    let pose = pose();
-    let cylinder = format!(
-        r#"{{"type":"object","properties":{{"pose":{pose},"size":{XYZ},"bottom_scale":{{"type":"number"}},"top_scale":{{"type":"number"}},"color":{COLOR}}}}}"#
-    );
-    let arrow = format!(
-        r#"{{"type":"object","properties":{{"pose":{pose},"shaft_length":{{"type":"number"}},"shaft_diameter":{{"type":"number"}},"head_length":{{"type":"number"}},"head_diameter":{{"type":"number"}},"color":{COLOR}}}}}"#
-    );
-    let sphere = format!(
-        r#"{{"type":"object","properties":{{"pose":{pose},"size":{XYZ},"color":{COLOR}}}}}"#
-    );
-    let line = format!(
-        r#"{{"type":"object","properties":{{"type":{{"type":"integer"}},"pose":{pose},"thickness":{{"type":"number"}},"scale_invariant":{{"type":"boolean"}},"points":{{"type":"array","items":{XYZ}}},"color":{COLOR},"colors":{{"type":"array","items":{COLOR}}},"indices":{{"type":"array","items":{{"type":"integer"}}}}}}}}"#
-    );
-    let text = format!(
-        r#"{{"type":"object","properties":{{"pose":{pose},"billboard":{{"type":"boolean"}},"font_size":{{"type":"number"}},"scale_invariant":{{"type":"boolean"}},"color":{COLOR},"text":{{"type":"string"}}}}}}"#
-    );
-    let list = |item: &str| format!(r#"{{"type":"array","items":{item}}}"#);
-    let entity = format!(
-        r#"{{"type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"id":{{"type":"string"}},"lifetime":{TIME},"frame_locked":{{"type":"boolean"}},"metadata":{{"type":"array","items":{{"type":"object","properties":{{"key":{{"type":"string"}},"value":{{"type":"string"}}}}}}}},"arrows":{},"cubes":{{"type":"array"}},"spheres":{},"cylinders":{},"lines":{},"triangles":{{"type":"array"}},"texts":{},"models":{{"type":"array"}}}}}}"#,
-        list(&arrow),
-        list(&sphere),
-        list(&cylinder),
-        list(&line),
-        list(&text)
-    );
-    format!(
-        r#"{{"title":"foxglove.SceneUpdate","type":"object","properties":{{"deletions":{{"type":"array"}},"entities":{}}}}}"#,
-        list(&entity)
-    )
+    include_str!("foxglove/SceneUpdate.json").into()
 }
 
-/// The schema of `foxglove.PosesInFrame`: every robot's pose at one tick.
+/// The official JSON schema of `foxglove.PosesInFrame` ([`FOXGLOVE_SCHEMAS_VERSION`]).
 pub(crate) fn poses_in_frame() -> String {
-    format!(
-        r#"{{"title":"foxglove.PosesInFrame","type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"poses":{{"type":"array","items":{}}}}}}}"#,
-        pose()
-    )
+    include_str!("foxglove/PosesInFrame.json").into()
 }
 
-/// The schema of `foxglove.Log`: the verdict, faults and restarts.
+/// The official JSON schema of `foxglove.Log` ([`FOXGLOVE_SCHEMAS_VERSION`]).
 pub(crate) fn log() -> String {
-    format!(
-        r#"{{"title":"foxglove.Log","type":"object","properties":{{"timestamp":{TIME},"level":{{"type":"integer"}},"message":{{"type":"string"}},"name":{{"type":"string"}},"file":{{"type":"string"}},"line":{{"type":"integer"}}}}}}"#
-    )
+    include_str!("foxglove/Log.json").into()
 }
 
 /// The schema of the run's own text channels (config, outcome): one string, and for the
@@ -75,6 +31,7 @@ pub(crate) fn text() -> String {
 
 /// The schema of an agent's recorded observation: its tick, own position and entries.
 pub(crate) fn observation() -> String {
+    const XYZ: &str = r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}}"#;
     format!(
         r#"{{"title":"swarm.Observation","type":"object","properties":{{"tick":{{"type":"integer"}},"robot":{{"type":"integer"}},"position":{XYZ},"entries":{{"type":"array","items":{{"type":"object","properties":{{"id":{{"type":"integer"}},"flags":{{"type":"integer"}},"x":{{"type":"number"}},"y":{{"type":"number"}},"radius":{{"type":"number"}},"offset":{XYZ}}}}}}}}}}}"#
     )
@@ -90,6 +47,7 @@ mod tests {
             (super::log(), "foxglove.Log"),
             (super::text(), "swarm.Text"),
             (super::observation(), "swarm.Observation"),
+            (super::super::state_text::schema(), "swarm.State"),
         ] {
             let v: serde_json::Value = serde_json::from_str(&schema).expect(title);
             assert_eq!(v["title"], title);
