@@ -20,8 +20,14 @@ pub fn print(report: &Report, out: &std::path::Path) {
             .map_or(swarm::run::report::NO_BOUND, |b| b.statement.as_str())
     );
     print_recovery(report);
+    // run.mcap first where there is one (not after --no-record, nor for a replay).
+    let mcap = if out.join("run.mcap").is_file() {
+        "run.mcap, "
+    } else {
+        ""
+    };
     println!(
-        "  results: {}/report.json, report.html, trajectory.csv, trajectory.svg",
+        "  results: {}/{mcap}report.json, report.html, trajectory.csv, trajectory.svg",
         out.display()
     );
 }

@@ -140,8 +140,14 @@ fn a_formation_run_replays_to_the_same_verdict_and_trajectory() {
 fn simulate_records_too_and_no_record_writes_none() {
     let mut sb = Sandbox::new("rec-sim");
     let path = config("paper-fig2-d-large.toml");
-    assert_eq!(sb.run(&["simulate", path.to_str().unwrap()]).code, 0);
+    let done = sb.run(&["simulate", path.to_str().unwrap()]);
+    assert_eq!(done.code, 0);
     assert!(sb.out.join("run.mcap").exists());
+    assert!(
+        done.stdout.contains("/run.mcap, report.json, report.html"),
+        "{}",
+        done.stdout
+    );
     let mut off = Sandbox::new("rec-off");
     assert_eq!(
         off.run(&["run", path.to_str().unwrap(), "--no-record"])
@@ -149,6 +155,10 @@ fn simulate_records_too_and_no_record_writes_none() {
         0
     );
     assert!(!off.out.join("run.mcap").exists());
+    let mut off_sim = Sandbox::new("rec-off-sim");
+    let listed = off_sim.run(&["simulate", path.to_str().unwrap(), "--no-record"]);
+    assert_eq!(listed.code, 0);
+    assert!(!listed.stdout.contains("run.mcap"), "{}", listed.stdout);
     assert!(off.out.join("trajectory.csv").exists());
     off.assert_clean();
 }

@@ -198,6 +198,8 @@ fn the_html_report_shows_the_run_and_its_slider_moves_the_robots() {
         );
     }
 
+    at_1280_by_900(&mut page, &report);
+
     slide(&mut page, 0);
     assert_eq!(drawn(&mut page).2, at(&rows, 0), "the bodies at tick 0");
     slide(&mut page, last);
@@ -215,6 +217,77 @@ fn the_html_report_shows_the_run_and_its_slider_moves_the_robots() {
         "only {:.2} % of the pixels are not white",
         100.0 * ink
     );
+}
+
+/// In a 1280×900 window: the slider and the timeline are in the first screen, the plane has
+/// axes with values and units, the grid graph's 24 edges and 16 sensing discs are drawn (and
+/// the toggle hides the edges), the tick counts agree, and the robots table is not clipped.
+fn at_1280_by_900(page: &mut cdp::Page, report: &Value) {
+    page.call(
+        "Emulation.setDeviceMetricsOverride",
+        serde_json::json!({"width": 1280, "height": 900, "deviceScaleFactor": 1, "mobile": false}),
+    );
+    let v = page.eval(
+        "(() => { window.scrollTo(0, 0); \
+           const box = (id) => document.getElementById(id).getBoundingClientRect(); \
+           const edges = [...document.querySelectorAll('#edges line')]; \
+           const long = edges.filter(l => Math.hypot(l.getAttribute('x2') - l.getAttribute('x1'), \
+             l.getAttribute('y2') - l.getAttribute('y1')) > 0).length; \
+           const shown = () => getComputedStyle(document.getElementById('edges')).display; \
+           const before = shown(); const t = document.getElementById('show-edges'); \
+           t.click(); const after = shown(); t.click(); \
+           const scroll = document.querySelector('#robot-table .scroll'); \
+           const facts = [...document.querySelectorAll('.facts div')] \
+             .find(d => d.querySelector('dt').textContent === 'ticks'); \
+           return { height: window.innerHeight, slider: box('time').bottom, \
+             timeline: box('timeline').bottom, \
+             x: document.querySelectorAll('.axis-label[data-axis=x]').length, \
+             y: document.querySelectorAll('.axis-label[data-axis=y]').length, \
+             titles: [...document.querySelectorAll('.axis-title')].map(t => t.textContent), \
+             edges: edges.length, long, before, after, \
+             discs: document.querySelectorAll('#sensing circle').length, \
+             readout: document.getElementById('tick-readout').textContent, \
+             ticks: facts.querySelector('dd').textContent, \
+             clipped: scroll.scrollHeight > scroll.clientHeight + 1 \
+               || scroll.scrollWidth > scroll.clientWidth + 1 }; })()",
+    );
+    assert_eq!(v["height"], 900, "{v}");
+    let bottom = |k: &str| v[k].as_f64().unwrap();
+    assert!(
+        bottom("slider") <= 900.0,
+        "the slider is below the fold: {v}"
+    );
+    assert!(
+        bottom("timeline") <= 900.0,
+        "the timeline is below the fold: {v}"
+    );
+    assert!(
+        v["x"].as_u64().unwrap() >= 2 && v["y"].as_u64().unwrap() >= 2,
+        "{v}"
+    );
+    assert_eq!(v["titles"], serde_json::json!(["x (m)", "y (m)"]));
+    assert_eq!(
+        (v["edges"].as_u64(), v["discs"].as_u64()),
+        (Some(24), Some(16)),
+        "{v}"
+    );
+    assert!(v["long"].as_u64().unwrap() >= 1, "no edge drawn: {v}");
+    assert_eq!(
+        (&v["before"], &v["after"]),
+        (&serde_json::json!("inline"), &serde_json::json!("none")),
+        "{v}"
+    );
+    let ticks = report["ticks"].as_u64().unwrap();
+    let last = ticks - 1;
+    assert!(
+        v["readout"]
+            .as_str()
+            .unwrap()
+            .contains(&format!(" (of 0 to {last}) · t = ")),
+        "{v}"
+    );
+    assert_eq!(v["ticks"], format!("{ticks} (tick 0 to {last})"));
+    assert_eq!(v["clipped"], false, "the robots table is clipped: {v}");
 }
 
 #[test]

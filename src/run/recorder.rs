@@ -339,6 +339,12 @@ impl Recorder {
     fn write_html(&self, report: &Report) -> Result<(), WriteError> {
         let (obstacles, goal, targets) = self.drawn_scene();
         let ids: Vec<u32> = self.scn.robots.iter().map(|r| r.id).collect();
+        let edges: Vec<[usize; 2]> = match &self.scn.task {
+            crate::config::model::Task::Formation { edges, .. } => {
+                edges.iter().map(|e| [e.i, e.j]).collect()
+            }
+            _ => Vec::new(),
+        };
         let scene = html_report::Scene {
             paths: &self.paths,
             ids: &ids,
@@ -346,6 +352,8 @@ impl Recorder {
             goal,
             targets: &targets,
             robot_radius: self.scn.robot_radius(),
+            sensing: crate::run::mcap::sensing_radius(&self.scn),
+            edges: &edges,
             dt: self.scn.dt,
         };
         html_report::write_report_html(&self.out_dir.join("report.html"), report, &scene)

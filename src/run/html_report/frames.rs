@@ -26,6 +26,10 @@ pub struct Scene<'a> {
     pub targets: &'a [[f64; 2]],
     /// Robot body radius (0 for point robots).
     pub robot_radius: f64,
+    /// Radius at which two robots' centres sense each other (the discs the page draws).
+    pub sensing: f64,
+    /// The communication graph's edges, as indices into `paths` (empty: none drawn).
+    pub edges: &'a [[usize; 2]],
     /// Euler step, for the page's time readout.
     pub dt: f64,
 }
@@ -52,6 +56,8 @@ struct Data<'a> {
     ids: &'a [u32],
     palette: Vec<String>,
     radius: f64,
+    sensing: f64,
+    edges: &'a [[usize; 2]],
     /// `[x, y, radius, band radius]` per obstacle.
     obstacles: Vec<[f64; 4]>,
     goal: Option<[f64; 2]>,
@@ -84,6 +90,8 @@ pub fn data_json(scene: &Scene) -> String {
             .map(|c| format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2))
             .collect(),
         radius: scene.robot_radius,
+        sensing: scene.sensing,
+        edges: scene.edges,
         obstacles: scene
             .obstacles
             .iter()
@@ -158,6 +166,8 @@ mod tests {
             goal: None,
             targets: &[],
             robot_radius: 0.1,
+            sensing: 0.2,
+            edges: &[],
             dt: 0.01,
         };
         let json = data_json(&scene);

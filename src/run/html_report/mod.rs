@@ -57,19 +57,24 @@ pub fn render(report: &Report, scene: &Scene) -> String {
     page.push_str(&sections::verdict(report));
     page.push_str(&format!(
         "<div class=\"columns\">\n<section id=\"scene\"><h2>Trajectory</h2>\
-         <svg id=\"plane\" role=\"img\" aria-label=\"trajectories\"></svg>\
          <div class=\"controls\"><button id=\"play\" type=\"button\" title=\"play\">▶</button>\
          <input type=\"range\" id=\"time\" min=\"0\" max=\"{last}\" step=\"1\" value=\"{last}\" \
-         aria-label=\"tick\"><output id=\"tick-readout\" for=\"time\">tick {last}</output></div>\
-         <p class=\"legend\">Lines: paths; rings: starts; discs: the bodies at the chosen tick; \
+         aria-label=\"tick\"><output id=\"tick-readout\" for=\"time\">tick {last}</output>\
+         <label><input type=\"checkbox\" id=\"show-edges\" checked> communication edges</label>\
+         <label><input type=\"checkbox\" id=\"show-sensing\" checked> sensing discs</label></div>\
+         {timeline}\
+         <svg id=\"plane\" role=\"img\" aria-label=\"trajectories\"></svg>\
+         <p class=\"legend\">Axes in metres. Lines: paths; rings: starts; discs: the bodies at \
+         the chosen tick, with their sensing discs (faint) and communication edges (grey); \
          grey: obstacles, dashed: their sensing band; ★ goal; + formation targets.</p>\
          <noscript><p>The drawing needs JavaScript (inline, nothing is fetched); \
          trajectory.svg beside this file shows the paths.</p></noscript></section>\n\
          <aside>\n{}{}</aside>\n</div>\n",
         sections::facts(report),
         sections::bound(report),
+        timeline = sections::timeline(report),
     ));
-    page.push_str(&sections::timeline(report));
+    page.push_str(&sections::event_list(report));
     page.push_str(&sections::robots(report));
     page.push_str(
         "<footer>Written by swarm with the run's report.json and trajectory.csv; \

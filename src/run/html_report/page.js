@@ -1,6 +1,7 @@
-// report.html's script: decodes the embedded positions, draws the plane once (obstacles,
-// paths, starts, targets, goal) and the robots' bodies at the slider's tick, and redraws the
-// bodies whenever the slider moves. Nothing is fetched.
+// report.html's script: decodes the embedded positions, draws the plane once (axes in
+// metres, obstacles, paths, starts, targets, goal) and the robots' bodies, sensing discs and
+// communication edges at the slider's tick, and redraws those whenever the slider moves.
+// Nothing is fetched.
 (() => {
   'use strict';
   const data = JSON.parse(document.getElementById('swarm-data').textContent);
@@ -55,6 +56,28 @@
   };
   const layer = (cls) => el('g', { class: cls }, svg);
 
+  // Axes: a grid at a round step with its values, in metres, along the bottom and left.
+  const axes = layer('axes');
+  const raw = w / 6, mag = Math.pow(10, Math.floor(Math.log10(raw)));
+  const step = [1, 2, 5, 10].map((m) => m * mag).find((s) => s >= raw);
+  const digits = Math.max(0, -Math.floor(Math.log10(step)));
+  const left = cx - w / 2, right = cx + w / 2, bottom = cy - w / 2, top = cy + w / 2;
+  const label = (text, attrs) => {
+    const t = el('text', { class: 'axis-label', 'font-size': 11 * unit, ...attrs }, axes);
+    t.textContent = text;
+    return t;
+  };
+  for (let x = Math.ceil(left / step) * step; x <= right; x += step) {
+    el('line', { class: 'grid', x1: x, y1: -top, x2: x, y2: -bottom }, axes);
+    label(x.toFixed(digits), { x, y: -bottom - 4 * unit, 'text-anchor': 'middle', 'data-axis': 'x' });
+  }
+  for (let y = Math.ceil(bottom / step) * step; y <= top; y += step) {
+    el('line', { class: 'grid', x1: left, y1: -y, x2: right, y2: -y }, axes);
+    label(y.toFixed(digits), { x: left + 4 * unit, y: -y - 3 * unit, 'data-axis': 'y' });
+  }
+  label('x (m)', { x: right - 4 * unit, y: -bottom - 18 * unit, 'text-anchor': 'end', class: 'axis-label axis-title' });
+  label('y (m)', { x: left + 4 * unit, y: -top + 14 * unit, class: 'axis-label axis-title' });
+
   const obstacles = layer('obstacles');
   for (const [x, y, r, band] of data.obstacles) {
     el('circle', { class: 'band', cx: x, cy: -y, r: band }, obstacles);
@@ -87,6 +110,23 @@
     el('circle', { class: 'start', cx: px(0, i), cy: -py(0, i), r: 4 * unit, stroke: colour(i) }, marks);
   }
 
+  // Sensing discs and communication edges at the shown tick, each with its toggle.
+  const sensing = el('g', { id: 'sensing', class: 'sensing' }, svg);
+  const discs = data.ids.map((id, i) =>
+    el('circle', { 'data-robot': id, r: data.sensing, stroke: colour(i) }, sensing));
+  const edgeLayer = el('g', { id: 'edges', class: 'edges' }, svg);
+  const edges = data.edges.map(([i, j]) =>
+    el('line', { 'data-edge': `${data.ids[i]}-${data.ids[j]}` }, edgeLayer));
+  const toggle = (id, group, any) => {
+    const box = document.getElementById(id);
+    if (!any) { box.parentElement.hidden = true; group.style.display = 'none'; return; }
+    const set = () => { group.style.display = box.checked ? '' : 'none'; };
+    box.addEventListener('change', set);
+    set();
+  };
+  toggle('show-edges', edgeLayer, edges.length > 0);
+  toggle('show-sensing', sensing, data.sensing > 0);
+
   // The bodies: one circle per robot, cx = x and cy = -y at the shown tick.
   const robots = el('g', { id: 'robots', class: 'robots' }, svg);
   const body = Math.max(data.radius, 3 * unit);
@@ -114,22 +154,32 @@
     const j = frameAt(t);
     const exact = frames[j] === t;
     const a = exact ? 0 : (t - frames[j]) / (frames[j + 1] - frames[j]);
+    const at = [];
     for (let i = 0; i < n; i++) {
       let x = px(j, i), y = py(j, i);
       if (!exact) {
         x += a * (px(j + 1, i) - x);
         y += a * (py(j + 1, i) - y);
       }
+      at.push([x, y]);
       circles[i].setAttribute('cx', x);
       circles[i].setAttribute('cy', -y);
+      discs[i].setAttribute('cx', x);
+      discs[i].setAttribute('cy', -y);
       if (labels.length) {
         labels[i].setAttribute('x', x + body + 2 * unit);
         labels[i].setAttribute('y', -y - body - 2 * unit);
       }
     }
+    data.edges.forEach(([p, q], k) => {
+      edges[k].setAttribute('x1', at[p][0]);
+      edges[k].setAttribute('y1', -at[p][1]);
+      edges[k].setAttribute('x2', at[q][0]);
+      edges[k].setAttribute('y2', -at[q][1]);
+    });
     robots.setAttribute('data-tick', t);
     robots.setAttribute('data-exact', exact);
-    let text = `tick ${t} of ${last} · t = ${(t * data.dt).toFixed(3)} s`;
+    let text = `tick ${t} (of 0 to ${last}) · t = ${(t * data.dt).toFixed(3)} s`;
     if (!exact) text += ` · between recorded frames ${frames[j]} and ${frames[j + 1]} (interpolated)`;
     readout.textContent = text;
     if (cursor) {

@@ -57,7 +57,13 @@ pub fn verdict(r: &Report) -> String {
 pub fn facts(r: &Report) -> String {
     let mut rows = vec![
         ("mode", escape(&r.mode)),
-        ("ticks", r.ticks.to_string()),
+        (
+            "ticks",
+            match r.ticks {
+                0 => "0".to_string(),
+                n => format!("{n} (tick 0 to {})", n - 1),
+            },
+        ),
         (
             "simulated time",
             format!("{} s (dt = {})", num(r.simulated_time), r.dt),
@@ -115,8 +121,10 @@ pub fn bound(r: &Report) -> String {
 
 /// One row per robot: id, final position, target, misses, absent ticks, restarts, exit.
 pub fn robots(r: &Report) -> String {
-    let mut out = String::from(
-        "<section id=\"robot-table\"><h2>Robots</h2><div class=\"scroll\"><table>\
+    // A long table scrolls within the page (its header stays); a short one is shown whole.
+    let tall = if r.agents.len() > 32 { " tall" } else { "" };
+    let mut out = format!(
+        "<section id=\"robot-table\"><h2>Robots</h2><div class=\"scroll{tall}\"><table>\
          <thead><tr><th>id</th><th>final position</th><th>target</th><th>deadline misses</th>\
          <th>absent ticks</th><th>restarts</th><th>exit</th></tr></thead><tbody>\n",
     );
@@ -146,10 +154,8 @@ struct Event {
     text: String,
 }
 
-/// Faults (injected, recovered) and restarts (detected, recovered) on a strip over the ticks,
-/// each marker carrying its tick (`data-tick`, a click moves the time slider there), and the
-/// same events as a list.
-pub fn timeline(r: &Report) -> String {
+/// The run's faults (injected, recovered) and restarts (detected, recovered), in tick order.
+fn events(r: &Report) -> Vec<Event> {
     let mut events = Vec::new();
     for f in &r.faults {
         if let Some(tick) = f.injected_at_tick {
@@ -184,10 +190,17 @@ pub fn timeline(r: &Report) -> String {
         }
     }
     events.sort_by_key(|e| e.tick);
+    events
+}
+
+/// The faults and restarts on a strip over the ticks, under the time slider: each marker
+/// carries its tick (`data-tick`, a click moves the slider there).
+pub fn timeline(r: &Report) -> String {
+    let events = events(r);
     let last = r.ticks.saturating_sub(1).max(1) as f64;
     let x = |tick: u64| 10.0 + 980.0 * (tick as f64 / last).min(1.0);
     let mut out = String::from(
-        "<section id=\"timeline\"><h2>Faults and restarts</h2>\
+        "<div id=\"timeline\" aria-label=\"faults and restarts over the ticks\">\
          <svg class=\"strip\" viewBox=\"0 0 1000 44\" preserveAspectRatio=\"none\" role=\"img\">\
          <line class=\"axis\" x1=\"10\" y1=\"22\" x2=\"990\" y2=\"22\"/>",
     );
@@ -205,10 +218,18 @@ pub fn timeline(r: &Report) -> String {
     let _ = write!(
         out,
         "<line id=\"timeline-cursor\" x1=\"{x:.1}\" y1=\"2\" x2=\"{x:.1}\" y2=\"42\"/></svg>\
-         <div class=\"strip-labels\"><span>tick 0</span><span>tick {end}</span></div>",
+         <div class=\"strip-labels\"><span>tick 0</span><span>faults and restarts</span>\
+         <span>tick {end}</span></div></div>",
         x = x(r.ticks.saturating_sub(1)),
         end = r.ticks.saturating_sub(1)
     );
+    out
+}
+
+/// The same events as [`timeline`]'s as a list, each a link to its tick.
+pub fn event_list(r: &Report) -> String {
+    let events = events(r);
+    let mut out = String::from("<section id=\"events\"><h2>Faults and restarts</h2>");
     if events.is_empty() {
         out.push_str("<p class=\"none\">No faults or restarts in this run.</p>");
     } else {

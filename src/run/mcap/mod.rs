@@ -126,6 +126,12 @@ pub struct McapLog {
     live_text: String,
 }
 
+/// The radius of the sensing disc drawn around each robot (the scene's and report.html's):
+/// where two robots' centres sense each other.
+pub fn sensing_radius(scn: &Scenario) -> f64 {
+    scene::SceneStyle::new(scn).sensing
+}
+
 /// Simulated time in nanoseconds, as MCAP log times.
 fn nanos(seconds: f64) -> u64 {
     (seconds.max(0.0) * 1e9).round() as u64
