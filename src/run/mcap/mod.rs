@@ -4,7 +4,7 @@
 //! Channels:
 //! - `/swarm/state` (`swarm.State`, JSON): every tick, exactly as the world published it:
 //!   the tick and each robot's id, status, position and velocity as columns in index order
-//!   ([`state_text`]). Shortest round-trip numbers, so a replay rebuilds `trajectory.csv`
+//!   (`state_text.rs`). Shortest round-trip numbers, so a replay rebuilds `trajectory.csv`
 //!   byte for byte, and Foxglove plots `/swarm/state.x[0]`.
 //! - `/scene/static` (`foxglove.SceneUpdate`, JSON): the scenario (obstacles with their
 //!   sensing bands, goals, formation targets), at the start and again as the first message
@@ -14,18 +14,19 @@
 //!   last tick.
 //! - `/poses` (`foxglove.PosesInFrame`, JSON): every robot's pose, at the scene's ticks.
 //! - `/swarm/measure` (`swarm.Measure`, JSON): the task's measure (what the verdict compares
-//!   with the tolerance), the speed and the separation, at the scene's ticks ([`measure`]).
+//!   with the tolerance), the speed and the separation, at the scene's ticks (`measure.rs`).
 //! - `/log` (`foxglove.Log`, JSON): faults, restarts and the verdict.
 //!
 //! Every channel has a JSON schema; Foxglove's are the official ones
-//! ([`schemas::FOXGLOVE_SCHEMAS_VERSION`]).
+//! ([`FOXGLOVE_SCHEMAS_VERSION`]).
 //! - `/swarm/agent/<id>/observation` (`swarm.Observation`, JSON), with
 //!   `--record-observations`: what each agent received, one message per observation.
 //! - `/swarm/config` and `/swarm/outcome` (`swarm.Text`, JSON): the config file's text and
 //!   the outcome as report.json writes it, for the replay.
 //!
 //! The first chunk holds the channels, the config and the scenario alone, closed as soon as
-//! they are written; every later chunk closes at [`CHUNK_BYTES`] of messages. A run that dies mid-way
+//! they are written; every later chunk closes at [`CHUNK_BYTES`] of messages (more for a
+//! scenario larger than a sixteenth of that, [`SCENARIO_SHARE`]). A run that dies mid-way
 //! (SIGKILL, a full disk) leaves every closed chunk readable ([`read_recording`] stops at the
 //! first that is not whole).
 
@@ -49,8 +50,13 @@ pub use read::{read_recording, Recording, ReplayError};
 pub use schemas::FOXGLOVE_SCHEMAS_VERSION;
 
 /// Messages (data and record headers) a chunk holds before the next message starts a new
-/// one, which begins with the scenario again.
+/// one, which begins with the scenario again; more for a large scenario (see
+/// [`SCENARIO_SHARE`]).
 pub const CHUNK_BYTES: usize = 1024 * 1024;
+
+/// A chunk holds at least this many times the scenario's message, so that repeating it
+/// costs at most about 1/16 of the recording (1,024 formation targets are some 200 kB).
+pub const SCENARIO_SHARE: usize = 16;
 
 /// The bytes of a message record besides its data (opcode, length, channel, sequence, log
 /// and publish time), counted toward [`CHUNK_BYTES`].
@@ -111,6 +117,8 @@ pub struct McapLog {
     chunk: Option<usize>,
     /// The scenario's `SceneUpdate` text, written first in every chunk.
     static_update: String,
+    /// Message bytes a chunk holds: [`CHUNK_BYTES`], or more for a large scenario.
+    chunk_limit: usize,
     /// The text of the tick's state message, reused.
     state_text: String,
     /// What the task's measure is ([`measure::name`]).
@@ -216,6 +224,7 @@ impl McapLog {
             last_drawn: None,
             chunk: None,
             static_update: String::new(),
+            chunk_limit: CHUNK_BYTES,
             state_text: String::new(),
             measure_name: measure::name(scn),
             live: None,
@@ -231,6 +240,7 @@ impl McapLog {
         let entity = scene::static_entity(scn, &me.style);
         me.scenario = entity.to_string();
         me.static_update = json!({"deletions": [], "entities": [entity]}).to_string();
+        me.chunk_limit = CHUNK_BYTES.max(SCENARIO_SHARE * me.static_update.len());
         let first = me.static_update.clone();
         me.write(me.channels.scene_static, 0.0, first.as_bytes())?;
         // The channels and the config end the first chunk at once: a recording cut short
@@ -266,7 +276,7 @@ impl McapLog {
     fn write(&mut self, channel: u16, seconds: f64, data: &[u8]) -> Result<(), McapLogError> {
         let size = MESSAGE_RECORD + data.len();
         match self.chunk {
-            Some(held) if held + size <= CHUNK_BYTES => self.chunk = Some(held + size),
+            Some(held) if held + size <= self.chunk_limit => self.chunk = Some(held + size),
             Some(_) => {
                 let flushed = self.writer.flush();
                 flushed.map_err(self.fail())?;
