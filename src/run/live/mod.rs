@@ -206,7 +206,7 @@ impl LiveServer {
         self.stop()
     }
 
-    /// Stops serving (clients are closed, each given at most [`CLOSE_WAIT`] to answer) and
+    /// Stops serving (clients are closed, each given a few seconds to answer) and
     /// says what the live view did.
     pub fn stop(mut self) -> LiveStats {
         self.hub.stop.store(true, Ordering::Relaxed);
