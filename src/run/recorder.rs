@@ -198,7 +198,11 @@ impl Recorder {
         self.last.clear();
         self.last.extend_from_slice(robots);
         self.ticks = tick + 1;
-        Ok(self.judge.observe(tick, robots))
+        let outcome = self.judge.observe(tick, robots);
+        if let Some(mcap) = self.mcap.as_mut() {
+            mcap.measure(tick, self.judge.measures())?;
+        }
+        Ok(outcome)
     }
 
     /// Completes the primary record first, `run.mcap`, then `report.json` and
@@ -344,6 +348,12 @@ impl Recorder {
     fn write_html(&self, report: &Report) -> Result<(), WriteError> {
         let (obstacles, goal, targets) = self.drawn_scene();
         let ids: Vec<u32> = self.scn.robots.iter().map(|r| r.id).collect();
+        let edges: Vec<[usize; 2]> = match &self.scn.task {
+            crate::config::model::Task::Formation { edges, .. } => {
+                edges.iter().map(|e| [e.i, e.j]).collect()
+            }
+            _ => Vec::new(),
+        };
         let scene = html_report::Scene {
             paths: &self.paths,
             ids: &ids,
@@ -351,6 +361,8 @@ impl Recorder {
             goal,
             targets: &targets,
             robot_radius: self.scn.robot_radius(),
+            sensing: crate::run::mcap::sensing_radius(&self.scn),
+            edges: &edges,
             dt: self.scn.dt,
         };
         html_report::write_report_html(&self.out_dir.join("report.html"), report, &scene)

@@ -21,9 +21,25 @@ pub fn command(scn: Scenario, args: SimulateArgs) -> ExitCode {
         Ok(lock) => lock,
         Err(code) => return code,
     };
+    let period = match args.pace {
+        Some(pace) => match std::time::Duration::try_from_secs_f64(scn.dt / pace) {
+            Ok(period) if pace > 0.0 => Some(period),
+            _ => {
+                eprintln!("error: --pace {pace}: expected a number above 0");
+                return ExitCode::from(2);
+            }
+        },
+        None => None,
+    };
     check::print(&scn);
+    let live = crate::run::live_view::options(args.live, args.live_linger);
+    let how = simulate::Simulation {
+        record: !args.no_record,
+        live: live.as_ref(),
+        period,
+    };
     finished(
-        simulate::simulate(&scn, &args.config, &out, !args.no_record).map(|(report, _)| report),
+        simulate::simulate(&scn, &args.config, &out, &how).map(|(report, _)| report),
         &out,
     )
 }
