@@ -2,6 +2,8 @@
 //! parameters and what arrives in its observations; it answers each observation with a
 //! velocity. Started by the supervisor.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 mod recording;
 
 use std::path::PathBuf;

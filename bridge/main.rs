@@ -9,6 +9,8 @@
 //! Exit codes: 0 stopped, 2 usage, 3 runtime failure, 4 a host was silent past its timeout
 //! or lost its agents (world side).
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 mod host_run;
 mod link_watch;
 mod serve;

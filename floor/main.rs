@@ -6,6 +6,8 @@
 //! wakes through (`swarm::transport::ticksync`). It prints one JSON line with ticks/s and
 //! the tick time's median, for `supervisor bench`'s `limit` rows.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 use std::path::PathBuf;
 use std::process::{Child, Command, ExitCode};
 use std::time::{Duration, Instant};

@@ -22,6 +22,7 @@
 //! The binaries (`agent/`, `world/`, `supervisor/`, `bridge/`) only wire these together.
 
 #![warn(missing_docs)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 pub mod agent;
 pub mod analysis;

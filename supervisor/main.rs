@@ -6,6 +6,8 @@
 //! usage (an output directory another command holds included), 3 runtime failure (a process
 //! died, the run was interrupted, a replayed recording was cut short before its verdict).
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 mod bench;
 mod cli;
 mod commands;

@@ -3,6 +3,8 @@
 //!
 //! Started by the supervisor; see docs/DESIGN.md for the tick protocol.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 mod measure;
 mod realtime;
 mod shm_link;

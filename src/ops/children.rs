@@ -212,8 +212,10 @@ impl RunChild {
     fn reap(&mut self, flags: libc::c_int) {
         use std::os::unix::process::ExitStatusExt;
         let mut status: libc::c_int = 0;
-        // SAFETY: zeroed rusage is a valid value; wait4 fills it for our own child.
+        // SAFETY: an all-zero rusage (integers and timevals) is a valid value.
         let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        // SAFETY: wait4 on our own child's pid writes only into `status` and `usage`, which
+        // live on this frame for the whole call.
         let pid = unsafe {
             libc::wait4(
                 self.child.id() as libc::pid_t,

@@ -44,6 +44,8 @@ struct Previous {
 // SAFETY: plain data (a handler address, a signal mask and flags), written once before the
 // handler that reads it is installed and never changed afterwards.
 unsafe impl Sync for Previous {}
+// SAFETY: as above: the actions hold no pointer to memory of the thread that read them (the
+// handler is a function address), so another thread may own them.
 unsafe impl Send for Previous {}
 
 static PREVIOUS: OnceLock<Previous> = OnceLock::new();
