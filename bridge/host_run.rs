@@ -9,7 +9,7 @@ use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use iceoryx2::port::{notifier::Notifier, publisher::Publisher};
 use iceoryx2::prelude::*;
 
@@ -73,13 +73,13 @@ impl HostRun {
                 .publisher_builder()
                 .initial_max_slice_len(max_entries.max(1))
                 .create()
-                .map_err(|e| anyhow!("observation publisher of robot {id}: {e:?}"))?;
+                .with_context(|| format!("observation publisher of robot {id}"))?;
             let command_service = swarm::transport::services::create_command(&node, id)?;
             let wake_service = swarm::transport::services::create_agent_wake(&node, id)?;
             let wake = wake_service
                 .notifier_builder()
                 .create()
-                .map_err(|e| anyhow!("wake notifier of robot {id}: {e:?}"))?;
+                .with_context(|| format!("wake notifier of robot {id}"))?;
             ports.push(RobotPorts {
                 id,
                 observations,
@@ -181,13 +181,11 @@ impl HostRun {
         let mut sample = p
             .observations
             .loan_slice_uninit(entries.len())
-            .map_err(|e| anyhow!("loan observation: {e:?}"))?;
+            .context("loan observation")?;
         *sample.user_header_mut() = *header;
         let sample = sample.write_from_fn(|k| entries.get(k));
-        sample
-            .send()
-            .map_err(|e| anyhow!("send observation: {e:?}"))?;
-        p.wake.notify().map_err(|e| anyhow!("wake agent: {e:?}"))?;
+        sample.send().context("send observation")?;
+        p.wake.notify().context("wake agent")?;
         Ok(true)
     }
 
@@ -237,13 +235,13 @@ fn up_loop(
             swarm::transport::services::open_command(&node, id)?
                 .subscriber_builder()
                 .create()
-                .map_err(|e| anyhow!("command subscriber of robot {id}: {e:?}"))
+                .with_context(|| format!("command subscriber of robot {id}"))
         })
         .collect::<Result<Vec<_>>>()?;
     let listener = swarm::transport::services::open_event(&node, service::WORLD_WAKE)?
         .listener_builder()
         .create()
-        .map_err(|e| anyhow!("world wake listener: {e:?}"))?;
+        .context("world wake listener")?;
     let publisher = session::publisher(zenoh, key)?;
     let waitset = waiter::waitset()?;
     let mut waiter = Waiter::new(&waitset, &[&listener])?;
@@ -253,10 +251,7 @@ fn up_loop(
         waiter.settle(|_| -> Result<Pass> {
             let mut sent = 0;
             for (&id, sub) in ids.iter().zip(&commands) {
-                while let Some(sample) = sub
-                    .receive()
-                    .map_err(|e| anyhow!("receive command: {e:?}"))?
-                {
+                while let Some(sample) = sub.receive().context("receive command")? {
                     frame::encode_command(&mut buf, id, &sample);
                     session::send(&publisher, &buf)?;
                     sent += 1;

@@ -5,7 +5,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::{anyhow, Result};
+use anyhow::{Context, Result};
 use swarm::transport::host_watch::HEARTBEAT;
 use swarm::transport::iox;
 use swarm::transport::namespace::Namespace;
@@ -32,11 +32,11 @@ pub(crate) fn down_loop(
         let wake = swarm::transport::services::open_event(&node, &service::agent_wake(r.id))?
             .listener_builder()
             .create()
-            .map_err(|e| anyhow!("wake listener of robot {}: {e:?}", r.id))?;
+            .with_context(|| format!("wake listener of robot {}", r.id))?;
         let observations = swarm::transport::services::open_observation(&node, r.id)?
             .subscriber_builder()
             .create()
-            .map_err(|e| anyhow!("observation subscriber of robot {}: {e:?}", r.id))?;
+            .with_context(|| format!("observation subscriber of robot {}", r.id))?;
         ports.push((wake, observations));
     }
     let publishers = plan
@@ -57,10 +57,7 @@ pub(crate) fn down_loop(
         waiter.settle(|_| -> Result<Pass> {
             let mut sent = 0;
             for (r, (_, observations)) in plan.robots.iter().zip(&ports) {
-                while let Some(sample) = observations
-                    .receive()
-                    .map_err(|e| anyhow!("receive observation: {e:?}"))?
-                {
+                while let Some(sample) = observations.receive().context("receive observation")? {
                     if forward[r.host].load(Ordering::SeqCst) {
                         frame::encode_observation(
                             &mut buf,

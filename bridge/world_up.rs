@@ -5,7 +5,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use iceoryx2::port::{notifier::Notifier, publisher::Publisher};
 use iceoryx2::prelude::*;
 use swarm::transport::host_watch::{Change, HostWatch, Link};
@@ -54,7 +54,7 @@ impl Up {
         let world_wake = swarm::transport::services::open_event(&node, service::WORLD_WAKE)?
             .notifier_builder()
             .create()
-            .map_err(|e| anyhow!("world wake notifier: {e:?}"))?;
+            .context("world wake notifier")?;
         let subscriber =
             session::subscriber(zenoh, swarm::wire::names::key_from_host(&plan.name, "*"))?;
         let timeouts: Vec<Duration> = plan.hosts.iter().map(|h| h.silence_timeout).collect();
@@ -180,10 +180,10 @@ impl Up {
                 if let Some(publisher) = &self.commands[slot].1 {
                     publisher
                         .send_copy(command)
-                        .map_err(|e| anyhow!("send command of robot {robot}: {e:?}"))?;
+                        .with_context(|| format!("send command of robot {robot}"))?;
                     self.world_wake
                         .notify_with_custom_event_id(EventId::new(plan.robots[slot].index))
-                        .map_err(|e| anyhow!("wake the world: {e:?}"))?;
+                        .context("wake the world")?;
                 }
                 Ok(Vec::new())
             }
@@ -237,9 +237,9 @@ impl Up {
                             .0
                             .publisher_builder()
                             .create()
-                            .map_err(|e| {
-                                anyhow!(
-                                    "command publisher of robot {} (is another process publishing as it?): {e:?}",
+                            .with_context(|| {
+                                format!(
+                                    "command publisher of robot {} (is another process publishing as it?)",
                                     plan.robots[slot].id
                                 )
                             })?;

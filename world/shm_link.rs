@@ -7,7 +7,7 @@ use std::cell::Cell;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Context, Result};
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::port::{listener::Listener, notifier::Notifier, subscriber::Subscriber};
 use iceoryx2::prelude::*;
@@ -80,10 +80,6 @@ pub struct ShmLink<'a> {
     tick: u64,
 }
 
-fn err(what: &str, e: impl std::fmt::Debug) -> anyhow::Error {
-    anyhow!("{what}: {e:?}")
-}
-
 impl ShmPorts {
     /// Creates every agent's services with their final limits, and the run's tick-sync
     /// file `sync` or, with `events`, the wake events of the event path.
@@ -105,7 +101,7 @@ impl ShmPorts {
             let listener = service
                 .listener_builder()
                 .create()
-                .map_err(|e| err("world wake listener", e))?;
+                .context("world wake listener")?;
             WorldWake::Events(Box::new((listener, service)))
         } else {
             WorldWake::Futex(TickSync::create(sync)?)
@@ -116,7 +112,7 @@ impl ShmPorts {
             let commands = command_service
                 .subscriber_builder()
                 .create()
-                .map_err(|e| err("command subscriber", e))?;
+                .context("command subscriber")?;
             let board = if events {
                 None
             } else {
@@ -130,7 +126,7 @@ impl ShmPorts {
                 let notifier = service
                     .notifier_builder()
                     .create()
-                    .map_err(|e| err("agent wake notifier", e))?;
+                    .context("agent wake notifier")?;
                 Some((notifier, service))
             } else {
                 None
@@ -141,7 +137,7 @@ impl ShmPorts {
                 .publisher_builder()
                 .initial_max_slice_len(max_entries.max(1))
                 .create()
-                .map_err(|e| err("observation publisher", e))?;
+                .context("observation publisher")?;
             agents.push(AgentPorts {
                 observations,
                 commands,
@@ -216,7 +212,7 @@ impl ShmPorts {
         while let Some(sample) = self.agents[i]
             .commands
             .receive()
-            .map_err(|e| err("receive command", e))?
+            .context("receive command")?
         {
             if on_command(i, &sample, taken_ns) {
                 return Ok(true);
@@ -344,7 +340,7 @@ impl WorldLink for ShmLink<'_> {
             None => send_exact(&agent.observations, *header, entries)?,
         }
         if let Some((wake, _)) = &agent.wake {
-            wake.notify().map_err(|e| err("wake agent", e))?;
+            wake.notify().context("wake agent")?;
         }
         Ok(())
     }

@@ -10,7 +10,7 @@
 
 use std::mem::MaybeUninit;
 
-use anyhow::{anyhow, Result};
+use anyhow::{Context, Result};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 use iceoryx2::sample_mut_uninit::SampleMutUninit;
@@ -72,9 +72,7 @@ impl Loans {
         // from earlier observations of the same robot (each robot's publisher has a segment
         // of its own), so they tell its agent nothing it was not sent before.
         let sample = unsafe { sample.assume_init() };
-        sample
-            .send()
-            .map_err(|e| anyhow!("send observation: {e:?}"))?;
+        sample.send().context("send observation")?;
         Ok(())
     }
 }
@@ -87,11 +85,9 @@ pub(crate) fn send_exact(
 ) -> Result<()> {
     let mut sample = publisher
         .loan_slice_uninit(entries.len())
-        .map_err(|e| anyhow!("loan observation: {e:?}"))?;
+        .context("loan observation")?;
     *sample.user_header_mut() = header;
     let sample = sample.write_from_fn(|k| entries[k]);
-    sample
-        .send()
-        .map_err(|e| anyhow!("send observation: {e:?}"))?;
+    sample.send().context("send observation")?;
     Ok(())
 }

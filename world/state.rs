@@ -3,7 +3,7 @@
 
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Context, Result};
 use iceoryx2::port::{notifier::Notifier, publisher::Publisher, BackpressureAction};
 use iceoryx2::prelude::*;
 use swarm::run::stepper::Stepper;
@@ -39,11 +39,11 @@ impl StatePorts {
                 }
             })
             .create()
-            .map_err(|e| anyhow!("state publisher: {e:?}"))?;
+            .context("state publisher")?;
         let wake = wake_service
             .notifier_builder()
             .create()
-            .map_err(|e| anyhow!("state wake notifier: {e:?}"))?;
+            .context("state wake notifier")?;
         Ok(Self {
             publisher,
             wake,
@@ -84,17 +84,15 @@ impl StatePorts {
         let mut sample = self
             .publisher
             .loan_slice_uninit(record.len())
-            .map_err(|e| anyhow!("loan state: {e:?}"))?;
+            .context("loan state")?;
         *sample.user_header_mut() = header;
         let sample = sample.write_from_fn(|k| record[k]);
-        sample.send().map_err(|e| anyhow!("send state: {e:?}"))?;
+        sample.send().context("send state")?;
         // Readers take states in batches: one wake per STATE_BATCH ticks (they also look
         // every few milliseconds on their own), not a system call and a context switch per
         // tick.
         if tick % STATE_BATCH == STATE_BATCH - 1 {
-            self.wake
-                .notify()
-                .map_err(|e| anyhow!("wake state readers: {e:?}"))?;
+            self.wake.notify().context("wake state readers")?;
         }
         Ok(())
     }

@@ -118,9 +118,10 @@ pub fn certify(scn: &Scenario, basin_starts: usize, threads: usize) -> Certifica
             } else {
                 "does not hold"
             };
-            let (laplacian, scarce, trace) = match sweep::draw_starts(scn, FORMATION_SAMPLES, 1) {
-                Ok(samples) => {
-                    let lap = formation_minimum(scn, &samples, bound.m.value);
+            let searched = sweep::draw_starts(scn, FORMATION_SAMPLES, 1)
+                .map(|samples| formation_minimum(scn, &samples, bound.m.value));
+            let (laplacian, scarce, trace) = match searched {
+                Ok(Ok(lap)) => {
                     let trace = format!(
                         "the smallest trace found over W is {:.4e} ({})",
                         lap.value,
@@ -132,6 +133,11 @@ pub fn certify(scn: &Scenario, basin_starts: usize, threads: usize) -> Certifica
                     );
                     (Some(lap), None, trace)
                 }
+                Ok(Err(err)) => (
+                    None,
+                    None,
+                    format!("the trace over W was not searched: {err}"),
+                ),
                 Err(err) => {
                     let scarce = ScarceStarts::of(&err);
                     let trace = format!("the trace over W was not searched: {}", scarce.summary());

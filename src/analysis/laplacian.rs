@@ -170,12 +170,18 @@ pub fn formation_trace(scn: &crate::config::model::Scenario, q: &[Point2<f64>]) 
     attraction + repulsion
 }
 
+/// Why [`formation_minimum`] searched nothing: the trace (10) is a formation's, and the
+/// scenario's task is another.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the trace (10) is defined for a formation, and this scenario's task is not one")]
+pub(crate) struct NotAFormation;
+
 /// The smallest trace (10) over sampled formation configurations in W, refined coordinate-wise.
 pub(crate) fn formation_minimum(
     scn: &crate::config::model::Scenario,
     samples: &[Vec<Point2<f64>>],
     m2: f64,
-) -> LaplacianMinimum {
+) -> Result<LaplacianMinimum, NotAFormation> {
     let n = scn.robots.len() as f64;
     let crate::config::model::Task::Formation {
         edges,
@@ -183,7 +189,7 @@ pub(crate) fn formation_minimum(
         ..
     } = &scn.task
     else {
-        panic!("formation_minimum needs a formation");
+        return Err(NotAFormation);
     };
     let min_gain = scn
         .robots
@@ -233,7 +239,7 @@ pub(crate) fn formation_minimum(
         }
     }
     let at = q.first().map_or([f64::NAN; 2], |p| [p.x, p.y]);
-    LaplacianMinimum {
+    Ok(LaplacianMinimum {
         value: best.0,
         at,
         positive: best.0 > 0.0,
@@ -243,5 +249,29 @@ pub(crate) fn formation_minimum(
             "{} configurations drawn over W (uniform in a box around starts and targets, no overlap, φ̃ < φ̃₀), best refined by coordinate search to {floor:.1e}",
             samples.len()
         ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use crate::config::model::Scenario;
+
+    fn shipped(name: &str) -> Scenario {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("configs")
+            .join(name);
+        Scenario::load(&path).unwrap()
+    }
+
+    #[test]
+    fn the_formation_minimum_of_a_goal_task_is_an_error_not_a_panic() {
+        let scn = shipped("paper-fig1-trapped.toml");
+        let found = std::panic::catch_unwind(|| {
+            super::formation_minimum(&scn, &[scn.starts()], 0.0).map(|_| ())
+        });
+        let found = found.expect("formation_minimum panicked on a goal task");
+        assert_eq!(found, Err(super::NotAFormation));
     }
 }

@@ -22,7 +22,7 @@
 //! which the world reads for every robot whose board holds nothing for the tick it waits
 //! for.
 
-use iceoryx2::port::reader::{EntryHandle, Reader};
+use iceoryx2::port::reader::{EntryHandle, EntryHandleError, Reader, ReaderCreateError};
 use iceoryx2::port::writer::{EntryHandleMut, EntryHandleMutError, Writer, WriterCreateError};
 use iceoryx2::prelude::*;
 
@@ -37,13 +37,23 @@ pub enum BoardError {
     /// The blackboard service could not be created or opened.
     #[error(transparent)]
     Service(#[from] ServiceError),
-    /// The reader or its entry handle could not be created.
-    #[error("reader of {service}: {what}")]
+    /// The board's reader could not be created.
+    #[error("reader of {service}")]
     Reader {
         /// The service name.
         service: String,
-        /// iceoryx2's error, as text (the reader's errors are two unrelated types).
-        what: String,
+        /// iceoryx2's reason.
+        #[source]
+        source: ReaderCreateError,
+    },
+    /// The reader's handle on one of the board's cells could not be created.
+    #[error("reader of {service}: a cell's handle")]
+    ReaderEntry {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        #[source]
+        source: EntryHandleError,
     },
     /// Another process already holds the board's one writer: it writes as this robot.
     #[error("writer of robot {robot}'s command board (is another process writing as this robot?)")]
@@ -71,18 +81,21 @@ impl BoardReader {
     /// Creates robot `id`'s board (world, before any agent starts) and its one reader.
     pub fn create(node: &Node<ipc::Service>, id: u32) -> Result<Self, BoardError> {
         let service = services::create_command_board(node, id)?;
-        let reader_error = |what: String| BoardError::Reader {
-            service: crate::wire::names::service::command_board(id),
-            what,
-        };
+        let name = || crate::wire::names::service::command_board(id);
         let reader = service
             .reader_builder()
             .create()
-            .map_err(|e| reader_error(format!("{e:?}")))?;
+            .map_err(|source| BoardError::Reader {
+                service: name(),
+                source,
+            })?;
         let cells = (0..COMMAND_CELLS)
             .map(|cell| reader.entry::<Command>(&cell))
             .collect::<Result<_, _>>()
-            .map_err(|e| reader_error(format!("{e:?}")))?;
+            .map_err(|source| BoardError::ReaderEntry {
+                service: name(),
+                source,
+            })?;
         Ok(Self {
             cells,
             current: Cell::new(0),

@@ -66,7 +66,7 @@ fn dead_node_pass(
                         Ok(()) => pass.removed += 1,
                         Err(err) => pass
                             .notes
-                            .push(format!("iceoryx2 clean-up of dead node {node}: {err:?}")),
+                            .push(format!("iceoryx2 clean-up of dead node {node}: {err}")),
                     }
                     progress.0.fetch_add(1, Ordering::Relaxed);
                 }

@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
 use swarm::config::model::Scenario;
 use swarm::run::recorder::{Recorder, RunFacts};
 use swarm::run::recovery_log::RecoveryLog;
@@ -206,12 +206,12 @@ fn drive(
         .subscriber_builder()
         .buffer_size(swarm::transport::services::STATE_BUFFER)
         .create()
-        .map_err(|e| anyhow!("state subscriber: {e:?}"))?;
+        .context("state subscriber")?;
     let wake_service = swarm::transport::services::open_event(&node, service::STATE_WAKE)?;
     let wake = wake_service
         .listener_builder()
         .create()
-        .map_err(|e| anyhow!("state listener: {e:?}"))?;
+        .context("state listener")?;
     let mut supervision = match agents {
         Agents::Started(supervision) => supervision,
         Agents::Later(spawner) => Supervision::start(
@@ -260,10 +260,7 @@ fn drive(
             // Bounded in states and in time (crate::run::state_batch says why).
             let mut batch = StateBatch::start(Instant::now(), HEALTH_PERIOD);
             while batch.more(Instant::now()) {
-                let Some(sample) = states
-                    .receive()
-                    .map_err(|e| anyhow!("receive state: {e:?}"))?
-                else {
+                let Some(sample) = states.receive().context("receive state")? else {
                     break;
                 };
                 batch.took();

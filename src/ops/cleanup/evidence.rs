@@ -171,7 +171,7 @@ pub(super) fn list_nodes(ns: &Namespace, e: &mut Evidence) {
         CallbackProgression::Continue
     });
     if let Err(err) = listed {
-        e.list_error = Some(format!("{err:?}"));
+        e.list_error = Some(chain(&err));
     }
 }
 
