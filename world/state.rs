@@ -121,6 +121,6 @@ impl StatePorts {
             text.push_str(&counts.csv_row(*tick));
             text.push('\n');
         }
-        std::fs::write(path, text).map_err(|e| anyhow!("write {}: {e}", path.display()))
+        std::fs::write(path, text).with_context(|| format!("write {}", path.display()))
     }
 }
