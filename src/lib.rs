@@ -27,6 +27,7 @@
 //! The binaries (`agent/`, `world/`, `supervisor/`, `bridge/`) only wire these together.
 
 #![warn(missing_docs)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 pub use swarm_agent::{agent, sys};
 

@@ -4,7 +4,7 @@
 //! run; a Python program that opens its port with the wrong type is refused by iceoryx2's
 //! type check and named; NaN from Python is contained like NaN from Rust.
 //!
-//! Needs `python/.venv` (README: "Writing your own controller"). Without it each test says
+//! Needs `python/.venv` (docs/guides/controllers.md: "The Python set-up"). Without it each test says
 //! so and returns, unless `SWARM_REQUIRE_PYTHON` is set (CI sets it), where it fails.
 
 mod common;
@@ -23,8 +23,7 @@ fn python() -> Option<PathBuf> {
         "{} is missing: python3 -m venv python/.venv && python/.venv/bin/pip install ./python",
         python.display()
     );
-    assert!(std::env::var_os("SWARM_REQUIRE_PYTHON").is_none(), "{why}");
-    eprintln!("skipped: {why}");
+    common::skip::skip(common::skip::Need::Python, &why);
     None
 }
 

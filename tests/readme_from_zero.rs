@@ -17,7 +17,7 @@ use std::process::Command;
 
 use common::Sandbox;
 
-const HEADING: &str = "## Write a controller from zero";
+const HEADING: &str = "### Write a controller from zero";
 
 /// The section's fenced blocks, in order, as (info string, text).
 fn snippets() -> Vec<(String, String)> {
@@ -26,7 +26,13 @@ fn snippets() -> Vec<(String, String)> {
         .find(HEADING)
         .expect("README has the from-zero section");
     let section = &readme[start + HEADING.len()..];
-    let section = &section[..section.find("\n## ").unwrap_or(section.len())];
+    // Up to the next heading of the tour or of the README.
+    let end = ["\n## ", "\n### "]
+        .iter()
+        .filter_map(|h| section.find(h))
+        .min()
+        .unwrap_or(section.len());
+    let section = &section[..end];
     let mut out = Vec::new();
     let mut lines = section.lines();
     while let Some(line) = lines.next() {

@@ -3,6 +3,8 @@
 //!
 //! Started by the supervisor; see docs/DESIGN.md for the tick protocol.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 mod measure;
 mod realtime;
 mod shm_link;
@@ -11,6 +13,8 @@ mod shm_wait;
 mod state;
 mod tick;
 mod uds_link;
+#[cfg(feature = "zenoh")]
+mod zenoh_link;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -67,6 +71,10 @@ struct Args {
     /// stops.
     #[arg(long)]
     answer_times: Option<PathBuf>,
+    /// Write what the config's impairments did (CSV: counts after each tick) here when the
+    /// world stops; nothing without `[impairments]`.
+    #[arg(long)]
+    impairments: Option<PathBuf>,
     /// Seconds to wait for every agent and the supervisor to connect (default: the config's
     /// `run.connect_timeout_s`, 30 s unless it says otherwise).
     #[arg(long)]
@@ -106,6 +114,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let waitset;
     let mut shm;
     let mut uds;
+    #[cfg(feature = "zenoh")]
+    let mut zenoh;
     let link: &mut dyn WorldLink<Error = anyhow::Error> = match args.transport {
         Transport::Iceoryx2 | Transport::Iceoryx2Events => {
             shm_ports = shm_link::ShmPorts::create(
@@ -122,6 +132,23 @@ fn run(args: &Args) -> anyhow::Result<()> {
             uds = uds_link::UdsLink::bind(&args.namespace.root, scn.robots.len(), args.wait)?
                 .with_precise_waits(args.rate.is_some());
             &mut uds
+        }
+        #[cfg(feature = "zenoh")]
+        Transport::ZenohPubsub | Transport::ZenohPubsubExpress => {
+            zenoh = zenoh_link::ZenohLink::bind(
+                &args.namespace,
+                scn.robots.len(),
+                args.transport == Transport::ZenohPubsubExpress,
+            )?;
+            &mut zenoh
+        }
+        #[cfg(not(feature = "zenoh"))]
+        other @ (Transport::ZenohPubsub | Transport::ZenohPubsubExpress) => {
+            anyhow::bail!(
+                "--transport {}: {}",
+                swarm::agent::enum_name(other),
+                other.missing().unwrap_or_default()
+            )
         }
     };
     let state = state::StatePorts::create(&node, scn.robots.len())?;
@@ -177,6 +204,9 @@ fn run(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(path) = &args.answer_times {
         measure.write_answer_times(path, scn.robots.len())?;
+    }
+    if let Some(path) = &args.impairments {
+        state.write_impairments(path)?;
     }
     if let Some(decoding) = link.refused() {
         refused.merge(decoding);

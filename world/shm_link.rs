@@ -7,7 +7,7 @@ use std::cell::Cell;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Context, Result};
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::port::{listener::Listener, notifier::Notifier, subscriber::Subscriber};
 use iceoryx2::prelude::*;
@@ -25,6 +25,7 @@ use swarm::transport::waiter::Waiter;
 use swarm::wire::messages::{Command, Neighbour, ObservationHeader};
 
 use crate::shm_publish::{send_exact, Loans, ObservationPublisher};
+use crate::shm_wait::Commands;
 
 /// One agent's ends, seen from the world.
 struct AgentPorts {
@@ -79,10 +80,6 @@ pub struct ShmLink<'a> {
     tick: u64,
 }
 
-fn err(what: &str, e: impl std::fmt::Debug) -> anyhow::Error {
-    anyhow!("{what}: {e:?}")
-}
-
 impl ShmPorts {
     /// Creates every agent's services with their final limits, and the run's tick-sync
     /// file `sync` or, with `events`, the wake events of the event path.
@@ -104,7 +101,7 @@ impl ShmPorts {
             let listener = service
                 .listener_builder()
                 .create()
-                .map_err(|e| err("world wake listener", e))?;
+                .context("world wake listener")?;
             WorldWake::Events(Box::new((listener, service)))
         } else {
             WorldWake::Futex(TickSync::create(sync)?)
@@ -115,7 +112,7 @@ impl ShmPorts {
             let commands = command_service
                 .subscriber_builder()
                 .create()
-                .map_err(|e| err("command subscriber", e))?;
+                .context("command subscriber")?;
             let board = if events {
                 None
             } else {
@@ -129,7 +126,7 @@ impl ShmPorts {
                 let notifier = service
                     .notifier_builder()
                     .create()
-                    .map_err(|e| err("agent wake notifier", e))?;
+                    .context("agent wake notifier")?;
                 Some((notifier, service))
             } else {
                 None
@@ -140,7 +137,7 @@ impl ShmPorts {
                 .publisher_builder()
                 .initial_max_slice_len(max_entries.max(1))
                 .create()
-                .map_err(|e| err("observation publisher", e))?;
+                .context("observation publisher")?;
             agents.push(AgentPorts {
                 observations,
                 commands,
@@ -186,28 +183,6 @@ impl<'a> ShmLink<'a> {
 }
 
 impl ShmPorts {
-    /// Robots served.
-    pub(crate) fn robots(&self) -> usize {
-        self.agents.len()
-    }
-
-    /// Takes every command waiting, robot by robot; true once `on_command` has what it needs.
-    pub(crate) fn take_all(&self, on_command: &mut OnCommand<'_>) -> Result<bool> {
-        let taken_ns = now_ns();
-        for i in 0..self.agents.len() {
-            if self.take_until(i, None, taken_ns, on_command)? {
-                return Ok(true);
-            }
-        }
-        Ok(false)
-    }
-
-    /// Takes robot `i`'s commands until its queue is empty; true once `on_command` has what it
-    /// needs.
-    pub(crate) fn take(&self, i: usize, on_command: &mut OnCommand<'_>) -> Result<bool> {
-        self.take_until(i, None, now_ns(), on_command)
-    }
-
     /// Takes robot `i`'s newest command from its board if not taken before, then, unless
     /// that is the one for `tick` (the tick the world waits for), its queued commands,
     /// stopping after the one for `tick` (nothing newer can be queued behind it) or when
@@ -237,7 +212,7 @@ impl ShmPorts {
         while let Some(sample) = self.agents[i]
             .commands
             .receive()
-            .map_err(|e| err("receive command", e))?
+            .context("receive command")?
         {
             if on_command(i, &sample, taken_ns) {
                 return Ok(true);
@@ -248,9 +223,33 @@ impl ShmPorts {
         }
         Ok(false)
     }
+}
 
-    /// [`Self::take_until`] for every robot.
-    pub(crate) fn take_all_until(&self, tick: u64, on_command: &mut OnCommand<'_>) -> Result<bool> {
+impl Commands for ShmPorts {
+    /// Robots served.
+    fn robots(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Takes every command waiting, robot by robot; true once `on_command` has what it needs.
+    fn take_all(&self, on_command: &mut OnCommand<'_>) -> Result<bool> {
+        let taken_ns = now_ns();
+        for i in 0..self.agents.len() {
+            if self.take_until(i, None, taken_ns, on_command)? {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// Takes robot `i`'s commands until its queue is empty; true once `on_command` has what it
+    /// needs.
+    fn take(&self, i: usize, on_command: &mut OnCommand<'_>) -> Result<bool> {
+        self.take_until(i, None, now_ns(), on_command)
+    }
+
+    /// [`ShmPorts::take_until`] for every robot.
+    fn take_all_until(&self, tick: u64, on_command: &mut OnCommand<'_>) -> Result<bool> {
         let taken_ns = now_ns();
         for i in 0..self.agents.len() {
             if self.take_until(i, Some(tick), taken_ns, on_command)? {
@@ -341,7 +340,7 @@ impl WorldLink for ShmLink<'_> {
             None => send_exact(&agent.observations, *header, entries)?,
         }
         if let Some((wake, _)) = &agent.wake {
-            wake.notify().map_err(|e| err("wake agent", e))?;
+            wake.notify().context("wake agent")?;
         }
         Ok(())
     }

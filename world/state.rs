@@ -1,11 +1,14 @@
 //! The world's state stream to the supervisor (always iceoryx2, whatever the control loop's
 //! transport): created last, so that it existing tells the supervisor the world is ready.
 
+use std::cell::RefCell;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Context, Result};
 use iceoryx2::port::{notifier::Notifier, publisher::Publisher, BackpressureAction};
 use iceoryx2::prelude::*;
+use swarm::run::impair::ImpairmentCounts;
 use swarm::run::stepper::Stepper;
 use swarm::transport::services::{EventService, StateService};
 use swarm::wire::messages::{RobotState, StateHeader};
@@ -19,6 +22,8 @@ pub struct StatePorts {
     wake: Notifier<ipc::Service>,
     service: StateService,
     _wake_service: EventService,
+    /// What the impairments had done after each published tick (impaired runs only).
+    impaired: RefCell<Vec<(u64, ImpairmentCounts)>>,
 }
 
 impl StatePorts {
@@ -39,16 +44,17 @@ impl StatePorts {
                 }
             })
             .create()
-            .map_err(|e| anyhow!("state publisher: {e:?}"))?;
+            .context("state publisher")?;
         let wake = wake_service
             .notifier_builder()
             .create()
-            .map_err(|e| anyhow!("state wake notifier: {e:?}"))?;
+            .context("state wake notifier")?;
         Ok(Self {
             publisher,
             wake,
             service,
             _wake_service: wake_service,
+            impaired: RefCell::new(Vec::new()),
         })
     }
 
@@ -81,21 +87,40 @@ impl StatePorts {
             saturated: stepper.saturated(),
             rejected: stepper.rejected(),
         };
+        if let Some(counts) = stepper.impairment_counts() {
+            self.impaired.borrow_mut().push((tick, counts));
+        }
         let mut sample = self
             .publisher
             .loan_slice_uninit(record.len())
-            .map_err(|e| anyhow!("loan state: {e:?}"))?;
+            .context("loan state")?;
         *sample.user_header_mut() = header;
         let sample = sample.write_from_fn(|k| record[k]);
-        sample.send().map_err(|e| anyhow!("send state: {e:?}"))?;
+        sample.send().context("send state")?;
         // Readers take states in batches: one wake per STATE_BATCH ticks (they also look
         // every few milliseconds on their own), not a system call and a context switch per
         // tick.
         if tick % STATE_BATCH == STATE_BATCH - 1 {
-            self.wake
-                .notify()
-                .map_err(|e| anyhow!("wake state readers: {e:?}"))?;
+            self.wake.notify().context("wake state readers")?;
         }
         Ok(())
+    }
+
+    /// Writes what the impairments had done after each published tick to `path` (CSV,
+    /// [`ImpairmentCounts::CSV_HEADER`]), for the report to read at its last judged tick;
+    /// nothing for a run without impairments.
+    pub fn write_impairments(&self, path: &Path) -> Result<()> {
+        let rows = self.impaired.borrow();
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let mut text = String::with_capacity(32 * (rows.len() + 1));
+        text.push_str(ImpairmentCounts::CSV_HEADER);
+        text.push('\n');
+        for (tick, counts) in rows.iter() {
+            text.push_str(&counts.csv_row(*tick));
+            text.push('\n');
+        }
+        std::fs::write(path, text).with_context(|| format!("write {}", path.display()))
     }
 }

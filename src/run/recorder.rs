@@ -50,6 +50,8 @@ pub struct RunFacts {
     pub world_stalls: Vec<crate::run::report::WorldStall>,
     /// Robots whose controllers answered far slower than the others'.
     pub slow_agents: Vec<crate::run::report::SlowAgent>,
+    /// What the config's `[impairments]` did up to the last judged tick (`None` without).
+    pub impairments: Option<crate::run::impair::ImpairmentCounts>,
 }
 
 /// Why recording a run failed: its output directory, one of its files, or its picture.
@@ -172,6 +174,11 @@ impl Recorder {
         Ok(self)
     }
 
+    /// Ticks recorded so far (the last recorded tick + 1).
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
     /// Records tick `tick` and returns the outcome once the run has ended.
     pub fn tick(
         &mut self,
@@ -191,7 +198,11 @@ impl Recorder {
         self.last.clear();
         self.last.extend_from_slice(robots);
         self.ticks = tick + 1;
-        Ok(self.judge.observe(tick, robots))
+        let outcome = self.judge.observe(tick, robots);
+        if let Some(mcap) = self.mcap.as_mut() {
+            mcap.measure(tick, self.judge.measures())?;
+        }
+        Ok(outcome)
     }
 
     /// Completes the primary record first, `run.mcap`, then `report.json` and
@@ -270,7 +281,8 @@ impl Recorder {
         let measures = self.judge.measures().clone();
         let summary = summary::sentence(&self.scn, &outcome, self.ticks, &measures)
             + &summary::rejections(&self.scn, &self.rejected)
-            + &summary::refusals(facts.refused_input.as_ref());
+            + &summary::refusals(facts.refused_input.as_ref())
+            + &summary::impairments(facts.impairments.as_ref());
         Report {
             config: self.scn.name.clone(),
             config_path: self.config_path.display().to_string(),
@@ -300,6 +312,7 @@ impl Recorder {
             refused_input: facts.refused_input.clone(),
             world_stalls: facts.world_stalls.clone(),
             slow_agents: facts.slow_agents.clone(),
+            impairments: facts.impairments,
         }
     }
 
@@ -335,6 +348,12 @@ impl Recorder {
     fn write_html(&self, report: &Report) -> Result<(), WriteError> {
         let (obstacles, goal, targets) = self.drawn_scene();
         let ids: Vec<u32> = self.scn.robots.iter().map(|r| r.id).collect();
+        let edges: Vec<[usize; 2]> = match &self.scn.task {
+            crate::config::model::Task::Formation { edges, .. } => {
+                edges.iter().map(|e| [e.i, e.j]).collect()
+            }
+            _ => Vec::new(),
+        };
         let scene = html_report::Scene {
             paths: &self.paths,
             ids: &ids,
@@ -342,6 +361,8 @@ impl Recorder {
             goal,
             targets: &targets,
             robot_radius: self.scn.robot_radius(),
+            sensing: crate::run::mcap::sensing_radius(&self.scn),
+            edges: &edges,
             dt: self.scn.dt,
         };
         html_report::write_report_html(&self.out_dir.join("report.html"), report, &scene)

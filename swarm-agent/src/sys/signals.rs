@@ -7,7 +7,7 @@
 //! signal for its own waits), so iceoryx2's WaitSet and `Node::wait` still return on a
 //! termination request. Looking at iceoryx2's record instead takes its global signal mutex:
 //! at 1,024 agents, where every tick of an agent looked, that was about a tenth of the
-//! agents' CPU time (BENCHMARKS.md, "A stop flag that costs one load").
+//! agents' CPU time (BENCHMARKS.md, "Ideas tried", commit fff1d7f).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
@@ -44,6 +44,8 @@ struct Previous {
 // SAFETY: plain data (a handler address, a signal mask and flags), written once before the
 // handler that reads it is installed and never changed afterwards.
 unsafe impl Sync for Previous {}
+// SAFETY: as above: the actions hold no pointer to memory of the thread that read them (the
+// handler is a function address), so another thread may own them.
 unsafe impl Send for Previous {}
 
 static PREVIOUS: OnceLock<Previous> = OnceLock::new();

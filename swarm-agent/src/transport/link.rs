@@ -32,6 +32,42 @@ pub enum Transport {
     Iceoryx2Events,
     /// Unix domain datagram sockets: one copy into the kernel and one out, per message.
     Uds,
+    /// Zenoh pub/sub between the world and each agent (a peer runtime the benchmark
+    /// compares with): one peer session per process over loopback TCP, Zenoh's defaults
+    /// (needs the `zenoh` feature).
+    ///
+    /// See [`crate::transport::zenoh_pubsub`].
+    #[cfg_attr(feature = "clap", value(name = "zenoh-pubsub"))]
+    #[serde(rename = "zenoh-pubsub")]
+    ZenohPubsub,
+    /// Zenoh pub/sub as `zenoh-pubsub`, every message sent express (not batched): Zenoh's
+    /// documented low-latency setting (needs the `zenoh` feature).
+    #[cfg_attr(feature = "clap", value(name = "zenoh-pubsub-express"))]
+    #[serde(rename = "zenoh-pubsub-express")]
+    ZenohPubsubExpress,
+}
+
+impl Transport {
+    /// The cargo feature this transport is built behind, and whether this build has it.
+    pub fn feature(self) -> Option<(&'static str, bool)> {
+        match self {
+            Self::ZenohPubsub | Self::ZenohPubsubExpress => {
+                Some(("zenoh", cfg!(feature = "zenoh")))
+            }
+            Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds => None,
+        }
+    }
+
+    /// Why this build cannot run this transport (a feature it was built without), if so:
+    /// the words name the feature and the build command that brings it.
+    pub fn missing(self) -> Option<String> {
+        match self.feature() {
+            Some((feature, false)) => Some(format!(
+                "this build has no `{feature}` feature (build with `cargo build --release --features {feature}`)"
+            )),
+            _ => None,
+        }
+    }
 }
 
 /// How a process waits for its next message.
@@ -54,12 +90,20 @@ pub enum WaitMode {
 }
 
 impl Named for Transport {
-    const ALL: &'static [Self] = &[Self::Iceoryx2, Self::Iceoryx2Events, Self::Uds];
+    const ALL: &'static [Self] = &[
+        Self::Iceoryx2,
+        Self::Iceoryx2Events,
+        Self::Uds,
+        Self::ZenohPubsub,
+        Self::ZenohPubsubExpress,
+    ];
     fn name(self) -> &'static str {
         match self {
             Self::Iceoryx2 => "iceoryx2",
             Self::Iceoryx2Events => "iceoryx2-events",
             Self::Uds => "uds",
+            Self::ZenohPubsub => "zenoh-pubsub",
+            Self::ZenohPubsubExpress => "zenoh-pubsub-express",
         }
     }
 }
