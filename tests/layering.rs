@@ -12,12 +12,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Imports known to close a cycle, left out of the check until they are removed: (crate,
-/// importer, imported). Each must still exist (the test says when one can go).
-///
-/// - `run::mcap` → `run::live`: the recording tees its messages into the live view, which
-///   uses the recording's schemas (`run::mcap::schemas`); the schemas belong in a module of
-///   their own that both use.
-const KNOWN_BACK_EDGES: &[(&str, &str, &str)] = &[("swarm", "run::mcap", "run::live")];
+/// importer, imported). Each must still exist (the test says when one can go). None now: the
+/// recording's tee into the live view (`run::mcap::LiveTee`) is a trait of the recording's.
+const KNOWN_BACK_EDGES: &[(&str, &str, &str)] = &[];
 
 /// One crate's source tree: its layer order and every module's file.
 struct Tree {

@@ -264,3 +264,9 @@ fn accept_loop(listener: TcpListener, hub: Arc<Hub>) {
         }
     }
 }
+
+impl crate::run::mcap::LiveTee for LiveServer {
+    fn publish(&self, topic: &str, log_time: u64, data: &[u8]) {
+        LiveServer::publish(self, topic, log_time, data);
+    }
+}

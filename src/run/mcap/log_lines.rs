@@ -1,6 +1,6 @@
 //! The messages of `/log` (`foxglove.Log`): faults, restarts and the verdict, in words, at
 //! their simulated time. The recording writes them all when the run ends; the live view
-//! gets each as it happens ([`crate::run::live::LiveLog`]).
+//! gets each as it happens (`run::live::LiveLog`).
 
 use serde_json::{json, Value};
 

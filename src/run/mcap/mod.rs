@@ -49,6 +49,15 @@ use serde_json::json;
 pub use read::{read_recording, Recording, ReplayError};
 pub use schemas::FOXGLOVE_SCHEMAS_VERSION;
 
+/// Where the recording also sends its scene, poses and log lines as it writes them: the live
+/// view (`run::live::LiveServer` implements it). A trait of the recording's own, so that the
+/// recording does not depend on the live view, which uses the recording's schemas and log
+/// lines (tests/layering.rs holds the two one way round).
+pub trait LiveTee: Send + Sync {
+    /// Sends `data` (one JSON message) on `topic` at `log_time`, in nanoseconds.
+    fn publish(&self, topic: &str, log_time: u64, data: &[u8]);
+}
+
 /// Messages (data and record headers) a chunk holds before the next message starts a new
 /// one, which begins with the scenario again; more for a large scenario (see
 /// [`SCENARIO_SHARE`]).
@@ -124,7 +133,7 @@ pub struct McapLog {
     /// What the task's measure is ([`measure::name`]).
     measure_name: &'static str,
     /// The live view, fed the same scene, poses and log messages.
-    live: Option<std::sync::Arc<crate::run::live::LiveServer>>,
+    live: Option<std::sync::Arc<dyn LiveTee>>,
     /// The static scenario entity, sent to the live view with every drawn tick (a client
     /// may join at any time).
     scenario: String,
@@ -252,7 +261,7 @@ impl McapLog {
     }
 
     /// Also feeds the live view `live` with the scene, poses and log.
-    pub fn with_live(mut self, live: std::sync::Arc<crate::run::live::LiveServer>) -> Self {
+    pub fn with_live(mut self, live: std::sync::Arc<dyn LiveTee>) -> Self {
         self.live = Some(live);
         self
     }
