@@ -4,7 +4,7 @@
 //! each answers by decrementing the shared countdown, and the last one wakes the leader. No
 //! payload, no sensing, no pinning, no spinning: the same futex words the iceoryx2 runtime
 //! wakes through (`swarm::transport::ticksync`). It prints one JSON line with ticks/s and
-//! the tick time's median, for `supervisor bench`'s `limit` rows.
+//! the tick time's median and 99th percentile, for `supervisor bench`'s `limit` rows.
 
 #![deny(clippy::undocumented_unsafe_blocks)]
 
