@@ -115,6 +115,6 @@ pub(crate) fn case(
         tick_cdf: cdf,
         machine: machine.clone(),
         repeat: 0,
-        peer: crate::bench::peers::PeerIdentity::of(transport),
+        peer: crate::bench::peer_identity::PeerIdentity::of(transport),
     })
 }

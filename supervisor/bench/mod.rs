@@ -9,6 +9,7 @@ pub mod medians;
 pub mod output;
 pub mod overload;
 pub mod payload;
+pub mod peer_identity;
 pub mod peers;
 pub mod plan;
 pub mod python;
@@ -116,7 +117,7 @@ pub struct BenchRow {
     pub(crate) repeat: u32,
     /// The peer runtime, its version and setting (empty for the project's own transports).
     #[serde(flatten)]
-    pub(crate) peer: crate::bench::peers::PeerIdentity,
+    pub(crate) peer: crate::bench::peer_identity::PeerIdentity,
 }
 
 impl BenchRow {

@@ -4,7 +4,6 @@
 //! names (peer, version, setting), and prints the peer table: medians over the rounds,
 //! iceoryx2's ratio to each peer, and a warning when the floor itself moved between rounds.
 
-use serde::Serialize;
 use swarm::transport::link::WaitMode;
 
 use crate::bench::hosts::BenchTransport;
@@ -19,42 +18,6 @@ pub const PEER_ROUNDS: u32 = 3;
 /// How far the floor may move between rounds (largest over smallest, minus one) before the
 /// ratios of that agent count are flagged as not to be trusted.
 const FLOOR_SPREAD_LIMIT: f64 = 0.30;
-
-/// Which runtime a row measured, at which version, with which setting: empty for the
-/// project's own transports.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct PeerIdentity {
-    /// The peer runtime (`zenoh`, `dora`, `cyclonedds`), or empty.
-    pub peer: &'static str,
-    /// Its version as built.
-    pub peer_version: &'static str,
-    /// `defaults`, or the one documented low-latency setting the row uses.
-    pub setting: &'static str,
-}
-
-impl PeerIdentity {
-    /// The identity of a row of `transport`.
-    pub fn of(transport: BenchTransport) -> Self {
-        match transport {
-            BenchTransport::ZenohPubsub => Self {
-                peer: "zenoh",
-                peer_version: ZENOH_VERSION,
-                setting: "defaults",
-            },
-            BenchTransport::ZenohPubsubExpress => Self {
-                peer: "zenoh",
-                peer_version: ZENOH_VERSION,
-                setting: "express",
-            },
-            _ => Self::default(),
-        }
-    }
-}
-
-#[cfg(feature = "zenoh")]
-const ZENOH_VERSION: &str = swarm::transport::zenoh_pubsub::ZENOH_VERSION;
-#[cfg(not(feature = "zenoh"))]
-const ZENOH_VERSION: &str = "";
 
 /// Whether `transport` is a peer runtime (not one of the project's own transports).
 pub fn is_peer(transport: BenchTransport) -> bool {

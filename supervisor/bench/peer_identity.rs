@@ -1,0 +1,43 @@
+//! What a bench row names about the runtime it measured: the peer, its version as built and
+//! its setting. Its own module because every row carries it (`BenchRow::peer`) while the
+//! peer table that reads it ([`super::peers`]) needs the rows.
+
+use serde::Serialize;
+
+use crate::bench::hosts::BenchTransport;
+
+/// Which runtime a row measured, at which version, with which setting: empty for the
+/// project's own transports.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct PeerIdentity {
+    /// The peer runtime (`zenoh`, `dora`, `cyclonedds`), or empty.
+    pub peer: &'static str,
+    /// Its version as built.
+    pub peer_version: &'static str,
+    /// `defaults`, or the one documented low-latency setting the row uses.
+    pub setting: &'static str,
+}
+
+impl PeerIdentity {
+    /// The identity of a row of `transport`.
+    pub fn of(transport: BenchTransport) -> Self {
+        match transport {
+            BenchTransport::ZenohPubsub => Self {
+                peer: "zenoh",
+                peer_version: ZENOH_VERSION,
+                setting: "defaults",
+            },
+            BenchTransport::ZenohPubsubExpress => Self {
+                peer: "zenoh",
+                peer_version: ZENOH_VERSION,
+                setting: "express",
+            },
+            _ => Self::default(),
+        }
+    }
+}
+
+#[cfg(feature = "zenoh")]
+const ZENOH_VERSION: &str = swarm::transport::zenoh_pubsub::ZENOH_VERSION;
+#[cfg(not(feature = "zenoh"))]
+const ZENOH_VERSION: &str = "";
