@@ -186,10 +186,10 @@ pub fn free_port() -> std::io::Result<u16> {
 
 #[cfg(test)]
 mod tests {
-    /// The version the benchmark's rows name is the one Cargo.lock builds.
+    /// The version the benchmark's rows name is the one the workspace's Cargo.lock builds.
     #[test]
     fn the_named_zenoh_version_is_the_locked_one() {
-        let lock = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.lock"))
+        let lock = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.lock"))
             .expect("Cargo.lock");
         let entry = format!("name = \"zenoh\"\nversion = \"{}\"", super::ZENOH_VERSION);
         assert!(lock.contains(&entry), "Cargo.lock has no {entry:?}");
