@@ -30,6 +30,7 @@
 //! (SIGKILL, a full disk) leaves every closed chunk readable ([`read_recording`] stops at the
 //! first that is not whole).
 
+mod chunked;
 pub(crate) mod log_lines;
 mod measure;
 mod observations;
@@ -39,13 +40,12 @@ mod scene_text;
 pub(crate) mod schemas;
 mod state_text;
 
-use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
+use chunked::{nanos, ChunkedWriter};
+pub use chunked::{CHUNK_BYTES, SCENARIO_SHARE};
 pub use read::{read_recording, Recording, ReplayError};
 pub use schemas::FOXGLOVE_SCHEMAS_VERSION;
 
@@ -57,19 +57,6 @@ pub trait LiveTee: Send + Sync {
     /// Sends `data` (one JSON message) on `topic` at `log_time`, in nanoseconds.
     fn publish(&self, topic: &str, log_time: u64, data: &[u8]);
 }
-
-/// Messages (data and record headers) a chunk holds before the next message starts a new
-/// one, which begins with the scenario again; more for a large scenario (see
-/// [`SCENARIO_SHARE`]).
-pub const CHUNK_BYTES: usize = 1024 * 1024;
-
-/// A chunk holds at least this many times the scenario's message, so that repeating it
-/// costs at most about 1/16 of the recording (1,024 formation targets are some 200 kB).
-pub const SCENARIO_SHARE: usize = 16;
-
-/// The bytes of a message record besides its data (opcode, length, channel, sequence, log
-/// and publish time), counted toward [`CHUNK_BYTES`].
-const MESSAGE_RECORD: usize = 1 + 8 + 2 + 4 + 8 + 8;
 
 use crate::config::model::Scenario;
 use crate::run::recovery_log::RecoveryLog;
@@ -113,21 +100,13 @@ struct Channels {
 
 /// A recording in progress.
 pub struct McapLog {
-    writer: mcap::Writer<BufWriter<File>>,
-    path: PathBuf,
+    out: ChunkedWriter,
     channels: Channels,
     scn: Scenario,
     style: scene::SceneStyle,
     /// The robots are drawn every this many ticks.
     every: u64,
-    sequence: u32,
     last_drawn: Option<u64>,
-    /// Message bytes in the open chunk (see [`CHUNK_BYTES`]); `None` before the first.
-    chunk: Option<usize>,
-    /// The scenario's `SceneUpdate` text, written first in every chunk.
-    static_update: String,
-    /// Message bytes a chunk holds: [`CHUNK_BYTES`], or more for a large scenario.
-    chunk_limit: usize,
     /// The text of the tick's state message, reused.
     state_text: String,
     /// What the task's measure is ([`measure::name`]).
@@ -149,95 +128,45 @@ pub fn sensing_radius(scn: &Scenario) -> f64 {
     scene::SceneStyle::new(scn).sensing
 }
 
-/// Simulated time in nanoseconds, as MCAP log times.
-fn nanos(seconds: f64) -> u64 {
-    (seconds.max(0.0) * 1e9).round() as u64
-}
-
 impl McapLog {
     /// Creates `path` and writes the config's text (`config_text`) and the static scene.
     pub fn create(path: &Path, scn: &Scenario, config_text: &str) -> Result<Self, McapLogError> {
-        let file = File::create(path).map_err(|source| McapLogError::Create {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let fail = |source| McapLogError::Write {
-            path: path.to_path_buf(),
-            source,
+        let mut out = ChunkedWriter::create(path)?;
+        let scene_update = schemas::scene_update();
+        let text = schemas::text();
+        let channels = Channels {
+            state: out.json_channel("/swarm/state", "swarm.State", &state_text::schema())?,
+            scene_static: out.json_channel(
+                "/scene/static",
+                "foxglove.SceneUpdate",
+                &scene_update,
+            )?,
+            scene: out.json_channel("/scene", "foxglove.SceneUpdate", &scene_update)?,
+            poses: out.json_channel(
+                "/poses",
+                "foxglove.PosesInFrame",
+                &schemas::poses_in_frame(),
+            )?,
+            measure: out.json_channel("/swarm/measure", "swarm.Measure", &measure::schema())?,
+            log: out.json_channel("/log", "foxglove.Log", &schemas::log())?,
+            config: out.json_channel("/swarm/config", "swarm.Text", &text)?,
+            outcome: out.json_channel("/swarm/outcome", "swarm.Text", &text)?,
         };
-        let options = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Lz4))
-            .profile("")
-            // Chunks are closed here, at CHUNK_BYTES, so each can begin with the scenario.
-            .chunk_size(None)
-            .library(concat!("swarm ", env!("CARGO_PKG_VERSION")));
-        let mut writer = options.create(BufWriter::new(file)).map_err(fail)?;
-        let none = BTreeMap::new();
-        let mut channel = |topic: &str, schema: Option<(&str, String)>, encoding: &str| {
-            let schema_id = match &schema {
-                Some((name, text)) => writer.add_schema(name, "jsonschema", text.as_bytes())?,
-                None => 0,
-            };
-            writer.add_channel(schema_id, topic, encoding, &none)
-        };
-        let channels = (|| -> Result<Channels, mcap::McapError> {
-            Ok(Channels {
-                state: channel(
-                    "/swarm/state",
-                    Some(("swarm.State", state_text::schema())),
-                    "json",
-                )?,
-                scene_static: channel(
-                    "/scene/static",
-                    Some(("foxglove.SceneUpdate", schemas::scene_update())),
-                    "json",
-                )?,
-                scene: channel(
-                    "/scene",
-                    Some(("foxglove.SceneUpdate", schemas::scene_update())),
-                    "json",
-                )?,
-                poses: channel(
-                    "/poses",
-                    Some(("foxglove.PosesInFrame", schemas::poses_in_frame())),
-                    "json",
-                )?,
-                measure: channel(
-                    "/swarm/measure",
-                    Some(("swarm.Measure", measure::schema())),
-                    "json",
-                )?,
-                log: channel("/log", Some(("foxglove.Log", schemas::log())), "json")?,
-                config: channel(
-                    "/swarm/config",
-                    Some(("swarm.Text", schemas::text())),
-                    "json",
-                )?,
-                outcome: channel(
-                    "/swarm/outcome",
-                    Some(("swarm.Text", schemas::text())),
-                    "json",
-                )?,
-            })
-        })()
-        .map_err(fail)?;
         let style = scene::SceneStyle::new(scn);
+        let entity = scene::static_entity(scn, &style);
+        let static_update = json!({"deletions": [], "entities": [entity]}).to_string();
+        out.lead_with(channels.scene_static, static_update, &[channels.config]);
         let mut me = Self {
-            writer,
-            path: path.to_path_buf(),
+            out,
             channels,
             scn: scn.clone(),
             style,
             every: ((1.0 / 50.0) / scn.dt).ceil().max(1.0) as u64,
-            sequence: 0,
             last_drawn: None,
-            chunk: None,
-            static_update: String::new(),
-            chunk_limit: CHUNK_BYTES,
             state_text: String::new(),
             measure_name: measure::name(scn),
             live: None,
-            scenario: String::new(),
+            scenario: entity.to_string(),
             text: String::new(),
             live_text: String::new(),
         };
@@ -246,17 +175,9 @@ impl McapLog {
             0.0,
             &json!({"text": config_text, "name": scn.name}),
         )?;
-        let entity = scene::static_entity(scn, &me.style);
-        me.scenario = entity.to_string();
-        me.static_update = json!({"deletions": [], "entities": [entity]}).to_string();
-        me.chunk_limit = CHUNK_BYTES.max(SCENARIO_SHARE * me.static_update.len());
-        let first = me.static_update.clone();
-        me.write(me.channels.scene_static, 0.0, first.as_bytes())?;
         // The channels and the config end the first chunk at once: a recording cut short
         // later (a killed run) keeps them, and with them every chunk completed after.
-        let flushed = me.writer.flush();
-        flushed.map_err(me.fail())?;
-        me.chunk = None;
+        me.out.close_first_chunk()?;
         Ok(me)
     }
 
@@ -273,57 +194,6 @@ impl McapLog {
         }
     }
 
-    fn fail(&self) -> impl FnOnce(mcap::McapError) -> McapLogError + '_ {
-        move |source| McapLogError::Write {
-            path: self.path.clone(),
-            source,
-        }
-    }
-
-    /// Writes one message; one that would take the open chunk past [`CHUNK_BYTES`] closes it
-    /// and starts the next with the scenario.
-    fn write(&mut self, channel: u16, seconds: f64, data: &[u8]) -> Result<(), McapLogError> {
-        let size = MESSAGE_RECORD + data.len();
-        match self.chunk {
-            Some(held) if held + size <= self.chunk_limit => self.chunk = Some(held + size),
-            Some(_) => {
-                let flushed = self.writer.flush();
-                flushed.map_err(self.fail())?;
-                self.begin_chunk(seconds)?;
-                self.chunk = self.chunk.map(|held| held + size);
-            }
-            None => {
-                if channel != self.channels.scene_static && channel != self.channels.config {
-                    self.begin_chunk(seconds)?;
-                }
-                self.chunk = Some(self.chunk.unwrap_or(0) + size);
-            }
-        }
-        self.message(channel, seconds, data)
-    }
-
-    /// Starts a chunk with the scenario, at `seconds`.
-    fn begin_chunk(&mut self, seconds: f64) -> Result<(), McapLogError> {
-        let text = std::mem::take(&mut self.static_update);
-        let written = self.message(self.channels.scene_static, seconds, text.as_bytes());
-        self.chunk = Some(MESSAGE_RECORD + text.len());
-        self.static_update = text;
-        written
-    }
-
-    /// Writes one message into the open chunk.
-    fn message(&mut self, channel: u16, seconds: f64, data: &[u8]) -> Result<(), McapLogError> {
-        self.sequence += 1;
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: self.sequence,
-            log_time: nanos(seconds),
-            publish_time: nanos(seconds),
-        };
-        let result = self.writer.write_to_known_channel(&header, data);
-        result.map_err(self.fail())
-    }
-
     fn json(
         &mut self,
         channel: u16,
@@ -331,7 +201,7 @@ impl McapLog {
         value: &serde_json::Value,
     ) -> Result<(), McapLogError> {
         let text = value.to_string();
-        self.write(channel, seconds, text.as_bytes())
+        self.out.write(channel, seconds, text.as_bytes())
     }
 
     /// Records tick `tick`: its state always, the robots' scene and poses at the scene rate.
@@ -339,7 +209,9 @@ impl McapLog {
         let seconds = tick as f64 * self.scn.dt;
         let mut text = std::mem::take(&mut self.state_text);
         state_text::write(&mut text, tick, robots);
-        let written = self.write(self.channels.state, seconds, text.as_bytes());
+        let written = self
+            .out
+            .write(self.channels.state, seconds, text.as_bytes());
         self.state_text = text;
         written?;
         if tick.is_multiple_of(self.every) {
@@ -359,14 +231,18 @@ impl McapLog {
             live.publish("/scene", nanos(seconds), both.as_bytes());
             self.live_text = both;
         }
-        let written = self.write(self.channels.scene, seconds, text.as_bytes());
+        let written = self
+            .out
+            .write(self.channels.scene, seconds, text.as_bytes());
         text.clear();
         scene_text::poses(&mut text, seconds, robots);
         if let Some(live) = &self.live {
             live.publish("/poses", nanos(seconds), text.as_bytes());
         }
-        let written =
-            written.and_then(|()| self.write(self.channels.poses, seconds, text.as_bytes()));
+        let written = written.and_then(|()| {
+            self.out
+                .write(self.channels.poses, seconds, text.as_bytes())
+        });
         self.text = text;
         written?;
         self.last_drawn = Some(tick);
@@ -386,7 +262,9 @@ impl McapLog {
         let mut text = std::mem::take(&mut self.text);
         measure::write(&mut text, self.measure_name, tick, measures);
         let seconds = tick as f64 * self.scn.dt;
-        let written = self.write(self.channels.measure, seconds, text.as_bytes());
+        let written = self
+            .out
+            .write(self.channels.measure, seconds, text.as_bytes());
         self.text = text;
         written
     }
@@ -395,17 +273,14 @@ impl McapLog {
     fn write_observations(&mut self, dir: &Path) -> Result<(), McapLogError> {
         let messages = observations::read_dir(dir, self.scn.dt);
         let schema = schemas::observation();
-        let mut ids = BTreeMap::new();
+        let mut ids = std::collections::BTreeMap::new();
         for m in messages {
             let channel = match ids.get(&m.topic) {
                 Some(&c) => c,
                 None => {
-                    let none = BTreeMap::new();
-                    let added = self
-                        .writer
-                        .add_schema("swarm.Observation", "jsonschema", schema.as_bytes())
-                        .and_then(|s| self.writer.add_channel(s, &m.topic, "json", &none));
-                    let c = added.map_err(self.fail())?;
+                    let c = self
+                        .out
+                        .json_channel(&m.topic, "swarm.Observation", &schema)?;
                     ids.insert(m.topic.clone(), c);
                     c
                 }
@@ -452,10 +327,6 @@ impl McapLog {
         }
         let outcome_text = serde_json::to_string(outcome).unwrap_or_default();
         self.json(self.channels.outcome, end, &json!({"text": outcome_text}))?;
-        let result = self.writer.finish();
-        result.map(|_| ()).map_err(|source| McapLogError::Write {
-            path: self.path.clone(),
-            source,
-        })
+        self.out.finish()
     }
 }
