@@ -6,6 +6,8 @@
 #![allow(dead_code)]
 
 pub mod child;
+pub mod configs;
+pub mod garbage;
 #[cfg(feature = "zenoh")]
 pub mod hosts;
 #[cfg(feature = "zenoh")]
@@ -22,69 +24,18 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 
 pub use child::Proc;
+// Each test binary includes this module and uses some of its fixtures.
+#[allow(unused_imports)]
+pub use configs::{config, edit, ConfigCopy};
+#[allow(unused_imports)]
+pub use garbage::{agent_survives_garbage, garbage_to_agent, logs_text, spawn_paced_uds};
 
 static COUNTER: AtomicU32 = AtomicU32::new(0);
 
 /// A name no other fixture of this test process has: `<pid>_<k>`.
-fn unique() -> String {
+pub(crate) fn unique() -> String {
     let n = COUNTER.fetch_add(1, Ordering::SeqCst);
     format!("{:x}_{n}", std::process::id())
-}
-
-/// Path of a shipped config.
-pub fn config(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("configs")
-        .join(name)
-}
-
-/// `text` with every `from` replaced by `to`; fails the test, naming `from`, when `text` has
-/// none (an edit that silently does nothing tests the unedited config).
-#[track_caller]
-pub fn edit(text: &str, from: &str, to: &str) -> String {
-    assert!(text.contains(from), "the text to edit has no {from:?}");
-    text.replace(from, to)
-}
-
-/// A config written for one test, in a directory of its own under the file name it was made
-/// from (a run's name, and so its Zenoh keys, come from it); removed on drop.
-pub struct ConfigCopy(PathBuf);
-
-impl ConfigCopy {
-    /// Shipped config `name` with every `(from, to)` [`edit`] applied in turn.
-    #[track_caller]
-    pub fn edited(name: &str, edits: &[(&str, &str)]) -> Self {
-        let mut text = std::fs::read_to_string(config(name)).expect("shipped config");
-        for (from, to) in edits {
-            text = edit(&text, from, to);
-        }
-        Self::write(name, &text)
-    }
-
-    /// `text` as config file `name`.
-    pub fn write(name: &str, text: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("swarm-config-{}", unique()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(name);
-        std::fs::write(&path, text).expect("write config");
-        Self(path)
-    }
-
-    pub fn path(&self) -> &Path {
-        &self.0
-    }
-
-    pub fn arg(&self) -> &str {
-        self.0.to_str().unwrap()
-    }
-}
-
-impl Drop for ConfigCopy {
-    fn drop(&mut self) {
-        if let Some(dir) = self.0.parent() {
-            let _ = std::fs::remove_dir_all(dir);
-        }
-    }
 }
 
 /// One supervisor invocation's private world: namespace, run directory, the child.
@@ -333,88 +284,4 @@ pub fn trajectory(dir: &Path) -> Vec<Row> {
             }
         })
         .collect()
-}
-
-/// Sends agent `index` of the Unix-socket run under `root` `count` malformed observation
-/// datagrams (too short, a partial entry, a header counting entries it does not hold) once
-/// its socket exists and the run is going; returns how many were sent.
-#[allow(dead_code)] // not every test binary that includes this module sends garbage
-pub fn garbage_to_agent(root: &Path, index: usize, count: usize) -> usize {
-    use swarm::wire::messages::{Neighbour, ObservationHeader};
-    let socket = root.join("uds").join(format!("a{index}"));
-    let until = std::time::Instant::now() + Duration::from_secs(60);
-    while !socket.exists() {
-        assert!(
-            std::time::Instant::now() < until,
-            "{} never appeared",
-            socket.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(500)); // the run is going
-    let header = std::mem::size_of::<ObservationHeader>();
-    let entry = std::mem::size_of::<Neighbour>();
-    let rogue = std::os::unix::net::UnixDatagram::unbound().unwrap();
-    for k in 0..count {
-        let bytes = match k % 3 {
-            0 => vec![0xab; header - 1],
-            1 => vec![0u8; header + entry / 2],
-            _ => {
-                let mut b = vec![0u8; header + entry];
-                b[..header].fill(0xff); // every field, the entry count included, all ones
-                b
-            }
-        };
-        rogue.send_to(&bytes, &socket).expect("send garbage");
-    }
-    count
-}
-
-/// Every agent log of the run in `out`, concatenated.
-#[allow(dead_code)] // not every test binary that includes this module reads logs
-pub fn logs_text(out: &Path) -> String {
-    let mut text = String::new();
-    for entry in std::fs::read_dir(out.join("logs")).unwrap().flatten() {
-        if entry.file_name().to_string_lossy().starts_with("agent-") {
-            text += &std::fs::read_to_string(entry.path()).unwrap_or_default();
-        }
-    }
-    text
-}
-
-/// Runs `config` over Unix sockets, paced, floods agent 0 with malformed observations while
-/// it goes (thousands, from a blocking socket: its queue of ten datagrams stays full for
-/// several ticks, so the world's own observations meet a full queue), and checks that the run converged to `reference`'s trajectory and that an agent's
-/// log says `logged`.
-#[allow(dead_code)] // not every test binary that includes this module sends garbage
-pub fn agent_survives_garbage(tag: &str, config: &Path, reference: &Sandbox, logged: &str) {
-    let mut sb = Sandbox::new(tag);
-    spawn_paced_uds(&mut sb, config);
-    garbage_to_agent(&sb.root, 0, 3000);
-    let done = sb.wait(Duration::from_secs(120));
-    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
-    assert_eq!(sb.report()["outcome"]["verdict"], "converged");
-    let logs = logs_text(&sb.out);
-    assert!(
-        logs.contains(logged),
-        "no agent logged the garbage:\n{logs}"
-    );
-    let a = std::fs::read(sb.out.join("trajectory.csv")).unwrap();
-    let b = std::fs::read(reference.out.join("trajectory.csv")).unwrap();
-    assert!(a == b, "the garbage changed the trajectory");
-    sb.assert_clean();
-}
-
-/// Starts `supervisor run CONFIG --transport uds --pace 2` in `sb`: a run slow enough that
-/// a test can send it bytes while it goes.
-#[allow(dead_code)] // not every test binary that includes this module paces a run
-pub fn spawn_paced_uds(sb: &mut Sandbox, config: &Path) {
-    sb.spawn(&[
-        "run",
-        config.to_str().unwrap(),
-        "--transport",
-        "uds",
-        "--pace",
-        "2",
-    ]);
 }
