@@ -91,14 +91,9 @@ pub struct RunArgs {
     /// Do not write run.mcap (for benchmarks).
     #[arg(long, conflicts_with = "live")]
     pub no_record: bool,
-    /// Serve the run live over the Foxglove WebSocket protocol on ADDR (default
-    /// 127.0.0.1:8765: loopback only unless an address is given).
-    #[arg(long, num_args = 0..=1, default_missing_value = swarm::run::live::DEFAULT_ADDR, value_name = "ADDR")]
-    pub live: Option<String>,
-    /// After the verdict, keep the live view up until its clients leave, at most SECONDS
-    /// (default 60); then it closes their connections (status 1000, the verdict as reason).
-    #[arg(long, requires = "live", value_name = "SECONDS", value_parser = crate::cli::flag_values::parse_linger)]
-    pub live_linger: Option<std::time::Duration>,
+    /// The live view: `--live` and `--live-linger`.
+    #[command(flatten)]
+    pub live: LiveArgs,
     /// Lockstep: run at most PACE times real time, so a person can watch (e.g. 1).
     #[arg(long, conflicts_with = "rate")]
     pub pace: Option<f64>,
@@ -135,6 +130,19 @@ pub struct RunArgs {
     pub world_stall_limit: Option<std::time::Duration>,
 }
 
+/// The live view of a run or a simulation, over the Foxglove WebSocket protocol.
+#[derive(Debug, Args)]
+pub struct LiveArgs {
+    /// Serve the run live over the Foxglove WebSocket protocol on ADDR (default
+    /// 127.0.0.1:8765: loopback only unless an address is given).
+    #[arg(long, num_args = 0..=1, default_missing_value = swarm::run::live::DEFAULT_ADDR, value_name = "ADDR")]
+    pub live: Option<String>,
+    /// After the verdict, keep the live view up until its clients leave, at most SECONDS
+    /// (default 60); then it closes their connections (status 1000, the verdict as reason).
+    #[arg(long, requires = "live", value_name = "SECONDS", value_parser = crate::cli::flag_values::parse_linger)]
+    pub live_linger: Option<std::time::Duration>,
+}
+
 /// Run a config in-process (no processes, same maths) and write the same files.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -146,14 +154,9 @@ pub struct SimulateArgs {
     /// Do not write run.mcap.
     #[arg(long, conflicts_with = "live")]
     pub no_record: bool,
-    /// Serve the simulation live over the Foxglove WebSocket protocol on ADDR (default
-    /// 127.0.0.1:8765), as `run --live` does.
-    #[arg(long, num_args = 0..=1, default_missing_value = swarm::run::live::DEFAULT_ADDR, value_name = "ADDR")]
-    pub live: Option<String>,
-    /// After the verdict, keep the live view up until its clients leave, at most SECONDS
-    /// (default 60).
-    #[arg(long, requires = "live", value_name = "SECONDS", value_parser = crate::cli::flag_values::parse_linger)]
-    pub live_linger: Option<std::time::Duration>,
+    /// The live view: `--live` and `--live-linger`.
+    #[command(flatten)]
+    pub live: LiveArgs,
     /// Simulate at most PACE times real time, so a person can watch (e.g. 1).
     #[arg(long)]
     pub pace: Option<f64>,

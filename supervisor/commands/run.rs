@@ -85,7 +85,7 @@ pub fn command(scn: Scenario, args: RunArgs) -> ExitCode {
         agent_delays: args.agent_delay,
         bad_agents: args.bad_agent,
         record: !args.no_record,
-        live: crate::run::live_view::options(args.live, args.live_linger),
+        live: crate::run::live_view::options(args.live.live, args.live.live_linger),
         pace: args.pace,
         world_priority: args.control.world_priority,
         stall,

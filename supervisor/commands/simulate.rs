@@ -32,7 +32,7 @@ pub fn command(scn: Scenario, args: SimulateArgs) -> ExitCode {
         None => None,
     };
     check::print(&scn);
-    let live = crate::run::live_view::options(args.live, args.live_linger);
+    let live = crate::run::live_view::options(args.live.live, args.live.live_linger);
     let how = simulate::Simulation {
         record: !args.no_record,
         live: live.as_ref(),
