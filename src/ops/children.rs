@@ -8,7 +8,6 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::ops::capped_log::CappedLog;
-use anyhow::{Context, Result};
 
 /// A process of the run, with the log file its output goes to.
 pub struct RunChild {
@@ -63,16 +62,55 @@ pub struct Usage {
     pub max_rss_kb: u64,
 }
 
+/// Why a child could not be started.
+#[derive(Debug, thiserror::Error)]
+pub enum ChildError {
+    /// The running binary's own path is unknown.
+    #[error("locate the supervisor binary")]
+    Locate(#[source] std::io::Error),
+    /// A sibling binary is not where the build puts it.
+    #[error("{name} not found next to {}: build all binaries (cargo build --release)", beside.display())]
+    NotBuilt {
+        /// The binary looked for.
+        name: String,
+        /// The running binary it should sit next to.
+        beside: PathBuf,
+    },
+    /// The child's log file could not be created.
+    #[error("create log {}", path.display())]
+    Log {
+        /// The log file.
+        path: PathBuf,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The OS refused to start the program.
+    #[error("spawn {name} ({})", program.display())]
+    Spawn {
+        /// The child's name in the run.
+        name: String,
+        /// The program.
+        program: PathBuf,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// What starting a child gives.
+type Result<T> = std::result::Result<T, ChildError>;
+
 /// The directory of the running supervisor binary, where `world` and `agent` are built too.
 pub fn sibling_binary(name: &str) -> Result<PathBuf> {
-    let me = std::env::current_exe().context("locate the supervisor binary")?;
+    let me = std::env::current_exe().map_err(ChildError::Locate)?;
     let path = me.with_file_name(name);
-    anyhow::ensure!(
-        path.exists(),
-        "{} not found next to {}: build all binaries (cargo build --release)",
-        name,
-        me.display()
-    );
+    if !path.exists() {
+        return Err(ChildError::NotBuilt {
+            name: name.to_string(),
+            beside: me,
+        });
+    }
     Ok(path)
 }
 
@@ -145,9 +183,12 @@ impl RunChild {
             None => File::create(&log.path).map(|f| (f, None)),
             Some(cap) => CappedLog::create(&log.path, cap).map(|(f, c)| (f, Some(c))),
         };
-        let (out, capped) =
-            created.with_context(|| format!("create log {}", log.path.display()))?;
-        let err = out.try_clone()?;
+        let log_error = |source| ChildError::Log {
+            path: log.path.clone(),
+            source,
+        };
+        let (out, capped) = created.map_err(log_error)?;
+        let err = out.try_clone().map_err(log_error)?;
         command.stdin(Stdio::null()).stdout(out).stderr(err);
         // Own process group: a terminal's Ctrl-C reaches the supervisor, which stops the run
         // in order, instead of killing the agents under the world.
@@ -155,7 +196,11 @@ impl RunChild {
         let spawned = command.spawn();
         // The command's copies of a capped log's pipe go: the log ends when the child's do.
         command.stdout(Stdio::null()).stderr(Stdio::null());
-        let child = spawned.with_context(|| format!("spawn {name} ({})", program.display()))?;
+        let child = spawned.map_err(|source| ChildError::Spawn {
+            name: name.clone(),
+            program,
+            source,
+        })?;
         Ok(Self {
             name,
             log: log.path,

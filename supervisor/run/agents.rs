@@ -89,13 +89,14 @@ impl AgentSpawner {
         }
         let name = format!("agent {id}");
         let log = Log::capped(self.logs.join(format!("{stem}.log")), self.log_cap);
-        if agent.built_in && !self.pin {
+        let spawned = if agent.built_in && !self.pin {
             // The built-in agent sets its parent-death signal itself: spawned without a
             // pre-exec hook, through posix_spawn, without copying the supervisor's page tables.
             RunChild::spawn_self_guarded(name, &mut command, log)
         } else {
             RunChild::spawn_with(name, &mut command, log, self.pin.then_some(index + 1))
-        }
+        };
+        Ok(spawned?)
     }
 }
 

@@ -255,13 +255,14 @@ fn spawn(args: &TestArgs, config: &Path, job: &Job) -> anyhow::Result<RunChild> 
     if args.record_observations {
         argv.push("--record-observations".into());
     }
-    RunChild::spawn(
+    let spawned = RunChild::spawn(
         format!("supervisor run {}", config.display()),
         &me,
         &argv,
         job.dir.join("supervisor.log"),
         None,
-    )
+    );
+    Ok(spawned?)
 }
 
 /// A flag value as the command line spells it.
