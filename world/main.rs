@@ -101,7 +101,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let started = swarm::ops::clock::now_ns();
     let scn = Scenario::load(&args.config)?;
     swarm::ops::rlimit::raise_open_files(4 * scn.robots.len() as u64 + 64)?;
-    let node = swarm::transport::iox::node(&args.namespace, "world")?;
+    let node = swarm::transport::iox::node(&args.namespace, swarm::wire::names::node::WORLD)?;
     let stop = swarm::transport::iox::stop_requested;
     let timeout = args
         .connect_timeout

@@ -148,7 +148,7 @@ fn drive(
     started: Instant,
 ) -> Result<Followed> {
     // Makes the namespace private first (its root 0700, iceoryx2's management segment 0600).
-    let node = iox::node(&opts.namespace, "supervisor")?;
+    let node = iox::node(&opts.namespace, swarm::wire::names::node::SUPERVISOR)?;
     let mut recorder = Recorder::create(scn, &opts.config, &opts.out)?;
     if opts.record {
         recorder = recorder.with_mcap()?;
