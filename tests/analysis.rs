@@ -207,7 +207,7 @@ fn trace_10_is_minus_the_divergence_of_law_8() {
             divergence += (velocity(&plus, i)[axis] - velocity(&minus, i)[axis]) / (2.0 * h);
         }
     }
-    let trace = formation_trace(&scn, &q);
+    let trace = formation_trace(&scn, &q).expect("fig. 2 is a formation");
     assert!(
         ((trace + divergence) / trace).abs() < 1e-5,
         "trace {trace} vs −div f {}",

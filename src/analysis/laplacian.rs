@@ -134,14 +134,18 @@ fn compass_search(
 
 /// Trace (10) of a formation at positions `q`: −∇·f for law (8) (docs/MATH.md §6), i.e.
 /// 2Σ_i k_i|N_i| + Σ_i Σ_{j∈M_i} [4r'(β_ij) + (4β_ij + 16r0²) r''(β_ij)].
-pub fn formation_trace(scn: &crate::config::model::Scenario, q: &[Point2<f64>]) -> f64 {
+/// A scenario that is not a formation has no such trace: [`NotAFormation`].
+pub fn formation_trace(
+    scn: &crate::config::model::Scenario,
+    q: &[Point2<f64>],
+) -> Result<f64, NotAFormation> {
     let crate::config::model::Task::Formation {
         robot_radius,
         edges,
         ..
     } = &scn.task
     else {
-        return f64::NAN;
+        return Err(NotAFormation);
     };
     let r = scn.paper_repulsive();
     let mut degree = vec![0usize; q.len()];
@@ -167,14 +171,14 @@ pub fn formation_trace(scn: &crate::config::model::Scenario, q: &[Point2<f64>]) 
             }
         }
     }
-    attraction + repulsion
+    Ok(attraction + repulsion)
 }
 
-/// Why [`formation_minimum`] searched nothing: the trace (10) is a formation's, and the
+/// Why [`formation_trace`] and [`formation_minimum`] have no answer: the trace (10) is a formation's, and the
 /// scenario's task is another.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("the trace (10) is defined for a formation, and this scenario's task is not one")]
-pub(crate) struct NotAFormation;
+pub struct NotAFormation;
 
 /// The smallest trace (10) over sampled formation configurations in W, refined coordinate-wise.
 pub(crate) fn formation_minimum(
@@ -199,7 +203,7 @@ pub(crate) fn formation_minimum(
     let guaranteed = 4.0 * min_gain * edges.len() as f64 - 4.0 * m2 * n * (n - 1.0);
     let mut best = (f64::INFINITY, Vec::new());
     for q in samples {
-        let v = formation_trace(scn, q);
+        let v = formation_trace(scn, q)?;
         if v < best.0 {
             best = (v, q.clone());
         }
@@ -225,7 +229,7 @@ pub(crate) fn formation_minimum(
                 let mut trial = q.clone();
                 trial[k] += dir;
                 if allowed(&trial) {
-                    let v = formation_trace(scn, &trial);
+                    let v = formation_trace(scn, &trial)?;
                     if v < best.0 {
                         best.0 = v;
                         q = trial;
@@ -273,5 +277,14 @@ mod tests {
         });
         let found = found.expect("formation_minimum panicked on a goal task");
         assert_eq!(found, Err(super::NotAFormation));
+    }
+
+    #[test]
+    fn the_trace_of_a_goal_task_is_an_error_not_a_number() {
+        let scn = shipped("paper-fig1-trapped.toml");
+        assert_eq!(
+            super::formation_trace(&scn, &scn.starts()),
+            Err(super::NotAFormation)
+        );
     }
 }
