@@ -345,21 +345,6 @@ impl WorldLink for ShmLink<'_> {
         Ok(())
     }
 
-    fn send_sensed(
-        &mut self,
-        i: usize,
-        sense: &mut dyn FnMut(&mut dyn swarm::wire::messages::EntrySink) -> ObservationHeader,
-        buffer: &mut Vec<Neighbour>,
-    ) -> Result<u64> {
-        let Some(loans) = &mut self.loans else {
-            let header = sense(buffer);
-            let sent_ns = now_ns();
-            self.send_observation(i, &ObservationHeader { sent_ns, ..header }, buffer)?;
-            return Ok(sent_ns);
-        };
-        loans.send_sensed(i, &self.ports.agents[i].observations, sense, buffer)
-    }
-
     fn expect(&mut self, tick: u64, expected: usize) {
         self.tick = tick;
         if let Wakeup::Futex(sync) = &self.wakeup {

@@ -14,8 +14,7 @@ use anyhow::{Context, Result};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 use iceoryx2::sample_mut_uninit::SampleMutUninit;
-use swarm::ops::clock::now_ns;
-use swarm::wire::messages::{EntrySink, Neighbour, ObservationHeader};
+use swarm::wire::messages::{Neighbour, ObservationHeader};
 
 /// An agent's observation publisher.
 pub(crate) type ObservationPublisher = Publisher<ipc::Service, [Neighbour], ObservationHeader>;
@@ -75,55 +74,6 @@ impl Loans {
         let sample = unsafe { sample.assume_init() };
         sample.send().context("send observation")?;
         Ok(())
-    }
-
-    /// Senses robot `i`'s observation straight into its loaned sample and sends it through
-    /// `publisher`; without a loan, senses into `buffer` and sends a sample of its length.
-    /// Returns the `sent_ns` stamped into the header.
-    pub(crate) fn send_sensed(
-        &mut self,
-        i: usize,
-        publisher: &ObservationPublisher,
-        sense: &mut dyn FnMut(&mut dyn EntrySink) -> ObservationHeader,
-        buffer: &mut Vec<Neighbour>,
-    ) -> Result<u64> {
-        let Some(mut sample) = self.samples[i].take() else {
-            let header = sense(buffer);
-            let sent_ns = now_ns();
-            send_exact(publisher, ObservationHeader { sent_ns, ..header }, buffer)?;
-            return Ok(sent_ns);
-        };
-        let header = sense(&mut InSample {
-            slots: sample.payload_mut(),
-            len: 0,
-        });
-        let sent_ns = now_ns();
-        *sample.user_header_mut() = ObservationHeader { sent_ns, ..header };
-        // SAFETY: as in `send`: the sample's bytes are initialized shared memory and
-        // `Neighbour` is plain old data.
-        let sample = unsafe { sample.assume_init() };
-        sample.send().context("send observation")?;
-        Ok(sent_ns)
-    }
-}
-
-/// A loaned sample's entries, written in place.
-struct InSample<'s> {
-    slots: &'s mut [MaybeUninit<Neighbour>],
-    len: usize,
-}
-
-impl EntrySink for InSample<'_> {
-    fn clear(&mut self) {
-        self.len = 0;
-    }
-    fn push(&mut self, entry: Neighbour) {
-        // The sample has room for the run's longest observation.
-        self.slots[self.len].write(entry);
-        self.len += 1;
-    }
-    fn len(&self) -> usize {
-        self.len
     }
 }
 

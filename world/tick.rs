@@ -9,7 +9,7 @@ use swarm::ops::clock::now_ns;
 use swarm::run::stepper::{Input, Stepper};
 use swarm::transport::link::{Flow, WorldLink};
 use swarm::transport::protocol::{Slot, TickLedger, PRESENCE_POLL};
-use swarm::wire::messages::vector;
+use swarm::wire::messages::{vector, ObservationHeader};
 
 use crate::measure::Measurements;
 use crate::state::StatePorts;
@@ -26,7 +26,6 @@ pub fn lockstep(
     let n = scn.robots.len();
     let mut stepper = Stepper::new(scn);
     let mut entries = Vec::with_capacity(n + scn.obstacles().len());
-    let mut scratch = Vec::with_capacity(n + scn.obstacles().len());
     let mut ledger = TickLedger::new(n);
     let mut inputs = vec![Input::Missed; n];
     let mut sent_at = vec![0u64; n];
@@ -49,13 +48,15 @@ pub fn lockstep(
         ledger.begin(tick, |i| link.present(i));
         link.expect(tick, ledger.pending());
         for (i, sent) in sent_at.iter_mut().enumerate() {
+            let header = stepper.observe(i, &mut entries);
             // One clock read per observation, for its header and for the hop measured when
             // its command comes back.
-            *sent = link.send_sensed(
-                i,
-                &mut |sink| stepper.observe_to(i, sink, &mut scratch),
-                &mut entries,
-            )?;
+            *sent = now_ns();
+            let header = ObservationHeader {
+                sent_ns: *sent,
+                ..header
+            };
+            link.send_observation(i, &header, &entries)?;
         }
         link.observations_sent();
         // Look once per tick (a flag the signal handler sets, no system call): when every

@@ -10,7 +10,7 @@ use nalgebra::{Point2, Vector2};
 use crate::math::potential::{beta_obstacle, beta_pair};
 use crate::math::sensing_grid::SensingGrid;
 use crate::wire::messages::{
-    EntrySink, Neighbour, ObservationHeader, FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SENSED,
+    Neighbour, ObservationHeader, FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SENSED,
 };
 
 /// The per-run sensing tables, built once from a scenario.
@@ -36,7 +36,7 @@ impl Sensing {
         tick: u64,
         positions: &[Point2<f64>],
         i: usize,
-        out: &mut (impl EntrySink + ?Sized),
+        out: &mut Vec<Neighbour>,
     ) -> ObservationHeader {
         self.observe_among(tick, positions, i, 0..positions.len(), out)
     }
@@ -51,7 +51,7 @@ impl Sensing {
         grid: &SensingGrid,
         i: usize,
         scratch: &mut Vec<usize>,
-        out: &mut (impl EntrySink + ?Sized),
+        out: &mut Vec<Neighbour>,
     ) -> ObservationHeader {
         scratch.clear();
         grid.candidates(positions[i], scratch);
@@ -74,7 +74,7 @@ impl Sensing {
         positions: &[Point2<f64>],
         i: usize,
         candidates: impl Iterator<Item = usize>,
-        out: &mut (impl EntrySink + ?Sized),
+        out: &mut Vec<Neighbour>,
     ) -> ObservationHeader {
         out.clear();
         let q = positions[i];

@@ -13,7 +13,6 @@ use crate::math::dynamics::{admissible, integrate, Admission};
 use crate::math::sensing::Sensing;
 use crate::math::sensing_grid::{SensingGrid, GRID_FROM};
 use crate::run::impair::{Impair, ImpairmentCounts};
-use crate::wire::messages::EntrySink;
 use crate::wire::messages::{
     Neighbour, ObservationHeader, RobotState, STATUS_ABSENT, STATUS_APPLIED, STATUS_LOST,
     STATUS_MISSED, STATUS_REJECTED, STATUS_SATURATED, STATUS_STALE,
@@ -121,31 +120,12 @@ impl Stepper {
         header
     }
 
-    /// [`Self::observe`] written into `out` (a loaned sample, say), through `buffer` when
-    /// the config's `[impairments]` rewrite the entries after sensing them.
-    pub fn observe_to(
-        &self,
-        i: usize,
-        out: &mut dyn EntrySink,
-        buffer: &mut Vec<Neighbour>,
-    ) -> ObservationHeader {
-        if self.impair.is_none() {
-            return self.observe_exactly(i, &self.positions, out);
-        }
-        let header = self.observe(i, buffer);
-        out.clear();
-        for entry in buffer.iter() {
-            out.push(*entry);
-        }
-        header
-    }
-
     /// Robot index `i`'s exact observation of the robots at `positions` (the current ones).
     fn observe_exactly(
         &self,
         i: usize,
         positions: &[Point2<f64>],
-        out: &mut (impl EntrySink + ?Sized),
+        out: &mut Vec<Neighbour>,
     ) -> ObservationHeader {
         match &self.grid {
             Some(grid) => self.sensing.observe_near(

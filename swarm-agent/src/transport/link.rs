@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use crate::wire::messages::{Command, EntrySink, Neighbour, ObservationHeader};
+use crate::wire::messages::{Command, Neighbour, ObservationHeader};
 use crate::wire::names::Named;
 
 /// Which transport carries the control loop.
@@ -165,21 +165,6 @@ pub trait WorldLink {
         header: &ObservationHeader,
         entries: &[Neighbour],
     ) -> Result<(), Self::Error>;
-    /// Senses robot index `i`'s observation with `sense` (which writes its entries into the
-    /// sink it is given and returns the header), stamps `header.sent_ns` (returned) and
-    /// sends it. The default senses into `buffer` and calls [`Self::send_observation`]; a
-    /// shared-memory link writes the entries straight into the loaned sample.
-    fn send_sensed(
-        &mut self,
-        i: usize,
-        sense: &mut dyn FnMut(&mut dyn EntrySink) -> ObservationHeader,
-        buffer: &mut Vec<Neighbour>,
-    ) -> Result<u64, Self::Error> {
-        let header = sense(buffer);
-        let sent_ns = crate::sys::clock::now_ns();
-        self.send_observation(i, &ObservationHeader { sent_ns, ..header }, buffer)?;
-        Ok(sent_ns)
-    }
     /// Called before the tick's observations go out: `expected` agents will answer tick
     /// `tick` (the futex path arms its countdown with it).
     fn expect(&mut self, _tick: u64, _expected: usize) {}

@@ -161,30 +161,3 @@ pub fn point(p: [f64; 2]) -> Point2<f64> {
 pub fn vector(v: [f64; 2]) -> Vector2<f64> {
     Vector2::new(v[0], v[1])
 }
-
-/// Where an observation's entries are written: the world's own buffer, or straight into a
-/// loaned shared-memory sample.
-pub trait EntrySink {
-    /// Forgets the entries written so far.
-    fn clear(&mut self);
-    /// Appends one entry.
-    fn push(&mut self, entry: Neighbour);
-    /// Entries written so far.
-    fn len(&self) -> usize;
-    /// Whether nothing was written.
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-impl EntrySink for Vec<Neighbour> {
-    fn clear(&mut self) {
-        Vec::clear(self);
-    }
-    fn push(&mut self, entry: Neighbour) {
-        Vec::push(self, entry);
-    }
-    fn len(&self) -> usize {
-        Vec::len(self)
-    }
-}
