@@ -262,9 +262,6 @@ impl ShmAgent {
                 continue;
             }
             sync.wait_generation(seen, STOP_CHECK);
-            if sync.generation() != seen {
-                sync.relay();
-            }
             // A flag set by the signal handler (crate::sys::signals::chain): one load, looked
             // at on every pass.
             if self.stopped() {

@@ -179,16 +179,7 @@ impl TickSync {
     /// agent with one system call.
     pub fn publish(&self) {
         self.word(GENERATION).fetch_add(1, Ordering::AcqRel);
-        wake(self.word(GENERATION), fanout());
-    }
-
-    /// Agent, woken by a new generation: wakes the next agents of the wake tree (each woken
-    /// agent wakes [`fanout`] more before it computes).
-    pub fn relay(&self) {
-        let k = fanout();
-        if k != i32::MAX {
-            wake(self.word(GENERATION), k);
-        }
+        wake(self.word(GENERATION), i32::MAX);
     }
 
     /// Agent: one answer to tick `tick` is published. Counts it if the countdown is still
@@ -268,18 +259,6 @@ impl Drop for TickSync {
 /// tick (the agent fell behind) is not caught up, and the agent receives again.
 pub fn caught_up(tick: u64, generation: u32) -> bool {
     (tick as u32).wrapping_add(1) == generation
-}
-
-/// How many waiters one wake on the generation wakes: `SWARM_WAKE_FANOUT` (the A/B's knob),
-/// else all.
-fn fanout() -> i32 {
-    static FANOUT: std::sync::OnceLock<i32> = std::sync::OnceLock::new();
-    *FANOUT.get_or_init(|| {
-        std::env::var("SWARM_WAKE_FANOUT")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(i32::MAX)
-    })
 }
 
 fn wake(word: &AtomicU32, count: i32) {
