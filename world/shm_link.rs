@@ -16,7 +16,6 @@ use swarm::config::model::Scenario;
 use swarm::ops::clock::now_ns;
 use swarm::transport::command_board::BoardReader;
 use swarm::transport::link::{Flow, OnCommand, WaitMode, WorldLink};
-use swarm::transport::observation_board::ObservationWriter;
 use swarm::transport::protocol::{agent_present, agent_ready};
 use swarm::transport::services::{
     CommandService, EventService, ObservationService, NO_COMMAND_YET,
@@ -51,8 +50,6 @@ pub struct ShmPorts {
     max_entries: usize,
     /// What wakes the world, created before any robot's services.
     wake: WorldWake,
-    /// Futex path: the observation board, created before any robot's services.
-    board: Option<ObservationWriter>,
 }
 
 /// What the world is woken through, as created.
@@ -109,14 +106,6 @@ impl ShmPorts {
         } else {
             WorldWake::Futex(TickSync::create(sync)?)
         };
-        let board = if events {
-            None
-        } else {
-            Some(
-                ObservationWriter::create(node, scn.robots.len())
-                    .map_err(|e| anyhow::anyhow!("observation board: {e}"))?,
-            )
-        };
         let mut agents = Vec::with_capacity(scn.robots.len());
         for robot in &scn.robots {
             let command_service = swarm::transport::services::create_command(node, robot.id)?;
@@ -166,7 +155,6 @@ impl ShmPorts {
             agents,
             ids: scn.robots.iter().map(|r| r.id).collect(),
             wake: world_wake,
-            board,
         })
     }
 }
@@ -184,7 +172,7 @@ impl<'a> ShmLink<'a> {
             WorldWake::Events(events) => Wakeup::Events(Waiter::new(waitset, &[&events.0])?),
         };
         Ok(Self {
-            loans: (matches!(wakeup, Wakeup::Futex(_)) && ports.board.is_none())
+            loans: matches!(wakeup, Wakeup::Futex(_))
                 .then(|| Loans::new(ports.agents.len(), ports.max_entries)),
             ports,
             wakeup,
@@ -347,13 +335,6 @@ impl WorldLink for ShmLink<'_> {
         entries: &[Neighbour],
     ) -> Result<()> {
         let agent = &self.ports.agents[i];
-        if let Some(board) = &self.ports.board {
-            if !board.write(i, header, entries) {
-                send_exact(&agent.observations, *header, entries)?;
-                board.mark_queued(i, header);
-            }
-            return Ok(());
-        }
         match &mut self.loans {
             Some(loans) => loans.send(i, &agent.observations, *header, entries)?,
             None => send_exact(&agent.observations, *header, entries)?,

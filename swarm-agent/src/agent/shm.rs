@@ -10,7 +10,6 @@ use crate::transport::command_board::BoardWriter;
 use crate::transport::iox;
 use crate::transport::link::{AgentLink, WaitMode, SPIN_BUDGET};
 use crate::transport::namespace::Namespace;
-use crate::transport::observation_board::{ObservationCell, BOARD_ENTRIES};
 use crate::transport::protocol::world_wake_event;
 use crate::transport::services::{CommandService, EventService, ObservationService};
 use crate::transport::ticksync::{self, TickSync};
@@ -47,8 +46,6 @@ pub(crate) struct ShmAgent {
     commands: Publisher<ipc::Service, Command, ()>,
     /// Futex path: the board the commands go to; `None` sends them through `commands`.
     board: Option<BoardWriter>,
-    /// Futex path: the robot's cell of the observation board, and the tick last read from it.
-    cell: Option<(ObservationCell, std::cell::Cell<u64>)>,
     wakeup: Wakeup,
     mode: WaitMode,
     _services: (ObservationService, CommandService),
@@ -142,12 +139,6 @@ impl ShmAgent {
             })?,
             Wakeup::Events(_) => None,
         };
-        let cell = match wakeup {
-            Wakeup::Futex(_) => {
-                ObservationCell::open(&node, index).map(|c| (c, std::cell::Cell::new(u64::MAX)))
-            }
-            Wakeup::Events(_) => None,
-        };
         let command_service =
             crate::transport::services::open_command(&node, id).map_err(service_error)?;
         let commands = command_service.publisher_builder().create().map_err(port(
@@ -159,7 +150,6 @@ impl ShmAgent {
             observations,
             commands,
             board,
-            cell,
             wakeup,
             mode,
             _services: (observation_service, command_service),
@@ -195,68 +185,34 @@ impl ShmAgent {
             let header = sample.user_header();
             let entries =
                 &sample.payload()[..(header.entries as usize).min(sample.payload().len())];
-            self.answer_one(header, entries, respond)?;
+            let command = respond(header, entries)?;
+            match &self.board {
+                // Written before the countdown below: see crate::transport::command_board.
+                Some(board) => board.write(command),
+                None => {
+                    self.commands
+                        .send_copy(command)
+                        .map_err(port(self.robot, "send command"))?;
+                }
+            }
+            match &self.wakeup {
+                Wakeup::Futex(sync) => {
+                    sync.answered(command.tick);
+                }
+                Wakeup::Events(ports) if self.mode != WaitMode::Spin => {
+                    ports
+                        .world_wake
+                        .notify()
+                        .map_err(port(self.robot, "wake world"))?;
+                }
+                Wakeup::Events(_) => {}
+            }
             served += 1;
             if caught_up_at.is_some_and(|g| ticksync::caught_up(sample.user_header().tick, g)) {
                 break;
             }
         }
         Ok(served)
-    }
-
-    /// Answers one observation: the command to its board (or queue), then the countdown or
-    /// the world's wake event.
-    fn answer_one(
-        &self,
-        header: &ObservationHeader,
-        entries: &[Neighbour],
-        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
-    ) -> Result<()> {
-        let command = respond(header, entries)?;
-        match &self.board {
-            // Written before the countdown below: see crate::transport::command_board.
-            Some(board) => board.write(command),
-            None => {
-                self.commands
-                    .send_copy(command)
-                    .map_err(port(self.robot, "send command"))?;
-            }
-        }
-        match &self.wakeup {
-            Wakeup::Futex(sync) => {
-                sync.answered(command.tick);
-            }
-            Wakeup::Events(ports) if self.mode != WaitMode::Spin => {
-                ports
-                    .world_wake
-                    .notify()
-                    .map_err(port(self.robot, "wake world"))?;
-            }
-            Wakeup::Events(_) => {}
-        }
-        Ok(())
-    }
-
-    /// The futex path's look for a new observation: the robot's board cell if it has one
-    /// (its queue when the cell says the observation is there), else its queue.
-    fn answer_futex(
-        &self,
-        seen: u32,
-        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
-    ) -> Result<()> {
-        let Some((cell, last)) = &self.cell else {
-            return self.answer_queued(Some(seen), respond).map(|_| ());
-        };
-        let value = cell.latest();
-        if value.header.tick == u64::MAX || value.header.tick == last.get() {
-            return Ok(());
-        }
-        last.set(value.header.tick);
-        if value.in_queue != 0 {
-            return self.answer_queued(Some(seen), respond).map(|_| ());
-        }
-        let n = (value.header.entries as usize).min(BOARD_ENTRIES);
-        self.answer_one(&value.header, &value.entries[..n], respond)
     }
 
     /// Whether the process was asked to stop (a flag: cheap enough for every pass).
@@ -301,7 +257,7 @@ impl ShmAgent {
             // Read the generation before looking: a tick published after this read changes
             // it, so the wait below returns at once instead of sleeping through it.
             let seen = sync.generation();
-            self.answer_futex(seen, respond)?;
+            self.answer_queued(Some(seen), respond)?;
             if self.mode == WaitMode::Adaptive && Self::spin_until(|| sync.generation() != seen) {
                 continue;
             }

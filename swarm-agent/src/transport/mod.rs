@@ -13,7 +13,6 @@ pub mod iox;
 pub mod link;
 pub mod mgmt_segment;
 pub mod namespace;
-pub mod observation_board;
 pub mod owner_only;
 pub mod protocol;
 pub mod services;
