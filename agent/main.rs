@@ -13,6 +13,7 @@ use anyhow::Result;
 use clap::Parser;
 use swarm::agent::{AgentOptions, Observation};
 use swarm::math::control::{Law, PaperLaw};
+use swarm::math::drive;
 use swarm::math::potential::Repulsive;
 use swarm::transport::link::{Transport, WaitMode};
 use swarm::transport::namespace::Namespace;
@@ -178,7 +179,11 @@ fn run(args: &Args) -> Result<()> {
         if args.delay_us > 0 {
             std::thread::sleep(std::time::Duration::from_micros(args.delay_us));
         }
-        let mut velocity = law.velocity(obs.header(), obs.entries());
+        let mut velocity = drive::command(
+            law.velocity(obs.header(), obs.entries()),
+            obs.own_motion(),
+            obs.dt(),
+        );
         match args.bad_commands.iter().find(|w| w.covers(obs.tick())) {
             Some(w) if w.kind == BadCommand::Nan => velocity.x = f64::NAN,
             Some(w) if w.kind == BadCommand::Inf => velocity.y = f64::INFINITY,

@@ -151,7 +151,13 @@ fn run(args: &Args) -> anyhow::Result<()> {
             )
         }
     };
-    let state = state::StatePorts::create(&node, scn.robots.len())?;
+    // A unicycle or double-integrator run's samples hold a motion entry per robot too.
+    let per_robot = if scn.dynamics.is_single_integrator() {
+        1
+    } else {
+        2
+    };
+    let state = state::StatePorts::create(&node, per_robot * scn.robots.len())?;
     tracing::info!(robots = scn.robots.len(), transport = ?args.transport, "services created");
     if !link.wait_for_agents(timeout, &stop)? || !state.wait_for_reader(&node, timeout)? {
         return Ok(()); // asked to stop while waiting

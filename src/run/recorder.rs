@@ -17,7 +17,7 @@ use crate::run::report::{
 use crate::run::summary;
 use crate::run::verdict::{Judge, Outcome};
 use crate::wire::messages::{
-    RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_REJECTED, STATUS_STALE,
+    split_state, RobotState, STATUS_ABSENT, STATUS_MISSED, STATUS_REJECTED, STATUS_STALE,
 };
 
 /// What the runner knows of a run besides its states.
@@ -179,13 +179,15 @@ impl Recorder {
         self.ticks
     }
 
-    /// Records tick `tick` and returns the outcome once the run has ended.
+    /// Records tick `tick` (a state sample: the robots' states, then their motion entries
+    /// for unicycles and double integrators) and returns the outcome once the run has ended.
     pub fn tick(
         &mut self,
         tick: u64,
-        robots: &[RobotState],
+        sample: &[RobotState],
     ) -> Result<Option<Outcome>, RecordError> {
-        self.writer.write_tick(tick, robots)?;
+        let (robots, motion) = split_state(sample, self.scn.robots.len());
+        self.writer.write_tick(tick, robots, motion)?;
         if let Some(mcap) = self.mcap.as_mut() {
             mcap.tick(tick, robots)?;
         }

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::config::model::world::Dynamics;
 use crate::config::model::Scenario;
 use crate::math::bounds::GainBound;
 use crate::run::float_text::push_f64;
@@ -207,10 +208,14 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), WriteError>
 }
 
 /// Streams `trajectory.csv`: `tick,time,id,x,y,vx,vy`, floats in shortest round-trip form so
-/// that equal runs give byte-identical files and the file can be read back exactly.
+/// that equal runs give byte-identical files and the file can be read back exactly. A
+/// unicycle run's rows end in `heading,v,omega`, a double-integrator run's in `ax,ay` (the
+/// motion entries of its state samples).
 pub(crate) struct TrajectoryWriter {
     out: BufWriter<File>,
     dt: f64,
+    /// Whether rows end in the heading (unicycles).
+    unicycle: bool,
     path: PathBuf,
     /// One tick's rows, built before they are written.
     rows: Vec<u8>,
@@ -222,10 +227,16 @@ impl TrajectoryWriter {
     /// Creates the file and writes the header line.
     pub(crate) fn create(path: &Path, scn: &Scenario) -> Result<Self, WriteError> {
         let mut out = BufWriter::new(File::create(path).map_err(WriteError::at(path))?);
-        writeln!(out, "tick,time,id,x,y,vx,vy").map_err(WriteError::at(path))?;
+        let extra = match scn.dynamics {
+            Dynamics::SingleIntegrator => "",
+            Dynamics::Unicycle { .. } => ",heading,v,omega",
+            Dynamics::DoubleIntegrator { .. } => ",ax,ay",
+        };
+        writeln!(out, "tick,time,id,x,y,vx,vy{extra}").map_err(WriteError::at(path))?;
         Ok(Self {
             out,
             dt: scn.dt,
+            unicycle: matches!(scn.dynamics, Dynamics::Unicycle { .. }),
             path: path.to_path_buf(),
             rows: Vec::new(),
             prefix: Vec::new(),
@@ -233,11 +244,14 @@ impl TrajectoryWriter {
     }
 
     /// Appends one tick's rows: `{tick},{time:?},{id},{x:?},{y:?},{vx:?},{vy:?}`, the floats
-    /// through [`crate::run::float_text`] (the same bytes as `{:?}`, without its cost).
+    /// through [`crate::run::float_text`] (the same bytes as `{:?}`, without its cost), then
+    /// each robot's motion entry's columns (none in a single-integrator run, whose `motion`
+    /// is empty).
     pub(crate) fn write_tick(
         &mut self,
         tick: u64,
         robots: &[RobotState],
+        motion: &[RobotState],
     ) -> Result<(), WriteError> {
         // `{tick},{time:?},` is the same on every row of the tick: written once.
         self.prefix.clear();
@@ -248,12 +262,23 @@ impl TrajectoryWriter {
         self.prefix.push(b',');
         self.rows.clear();
         let mut id = itoa::Buffer::new();
-        for r in robots {
+        for (k, r) in robots.iter().enumerate() {
             self.rows.extend_from_slice(&self.prefix);
             self.rows.extend_from_slice(id.format(r.id).as_bytes());
             for v in [r.position[0], r.position[1], r.velocity[0], r.velocity[1]] {
                 self.rows.push(b',');
                 push_f64(&mut self.rows, v);
+            }
+            if let Some(m) = motion.get(k) {
+                let columns = if self.unicycle {
+                    &[m.position[0], m.velocity[0], m.velocity[1]][..]
+                } else {
+                    &[m.velocity[0], m.velocity[1]][..]
+                };
+                for &v in columns {
+                    self.rows.push(b',');
+                    push_f64(&mut self.rows, v);
+                }
             }
             self.rows.push(b'\n');
         }

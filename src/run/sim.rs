@@ -7,9 +7,10 @@
 use crate::config::model::Scenario;
 use crate::config::parameters::paper_law;
 use crate::math::control::PaperLaw;
+use crate::math::drive::{self, OwnMotion};
 use crate::run::stepper::{Input, Stepper};
 use crate::run::verdict::{Judge, Measures, Outcome};
-use crate::wire::messages::{Neighbour, RobotState};
+use crate::wire::messages::{split_state, Neighbour, RobotState};
 
 /// The whole swarm stepping in one process.
 pub struct InProcess {
@@ -18,6 +19,7 @@ pub struct InProcess {
     entries: Vec<Neighbour>,
     commands: Vec<Input>,
     record: Vec<RobotState>,
+    dt: f64,
 }
 
 impl InProcess {
@@ -30,15 +32,20 @@ impl InProcess {
             entries: Vec::new(),
             commands: vec![Input::Missed; n],
             record: Vec::with_capacity(n),
+            dt: scn.dt,
         }
     }
 
-    /// Runs one tick: every robot observes and commands, the world integrates. Returns the
-    /// tick's number and record (positions before the step, velocities applied).
+    /// Runs one tick: every robot observes and commands (the paper's velocity, turned into
+    /// its dynamics' command by [`drive::command`]), the world integrates. Returns the
+    /// tick's number and record (positions before the step, velocities applied; then the
+    /// motion entries of unicycles and double integrators, as in a state sample).
     pub fn step(&mut self) -> (u64, &[RobotState]) {
         for (i, controller) in self.controllers.iter().enumerate() {
             let header = self.stepper.observe(i, &mut self.entries);
-            self.commands[i] = Input::Command(controller.velocity(&header, &self.entries));
+            let u = controller.velocity(&header, &self.entries);
+            let own = OwnMotion::of(&self.entries);
+            self.commands[i] = Input::Command(drive::command(u, own, self.dt));
         }
         let tick = self.stepper.tick();
         self.stepper.advance(&self.commands, &mut self.record);
@@ -79,7 +86,8 @@ pub(crate) fn simulate(scn: &Scenario) -> SimResult {
     let mut swarm = InProcess::new(scn);
     let mut judge = Judge::new(scn);
     loop {
-        let (tick, record) = swarm.step();
+        let (tick, sample) = swarm.step();
+        let (record, _) = split_state(sample, scn.robots.len());
         if let Some(outcome) = judge.observe(tick, record) {
             return SimResult {
                 outcome,

@@ -8,20 +8,25 @@ use std::cell::RefCell;
 
 use nalgebra::{Point2, Vector2};
 
+use crate::config::model::world::Dynamics;
 use crate::config::model::Scenario;
-use crate::math::dynamics::{admissible, integrate, Admission};
+use crate::math::dynamics::{
+    accelerate, admissible, admissible_turn, integrate, turn, wrap_angle, Admission, Pose,
+};
 use crate::math::sensing::Sensing;
 use crate::math::sensing_grid::{SensingGrid, GRID_FROM};
 use crate::run::impair::{Impair, ImpairmentCounts};
 use crate::wire::messages::{
-    Neighbour, ObservationHeader, RobotState, STATUS_ABSENT, STATUS_APPLIED, STATUS_LOST,
-    STATUS_MISSED, STATUS_REJECTED, STATUS_SATURATED, STATUS_STALE,
+    Neighbour, ObservationHeader, RobotState, FLAG_DOUBLE_INTEGRATOR, FLAG_SELF, FLAG_UNICYCLE,
+    STATUS_ABSENT, STATUS_APPLIED, STATUS_LOST, STATUS_MISSED, STATUS_MOTION, STATUS_REJECTED,
+    STATUS_SATURATED, STATUS_STALE,
 };
 
 /// What the world has for one robot when a tick ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Input {
-    /// The agent's velocity command for this tick.
+    /// The agent's command for this tick: a velocity, or (v, ω) for a unicycle, or an
+    /// acceleration for a double integrator.
     Command(Vector2<f64>),
     /// The agent is connected but its command did not come in time: the robot holds still.
     Missed,
@@ -42,6 +47,12 @@ pub struct Stepper {
     impair: Option<Impair>,
     ids: Vec<u32>,
     positions: Vec<Point2<f64>>,
+    /// How the robots move.
+    dynamics: Dynamics,
+    /// Each robot's heading θ (unicycles; else unused).
+    headings: Vec<f64>,
+    /// Each robot's velocity q̇ (double integrators; else unused).
+    velocities: Vec<Vector2<f64>>,
     dt: f64,
     speed_limit: f64,
     tick: u64,
@@ -68,6 +79,17 @@ impl Stepper {
                 .impairments
                 .map(|params| Impair::new(params, &positions)),
             ids: scn.robots.iter().map(|r| r.id).collect(),
+            dynamics: scn.dynamics,
+            headings: vec![
+                match scn.dynamics {
+                    Dynamics::Unicycle {
+                        initial_heading, ..
+                    } => wrap_angle(initial_heading),
+                    _ => 0.0,
+                };
+                positions.len()
+            ],
+            velocities: vec![Vector2::zeros(); positions.len()],
             positions,
             dt: scn.dt,
             speed_limit: scn.speed_limit,
@@ -106,6 +128,40 @@ impl Stepper {
     /// Robot index `i`'s observation for the current tick (entries into `out`), impaired
     /// as the config's `[impairments]` say.
     pub fn observe(&self, i: usize, out: &mut Vec<Neighbour>) -> ObservationHeader {
+        let mut header = self.observe_impaired(i, out);
+        if let Some(own) = self.own_entry(i) {
+            out.push(own);
+            header.entries += 1;
+        }
+        header
+    }
+
+    /// Robot index `i`'s self entry (unicycles and double integrators only): its own
+    /// motion state, exact and current whatever the impairments (docs/PROTOCOL.md §3).
+    fn own_entry(&self, i: usize) -> Option<Neighbour> {
+        let (flags, radius, offset) = match self.dynamics {
+            Dynamics::SingleIntegrator => return None,
+            Dynamics::Unicycle { point_offset, .. } => {
+                let theta = self.headings[i];
+                (FLAG_UNICYCLE, point_offset, [theta.cos(), theta.sin()])
+            }
+            Dynamics::DoubleIntegrator { .. } => {
+                let v = self.velocities[i];
+                (FLAG_DOUBLE_INTEGRATOR, 0.0, [v.x, v.y])
+            }
+        };
+        let q = self.positions[i];
+        Some(Neighbour {
+            id: self.ids[i],
+            flags: FLAG_SELF | flags,
+            position: [q.x, q.y],
+            radius,
+            offset,
+        })
+    }
+
+    /// Robot index `i`'s observation of the others, impaired as `[impairments]` says.
+    fn observe_impaired(&self, i: usize, out: &mut Vec<Neighbour>) -> ObservationHeader {
         let Some(impair) = &self.impair else {
             return self.observe_exactly(i, &self.positions, out);
         };
@@ -140,52 +196,106 @@ impl Stepper {
         }
     }
 
-    /// Applies one tick's inputs (a robot without a command holds still), writes the tick's
-    /// record into `record` and advances to tick k+1.
+    /// The command as the dynamics admit it: saturated to the limits, or rejected.
+    fn admit(&self, u: Vector2<f64>) -> (Vector2<f64>, Admission) {
+        match self.dynamics {
+            Dynamics::SingleIntegrator => admissible(u, self.speed_limit),
+            Dynamics::Unicycle { max_turn_rate, .. } => {
+                admissible_turn(u, self.speed_limit, max_turn_rate)
+            }
+            Dynamics::DoubleIntegrator { max_accel } => admissible(u, max_accel),
+        }
+    }
+
+    /// Moves robot `i` for one tick under the admitted command `u`; returns the velocity
+    /// applied from k to k+1 (for a unicycle the chord's, Δq/dt) and whether a speed cap
+    /// acted on it.
+    fn move_robot(&mut self, i: usize, u: Vector2<f64>) -> (Vector2<f64>, bool) {
+        let (q, dt) = (self.positions[i], self.dt);
+        match self.dynamics {
+            Dynamics::SingleIntegrator => {
+                self.positions[i] = integrate(q, u, dt);
+                (u, false)
+            }
+            Dynamics::Unicycle { .. } => {
+                let pose = Pose {
+                    q,
+                    heading: self.headings[i],
+                };
+                let next = turn(pose, u, dt);
+                (self.positions[i], self.headings[i]) = (next.q, next.heading);
+                ((next.q - q) / dt, false)
+            }
+            Dynamics::DoubleIntegrator { .. } => {
+                let (next, v, capped) = accelerate(q, self.velocities[i], u, dt, self.speed_limit);
+                (self.positions[i], self.velocities[i]) = (next, v);
+                (v, capped)
+            }
+        }
+    }
+
+    /// Applies one tick's inputs (a robot without a command holds still: zero velocity, zero
+    /// (v, ω), or zero acceleration), writes the tick's record into `record` (the robots'
+    /// states, then for unicycles and double integrators one motion entry per robot,
+    /// [`STATUS_MOTION`]) and advances to tick k+1.
     pub fn advance(&mut self, inputs: &[Input], record: &mut Vec<RobotState>) {
         record.clear();
+        let mut motion = Vec::new();
         for (i, input) in inputs.iter().enumerate() {
             let lost = match (input, &self.impair) {
                 (Input::Command(_), Some(impair)) => impair.lost_command(self.tick, i),
                 _ => None,
             };
-            let (velocity, status) = match input {
+            let (command, mut status) = match input {
                 Input::Command(_) if lost.is_some() => {
                     (lost.unwrap_or_else(Vector2::zeros), STATUS_LOST)
                 }
-                Input::Command(u) => match admissible(*u, self.speed_limit) {
+                Input::Command(u) => match self.admit(*u) {
                     (v, Admission::Accepted) => (v, STATUS_APPLIED),
-                    (v, Admission::Saturated) => {
-                        self.saturated += 1;
-                        (v, STATUS_SATURATED)
-                    }
-                    (v, Admission::Rejected) => {
-                        self.rejected += 1;
-                        (v, STATUS_REJECTED)
-                    }
+                    (v, Admission::Saturated) => (v, STATUS_SATURATED),
+                    (v, Admission::Rejected) => (v, STATUS_REJECTED),
                 },
-                Input::Missed => {
-                    self.deadline_misses += 1;
-                    (Vector2::zeros(), STATUS_MISSED)
-                }
+                Input::Missed | Input::Stale => (Vector2::zeros(), STATUS_MISSED),
                 Input::Absent => (Vector2::zeros(), STATUS_ABSENT),
-                Input::Stale => {
-                    self.deadline_misses += 1;
-                    (Vector2::zeros(), STATUS_STALE)
-                }
             };
+            if matches!(input, Input::Stale) {
+                status = STATUS_STALE;
+            }
             if let (Some(impair), Input::Command(_)) = (&mut self.impair, input) {
-                impair.applied(i, velocity);
+                impair.applied(i, command);
             }
             let q = self.positions[i];
+            let heading = self.headings[i];
+            let (velocity, capped) = self.move_robot(i, command);
+            if capped && status == STATUS_APPLIED {
+                status = STATUS_SATURATED;
+            }
+            match status {
+                STATUS_SATURATED => self.saturated += 1,
+                STATUS_REJECTED => self.rejected += 1,
+                STATUS_MISSED | STATUS_STALE => self.deadline_misses += 1,
+                _ => {}
+            }
             record.push(RobotState {
                 id: self.ids[i],
                 status,
                 position: [q.x, q.y],
                 velocity: [velocity.x, velocity.y],
             });
-            self.positions[i] = integrate(q, velocity, self.dt);
+            if !self.dynamics.is_single_integrator() {
+                let shown = match self.dynamics {
+                    Dynamics::Unicycle { .. } => heading,
+                    _ => 0.0,
+                };
+                motion.push(RobotState {
+                    id: self.ids[i],
+                    status: STATUS_MOTION,
+                    position: [shown, 0.0],
+                    velocity: [command.x, command.y],
+                });
+            }
         }
+        record.extend_from_slice(&motion);
         if let Some(grid) = &mut self.grid {
             grid.rebuild(&self.positions);
         }

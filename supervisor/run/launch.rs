@@ -13,6 +13,7 @@ use swarm::run::verdict::Outcome;
 use swarm::transport::iox;
 use swarm::transport::link::Transport;
 use swarm::transport::waiter::{self, Pass, Waiter, Wake};
+use swarm::wire::messages::split_state;
 use swarm::wire::names::service;
 
 use super::RunOptions;
@@ -276,8 +277,9 @@ fn drive(
                     sample.user_header().saturated,
                     sample.user_header().rejected,
                 );
-                progress.tick(tick, sample.payload());
-                if let Some(reason) = supervision.on_state(tick, sample.payload(), children)? {
+                let (robots, _) = split_state(sample.payload(), scn.robots.len());
+                progress.tick(tick, robots);
+                if let Some(reason) = supervision.on_state(tick, robots, children)? {
                     ended = Some(Outcome::Failed { reason });
                     return Ok(Pass::Done);
                 }

@@ -136,6 +136,8 @@ pub struct Scenario {
     pub agent_log_cap: u64,
     /// Which robots run on which machine; `None` for one machine (see [`crate::config::model::placement`]).
     pub hosts: Option<crate::config::model::placement::Placement>,
+    /// How the robots move (`[world]`).
+    pub dynamics: crate::config::model::world::Dynamics,
     /// Seeded impairments of sensing and communication (`[impairments]`); `None`: the
     /// paper's perfect world.
     pub impairments: Option<crate::config::model::world::Impairments>,

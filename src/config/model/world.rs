@@ -65,3 +65,43 @@ impl Impairments {
         out
     }
 }
+
+/// How every robot moves, once `[world]` is checked (the speed limit is the scenario's
+/// `speed_limit`, whatever the dynamics).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Dynamics {
+    /// `q += dt·u`: the command is a velocity (the paper's model).
+    #[default]
+    SingleIntegrator,
+    /// State (x, y, θ), command (v, ω), integrated exactly over the tick.
+    Unicycle {
+        /// |ω| at most this (infinite when unlimited).
+        max_turn_rate: f64,
+        /// ℓ: the point ahead of the axle that controllers are told to steer.
+        point_offset: f64,
+        /// Every robot's heading at tick 0.
+        initial_heading: f64,
+    },
+    /// State (q, q̇), command an acceleration, semi-implicit Euler.
+    DoubleIntegrator {
+        /// |a| at most this (infinite when unlimited).
+        max_accel: f64,
+    },
+}
+
+impl Dynamics {
+    /// The config's name of the dynamics.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::SingleIntegrator => "single-integrator",
+            Self::Unicycle { .. } => "unicycle",
+            Self::DoubleIntegrator { .. } => "double-integrator",
+        }
+    }
+
+    /// Whether the robots are the paper's single integrators (no self entry, no extra
+    /// trajectory columns, the state stream as it always was).
+    pub fn is_single_integrator(&self) -> bool {
+        matches!(self, Self::SingleIntegrator)
+    }
+}

@@ -69,6 +69,10 @@ pub struct ConfigFile {
     /// [`crate::config::model::placement`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hosts: Option<crate::config::schema::hosts::HostsSection>,
+    /// How the robots move (default: single integrators, the paper's model); see
+    /// [`world::WorldSection`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) world: Option<world::WorldSection>,
     /// Seeded sensing and communication impairments (default: none, the paper's perfect
     /// world); see [`world::ImpairmentsSection`].
     #[serde(default, skip_serializing_if = "Option::is_none")]

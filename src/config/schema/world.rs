@@ -39,3 +39,40 @@ pub(crate) struct ImpairmentsSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) command_loss: Option<f64>,
 }
+
+/// `[world]`: how the robots move. Without the table every robot is a single integrator
+/// (`q += dt·u`, the paper's model) limited only by `run.speed_limit`.
+///
+/// ```toml
+/// [world]
+/// dynamics = "unicycle"   # or "single-integrator" (default), "double-integrator"
+/// max_speed = 0.02        # |v| (unicycle) or |q̇| (double-integrator) at most this
+/// max_turn_rate = 4.0     # |ω| at most this, rad/s (unicycle only)
+/// point_offset = 0.004    # ℓ: the point ahead of the axle a controller steers (unicycle only)
+/// ```
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct WorldSection {
+    /// `"single-integrator"` (default), `"unicycle"` or `"double-integrator"`, for every robot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) dynamics: Option<String>,
+    /// The speed limit: |u| (single-integrator), |v| (unicycle) or |q̇| (double-integrator)
+    /// at most this (default: `run.speed_limit`, else no limit; not both).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) max_speed: Option<f64>,
+    /// Unicycle only: |ω| at most this many rad/s (default: no limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) max_turn_rate: Option<f64>,
+    /// Unicycle only: the distance ℓ > 0 ahead of the axle of the point a controller steers,
+    /// told to every agent in its self entry (default: the robots' body radius; required
+    /// when they have none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) point_offset: Option<f64>,
+    /// Double-integrator only: |a| at most this (default: no limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) max_accel: Option<f64>,
+    /// Every robot's heading at tick 0, in radians from the x axis (default: `0`; unicycle
+    /// only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) initial_heading: Option<f64>,
+}

@@ -50,10 +50,9 @@ pub(crate) fn scenario(
     if cfg.run.deadline_ms == 0 {
         return Err(ck.fail("run.deadline_ms", 0, "must be at least 1"));
     }
-    let speed_limit = match cfg.run.speed_limit {
-        Some(v) => ck.positive("run.speed_limit", v)?,
-        None => f64::INFINITY,
-    };
+    if let Some(v) = cfg.run.speed_limit {
+        ck.positive("run.speed_limit", v)?;
+    }
     let repulsive = match &cfg.repulsive {
         Some(section) => Some(repulsive(&ck, section)?),
         None => None,
@@ -61,6 +60,13 @@ pub(crate) fn scenario(
     let tolerances = task::tolerances(&ck, &cfg)?;
     let kind_name = task::kind_name(&cfg);
     let (robots, geometry) = robots_and_graph(&ck, &cfg, kind_name, repulsive.is_some())?;
+    let robot_radius = match &geometry {
+        Task::Formation { robot_radius, .. } => *robot_radius,
+        Task::Navigation { .. } => 0.0,
+    };
+    let (dynamics, speed_limit) =
+        world::dynamics(&ck, cfg.world.as_ref(), cfg.run.speed_limit, robot_radius)?;
+    let speed_limit = speed_limit.unwrap_or(f64::INFINITY);
     let kind = task::kind(&ck, &cfg, kind_name, &robots, &geometry)?;
     if let Some(r) = robots.iter().find(|r| r.agent == AgentProgram::BuiltIn) {
         if !kind.is_paper() {
@@ -123,6 +129,7 @@ pub(crate) fn scenario(
         agent_transports,
         agent_log_cap,
         hosts,
+        dynamics,
         impairments: world::impairments(&ck, cfg.impairments.as_ref())?,
         expect,
     })

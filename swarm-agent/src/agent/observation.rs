@@ -85,6 +85,17 @@ impl<'a> Observation<'a> {
             .filter(|e| e.flags & FLAG_OBSTACLE == FLAG_OBSTACLE)
     }
 
+    /// Seconds of simulated time per tick.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The robot's own motion state: a unicycle's heading or a double integrator's velocity
+    /// (from the self entry), or a single integrator's nothing.
+    pub fn own_motion(&self) -> crate::math::drive::OwnMotion {
+        crate::math::drive::OwnMotion::of(self.entries)
+    }
+
     /// The raw header, as the world wrote it.
     pub fn header(&self) -> &'a ObservationHeader {
         self.header

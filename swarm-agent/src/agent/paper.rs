@@ -9,12 +9,16 @@ use crate::agent::options::{
 };
 use crate::agent::{Controller, Observation};
 use crate::math::control::{Law, PaperLaw};
+use crate::math::drive::{self, OwnMotion};
 use crate::math::potential::Repulsive;
 use crate::wire::names::Named;
 
 impl Controller for PaperLaw {
+    /// The paper's velocity, turned into the command the robot's dynamics takes
+    /// ([`crate::math::drive::command`]).
     fn velocity(&mut self, obs: &Observation<'_>) -> Vector2<f64> {
-        PaperLaw::velocity(self, obs.header(), obs.entries())
+        let u = PaperLaw::velocity(self, obs.header(), obs.entries());
+        drive::command(u, OwnMotion::of(obs.entries()), obs.dt())
     }
 }
 

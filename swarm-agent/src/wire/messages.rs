@@ -13,6 +13,16 @@ pub const FLAG_COMMUNICATION: u32 = 1;
 pub const FLAG_SENSED: u32 = 2;
 /// Entry flag: the entry is an obstacle, not a robot.
 pub const FLAG_OBSTACLE: u32 = 4;
+/// Entry flag: the entry is the robot itself, with its own motion state (a unicycle or a
+/// double integrator; never in a single-integrator run). Always the last entry.
+pub const FLAG_SELF: u32 = 8;
+/// Entry flag (with [`FLAG_SELF`]): the robot is a unicycle. `offset` is its heading as a
+/// unit vector (cos θ, sin θ), `radius` the point offset ℓ its controller steers, and the
+/// command's `velocity` means (v, ω).
+pub const FLAG_UNICYCLE: u32 = 16;
+/// Entry flag (with [`FLAG_SELF`]): the robot is a double integrator. `offset` is its
+/// velocity q̇, `radius` 0, and the command's `velocity` means an acceleration.
+pub const FLAG_DOUBLE_INTEGRATOR: u32 = 32;
 
 /// Header of agent i's observation for one tick: what the robot knows of itself.
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
@@ -82,6 +92,11 @@ impl Neighbour {
     pub fn is_obstacle(&self) -> bool {
         self.flags & FLAG_OBSTACLE != 0
     }
+
+    /// Whether the entry is the robot's own motion state ([`FLAG_SELF`]).
+    pub fn is_self(&self) -> bool {
+        self.flags & FLAG_SELF != 0
+    }
 }
 
 /// An agent's velocity command for one tick.
@@ -118,6 +133,19 @@ pub const STATUS_STALE: u32 = 5;
 /// Robot status (`[impairments] command_loss`): the command was lost on its way to the world,
 /// which applied the robot's last applied velocity again.
 pub const STATUS_LOST: u32 = 6;
+
+/// Not a robot's status: marks a motion entry. A unicycle or double-integrator run's state
+/// sample holds 2N entries: the N robots' states, then one motion entry per robot in the same
+/// order, whose `position` is (θ, 0) for a unicycle (its heading at tick k) and (0, 0) for a
+/// double integrator, and whose `velocity` is the command as applied: (v, ω) or the
+/// acceleration.
+pub const STATUS_MOTION: u32 = 7;
+
+/// The robots' states and their motion entries (empty in a single-integrator run) of one
+/// state sample of `robots` robots.
+pub fn split_state(sample: &[RobotState], robots: usize) -> (&[RobotState], &[RobotState]) {
+    sample.split_at(robots.min(sample.len()))
+}
 
 /// Header of the world's state sample: one per tick, for the supervisor and tools.
 #[derive(Debug, Default, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
