@@ -20,11 +20,13 @@ from .env import Law, Settings
 from .errors import (AgentError, ConnectError, ControllerError, EnvError, LinkError,
                      TransportError)
 from .observation import Entry, Observation
-from .wire import FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SENSED, PROTOCOL_VERSION
+from .wire import (FLAG_COMMUNICATION, FLAG_DOUBLE_INTEGRATOR, FLAG_OBSTACLE, FLAG_SELF,
+                   FLAG_SENSED, FLAG_UNICYCLE, PROTOCOL_VERSION)
 
 __all__ = [
     "run", "open_link", "Settings", "Law", "Observation", "Entry",
     "AgentError", "EnvError", "TransportError", "ConnectError", "LinkError",
-    "ControllerError", "FLAG_COMMUNICATION", "FLAG_SENSED", "FLAG_OBSTACLE",
+    "ControllerError", "FLAG_COMMUNICATION", "FLAG_SENSED", "FLAG_OBSTACLE", "FLAG_SELF",
+    "FLAG_UNICYCLE", "FLAG_DOUBLE_INTEGRATOR",
     "PROTOCOL_VERSION",
 ]

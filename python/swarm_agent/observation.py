@@ -9,7 +9,7 @@ operations gets the Rust agent's bits.
 
 from typing import Iterator, List, Optional, Sequence, Tuple
 
-from .wire import FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SENSED
+from .wire import FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SELF, FLAG_SENSED
 
 Point = Tuple[float, float]
 
@@ -104,6 +104,11 @@ class Observation:
     def obstacles(self) -> Iterator[Entry]:
         """The obstacles inside the sensing threshold."""
         return (e for e in self.entries if e.flags & FLAG_OBSTACLE)
+
+    def own(self) -> Optional[Entry]:
+        """The robot's self entry (its heading or velocity; docs/PROTOCOL.md §3), or None
+        for a single integrator."""
+        return next((e for e in reversed(self.entries) if e.flags & FLAG_SELF), None)
 
     def __repr__(self) -> str:
         return (f"Observation(robot={self.robot}, tick={self.tick}, time={self.time}, "

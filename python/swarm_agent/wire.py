@@ -16,6 +16,15 @@ FLAG_COMMUNICATION = 1
 FLAG_SENSED = 2
 #: Entry flag: the entry is an obstacle, not a robot.
 FLAG_OBSTACLE = 4
+#: Entry flag: the robot itself, with its motion state (unicycles and double integrators
+#: only; always the last entry).
+FLAG_SELF = 8
+#: Entry flag (with FLAG_SELF): a unicycle; ``offset`` is (cos theta, sin theta), ``radius``
+#: the point offset l, and the command means (v, omega).
+FLAG_UNICYCLE = 16
+#: Entry flag (with FLAG_SELF): a double integrator; ``offset`` is its velocity, and the
+#: command means an acceleration.
+FLAG_DOUBLE_INTEGRATOR = 32
 
 #: The protocol version these layouts belong to (``transport::protocol::PROTOCOL_VERSION``).
 PROTOCOL_VERSION = 1

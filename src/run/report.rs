@@ -207,15 +207,26 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), WriteError>
     write().map_err(WriteError::at(path))
 }
 
+/// The columns a row of `trajectory.csv` ends in, by dynamics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum MotionColumns {
+    /// Single integrators: none.
+    None,
+    /// `heading,v,omega`.
+    Unicycle,
+    /// `ax,ay`.
+    Acceleration,
+}
+
 /// Streams `trajectory.csv`: `tick,time,id,x,y,vx,vy`, floats in shortest round-trip form so
 /// that equal runs give byte-identical files and the file can be read back exactly. A
 /// unicycle run's rows end in `heading,v,omega`, a double-integrator run's in `ax,ay` (the
-/// motion entries of its state samples).
+/// motion entries of its state samples; empty in a replay, whose recording has none).
 pub(crate) struct TrajectoryWriter {
     out: BufWriter<File>,
     dt: f64,
-    /// Whether rows end in the heading (unicycles).
-    unicycle: bool,
+    /// The motion columns that end every row.
+    columns: MotionColumns,
     path: PathBuf,
     /// One tick's rows, built before they are written.
     rows: Vec<u8>,
@@ -236,7 +247,11 @@ impl TrajectoryWriter {
         Ok(Self {
             out,
             dt: scn.dt,
-            unicycle: matches!(scn.dynamics, Dynamics::Unicycle { .. }),
+            columns: match scn.dynamics {
+                Dynamics::SingleIntegrator => MotionColumns::None,
+                Dynamics::Unicycle { .. } => MotionColumns::Unicycle,
+                Dynamics::DoubleIntegrator { .. } => MotionColumns::Acceleration,
+            },
             path: path.to_path_buf(),
             rows: Vec::new(),
             prefix: Vec::new(),
@@ -269,16 +284,23 @@ impl TrajectoryWriter {
                 self.rows.push(b',');
                 push_f64(&mut self.rows, v);
             }
-            if let Some(m) = motion.get(k) {
-                let columns = if self.unicycle {
-                    &[m.position[0], m.velocity[0], m.velocity[1]][..]
-                } else {
-                    &[m.velocity[0], m.velocity[1]][..]
-                };
-                for &v in columns {
-                    self.rows.push(b',');
-                    push_f64(&mut self.rows, v);
+            match (motion.get(k), self.columns) {
+                (_, MotionColumns::None) => {}
+                (Some(m), MotionColumns::Unicycle) => {
+                    for v in [m.position[0], m.velocity[0], m.velocity[1]] {
+                        self.rows.push(b',');
+                        push_f64(&mut self.rows, v);
+                    }
                 }
+                (Some(m), MotionColumns::Acceleration) => {
+                    for v in [m.velocity[0], m.velocity[1]] {
+                        self.rows.push(b',');
+                        push_f64(&mut self.rows, v);
+                    }
+                }
+                // A replay: the recording holds no motion entries.
+                (None, MotionColumns::Unicycle) => self.rows.extend_from_slice(b",,,"),
+                (None, MotionColumns::Acceleration) => self.rows.extend_from_slice(b",,"),
             }
             self.rows.push(b'\n');
         }

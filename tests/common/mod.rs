@@ -314,15 +314,18 @@ pub struct Row {
     pub vy: f64,
 }
 
-/// Reads `trajectory.csv` back (exactly: floats are written in round-trip form).
+/// Reads `trajectory.csv` back (exactly: floats are written in round-trip form); the motion
+/// columns of unicycles and double integrators after `vy` are left out.
 pub fn trajectory(dir: &Path) -> Vec<Row> {
     let text = std::fs::read_to_string(dir.join("trajectory.csv")).expect("trajectory.csv");
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("tick,time,id,x,y,vx,vy"));
+    let header = lines.next().unwrap_or_default();
+    assert!(header.starts_with("tick,time,id,x,y,vx,vy"), "{header}");
+    let columns = header.split(',').count();
     lines
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            assert_eq!(f.len(), 7, "bad row {l:?}");
+            assert_eq!(f.len(), columns, "bad row {l:?}");
             Row {
                 tick: f[0].parse().unwrap(),
                 id: f[2].parse().unwrap(),
