@@ -1,7 +1,8 @@
 //! Python agents (python/swarm_agent over the iceoryx2 Python bindings) through the real
 //! world and supervisor: the paper's law in Python gives the Rust agents' trajectory byte for
 //! byte, on both transports it speaks; Python, Rust-example and built-in agents mix in one
-//! run; a Python program that opens its port with the wrong type is refused by iceoryx2's
+//! run, and drive unicycles and double integrators alike (through the observation's self
+//! entry); a Python program that opens its port with the wrong type is refused by iceoryx2's
 //! type check and named; NaN from Python is contained like NaN from Rust.
 //!
 //! Needs `python/.venv` (docs/guides/controllers.md: "The Python set-up"). Without it each test says
@@ -127,6 +128,39 @@ fn python_rust_example_and_built_in_agents_mix_in_one_run() {
     );
     sb.assert_clean();
     rust.assert_clean();
+}
+
+#[test]
+fn the_paper_law_in_python_drives_unicycles_and_double_integrators_as_rust_does() {
+    let Some(python) = python() else { return };
+    let python = format!("{:?}", python.display().to_string());
+    for name in [
+        "paper-fig2-unicycle.toml",
+        "paper-fig2-double-integrator.toml",
+    ] {
+        let text = std::fs::read_to_string(config(name)).unwrap();
+        let text = edit(&text, "max_ticks = 100000", "max_ticks = 600");
+        let rust_config = ConfigCopy::write(name, &text);
+        let text = edit(
+            &text,
+            "[formation]\n",
+            &format!(
+                "[agent]\ncommand = [{python}, {}]\ntransports = [\"uds\"]\n\n[formation]\n",
+                repo("python/examples/formation.py")
+            ),
+        );
+        let python_config = ConfigCopy::write(name, &text);
+        let rust = run("py-dyn-ref", rust_config.arg(), &[], 1);
+        let sb = run("py-dyn", python_config.arg(), &[], 1);
+        let header = std::fs::read_to_string(sb.out.join("trajectory.csv")).unwrap();
+        assert!(header.starts_with("tick,time,id,x,y,vx,vy,"), "{name}");
+        assert!(
+            same_trajectory(&sb, &rust),
+            "{name}: Python and Rust differ"
+        );
+        sb.assert_clean();
+        rust.assert_clean();
+    }
 }
 
 #[test]

@@ -1,13 +1,30 @@
-"""The paper's control laws as a Python agent: formation law (8) and the navigation law.
+"""The paper's control laws as a Python agent: formation law (8) and the navigation law,
+turned into a unicycle's or double integrator's command when the observation's self entry
+says the robot is one (docs/guides/world.md).
 
-Every expression keeps the operand order of src/math/control.rs and src/math/potential.rs
-(IEEE arithmetic is not associative), so a run with these agents writes the very
-trajectory.csv the Rust agents write.
+Every expression keeps the operand order of swarm-agent/src/math/control.rs, potential.rs
+and drive.rs (IEEE arithmetic is not associative), so a run with these agents writes the
+very trajectory.csv the Rust agents write.
 """
 
 import sys
 
-from swarm_agent import Settings, run
+from swarm_agent import FLAG_DOUBLE_INTEGRATOR, FLAG_UNICYCLE, Settings, run
+
+
+def drive(u, obs, dt):
+    """The command that makes the robot follow the velocity u (drive::command): u itself for
+    a single integrator; (v, omega) = (h.u, h_perp.u / l) for a unicycle; (u - v)/dt for a
+    double integrator."""
+    own = obs.own()
+    if own is None:
+        return u
+    if own.flags & FLAG_UNICYCLE:
+        (hx, hy), (ux, uy) = own.offset, u
+        return hx * ux + hy * uy, (-hy * ux + hx * uy) / own.radius
+    if own.flags & FLAG_DOUBLE_INTEGRATOR:
+        return (u[0] - own.offset[0]) / dt, (u[1] - own.offset[1]) / dt
+    return u
 
 
 class Repulsive:
@@ -36,11 +53,17 @@ class PaperLaw:
     """Sec. VI law (8): u_i = -k_i sum_{N_i}(q_i - q_j - c_ij) - sum_{M_i} 2 r'(beta_ij)(q_i - q_j);
     Sec. V: u = -2 k_a (q - q*) - sum_o 2 r'(beta_o)(q - q_o)."""
 
-    def __init__(self, law):
+    def __init__(self, law, dt):
         self.law, self.gain, self.r0 = law.law, law.gain, law.robot_radius
         self.r = Repulsive(law.k_r, law.c, law.d)
+        self.dt = dt
 
     def velocity(self, obs):
+        """The command for this observation: the law's velocity, driven."""
+        return drive(self.law_velocity(obs), obs, self.dt)
+
+    def law_velocity(self, obs):
+        """The paper's velocity u."""
         (x, y) = obs.position
         if self.law == "navigation":
             gx, gy = obs.goal
@@ -65,7 +88,7 @@ class PaperLaw:
 
 
 if __name__ == "__main__":
-    law = Settings.from_env().law
-    if law is None:
+    settings = Settings.from_env()
+    if settings.law is None:
         sys.exit("formation.py: SWARM_LAW is not set (the supervisor sets it for every agent)")
-    run(PaperLaw(law))
+    run(PaperLaw(settings.law, settings.dt))
