@@ -6,6 +6,8 @@
 mod common;
 
 use common::{ConfigCopy, Sandbox};
+use swarm::config::model::Scenario;
+use swarm::run::stepper::{Input, Stepper};
 
 /// paper-fig2-unicycle cut to 600 ticks, with limits tight enough to bind.
 fn unicycles(max_speed: f64, max_turn_rate: f64) -> ConfigCopy {
@@ -108,4 +110,34 @@ fn one_unicycle_config_gives_one_trajectory_in_processes_and_in_process() {
     assert!(bytes(&a).len() > 10_000);
     assert!(bytes(&a) == bytes(&b), "two runs of one config differ");
     assert!(bytes(&a) == bytes(&sim), "run and simulate differ");
+}
+
+#[test]
+fn a_double_integrator_without_a_command_brakes_to_rest_within_its_limit() {
+    let scn = Scenario::load(&common::config("paper-fig2-double-integrator.toml")).unwrap();
+    let (max_accel, dt) = (0.05, scn.dt);
+    let mut stepper = Stepper::new(&scn);
+    let mut record = Vec::new();
+    let speed = |record: &[swarm::wire::messages::RobotState]| {
+        record[0].velocity[0].hypot(record[0].velocity[1])
+    };
+    let push = Input::Command(nalgebra::Vector2::new(0.05, 0.0));
+    for _ in 0..200 {
+        stepper.advance(&[push; 4], &mut record);
+    }
+    let mut last = speed(&record);
+    assert!(last > 0.04, "{last}");
+    // The agents go quiet (missed, then dead): the robots brake, never faster than max_accel.
+    for input in [Input::Missed, Input::Absent] {
+        for _ in 0..200 {
+            stepper.advance(&[input; 4], &mut record);
+            let now = speed(&record);
+            assert!(now <= last + 1e-15 && last - now <= max_accel * dt * (1.0 + 1e-9));
+            last = now;
+        }
+    }
+    assert!(
+        last < 1e-12,
+        "still moving at {last} after 400 ticks without a command"
+    );
 }

@@ -207,6 +207,17 @@ impl Stepper {
         }
     }
 
+    /// The command of a robot without one: stand still (zero velocity, zero (v, ω)); a double
+    /// integrator brakes towards rest as hard as `max_accel` allows.
+    fn hold(&self, i: usize) -> Vector2<f64> {
+        match self.dynamics {
+            Dynamics::DoubleIntegrator { max_accel } => {
+                admissible(-self.velocities[i] / self.dt, max_accel).0
+            }
+            _ => Vector2::zeros(),
+        }
+    }
+
     /// Moves robot `i` for one tick under the admitted command `u`; returns the velocity
     /// applied from k to k+1 (for a unicycle the chord's, Δq/dt) and whether a speed cap
     /// acted on it.
@@ -234,8 +245,8 @@ impl Stepper {
         }
     }
 
-    /// Applies one tick's inputs (a robot without a command holds still: zero velocity, zero
-    /// (v, ω), or zero acceleration), writes the tick's record into `record` (the robots'
+    /// Applies one tick's inputs (a robot without a command holds still; a double integrator
+    /// brakes towards rest within its acceleration limit), writes the tick's record into `record` (the robots'
     /// states, then for unicycles and double integrators one motion entry per robot,
     /// [`STATUS_MOTION`]) and advances to tick k+1.
     pub fn advance(&mut self, inputs: &[Input], record: &mut Vec<RobotState>) {
@@ -255,8 +266,8 @@ impl Stepper {
                     (v, Admission::Saturated) => (v, STATUS_SATURATED),
                     (v, Admission::Rejected) => (v, STATUS_REJECTED),
                 },
-                Input::Missed | Input::Stale => (Vector2::zeros(), STATUS_MISSED),
-                Input::Absent => (Vector2::zeros(), STATUS_ABSENT),
+                Input::Missed | Input::Stale => (self.hold(i), STATUS_MISSED),
+                Input::Absent => (self.hold(i), STATUS_ABSENT),
             };
             if matches!(input, Input::Stale) {
                 status = STATUS_STALE;
