@@ -6,6 +6,7 @@
 #![deny(clippy::undocumented_unsafe_blocks)]
 
 mod measure;
+mod message_inbox;
 mod realtime;
 mod shm_link;
 mod shm_publish;

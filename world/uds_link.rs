@@ -6,12 +6,14 @@ use std::os::unix::net::UnixDatagram;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use swarm::transport::link;
 use swarm::transport::link::{Flow, OnCommand, WaitMode, WorldLink};
 use swarm::transport::socket::Sender;
 use swarm::wire::messages::{Neighbour, ObservationHeader};
 use swarm::wire::uds::FromAgent;
+
+use crate::message_inbox::{self, Inbox, SLICE};
 
 /// The world's socket and its agents' addresses.
 pub struct UdsLink {
@@ -43,9 +45,6 @@ pub struct UdsLink {
     send_buf: Vec<u8>,
     recv_buf: Vec<u8>,
 }
-
-/// Longest wait in one receive call, so that a termination request is seen promptly.
-const SLICE: Duration = Duration::from_millis(20);
 
 /// Refusal reason of a hello or command for robot K that did not come from robot K's socket:
 /// the world sends K's observations to `aK`, so only the process bound there answers them.
@@ -103,16 +102,10 @@ impl UdsLink {
             let Some((n, sender)) = self.receive_bytes(until)? else {
                 return Ok(None);
             };
-            match swarm::wire::uds::decode_from_agent(&self.recv_buf[..n]) {
-                Ok(FromAgent::Command(i, _) | FromAgent::Hello(i)) if i >= self.agents.len() => {
-                    self.refused.record("robot index out of range", || {
-                        format!(
-                            "datagram for robot index {i}, the run has {}",
-                            self.agents.len()
-                        )
-                    });
-                }
-                Ok(FromAgent::Command(i, _) | FromAgent::Hello(i))
+            let robots = self.agents.len();
+            match message_inbox::decode(&self.recv_buf[..n], robots, "datagram", &mut self.refused)
+            {
+                Some(FromAgent::Command(i, _) | FromAgent::Hello(i))
                     if sender.path() != self.agents[i].as_os_str().as_bytes() =>
                 {
                     self.refused.record(NOT_ITS_SOCKET, || {
@@ -123,8 +116,8 @@ impl UdsLink {
                         )
                     });
                 }
-                Ok(message) => return Ok(Some(message)),
-                Err(e) => self.refused.record(e.kind(), || e.to_string()),
+                Some(message) => return Ok(Some(message)),
+                None => {}
             }
         }
     }
@@ -214,25 +207,8 @@ impl WorldLink for UdsLink {
     type Error = anyhow::Error;
 
     fn wait_for_agents(&mut self, timeout: Duration, stop: &dyn Fn() -> bool) -> Result<bool> {
-        let start = Instant::now();
-        let mut seen = vec![false; self.agents.len()];
-        let mut missing = seen.len();
-        while missing > 0 {
-            if start.elapsed() > timeout {
-                let silent: Vec<usize> = (0..seen.len()).filter(|&i| !seen[i]).collect();
-                bail!("{missing} agents did not say hello within {timeout:?} (robot indices {silent:?})");
-            }
-            if stop() {
-                return Ok(false);
-            }
-            if let Some(FromAgent::Hello(i)) = self.receive(Instant::now() + SLICE)? {
-                if i < seen.len() && !seen[i] {
-                    seen[i] = true;
-                    missing -= 1;
-                }
-            }
-        }
-        Ok(true)
+        let robots = self.agents.len();
+        message_inbox::wait_for_hellos(self, robots, timeout, stop, "")
     }
 
     fn present(&self, i: usize) -> bool {
@@ -283,43 +259,31 @@ impl WorldLink for UdsLink {
         stop: &dyn Fn() -> bool,
         on_command: &mut OnCommand<'_>,
     ) -> Result<Flow> {
-        loop {
-            let mut slice = (Instant::now() + SLICE).min(until);
-            if !self.unsent.is_empty() {
-                // Once per RESEND_EVERY, not once per datagram received: with every agent's
-                // queue full (real time under overload) that was one send attempt per
-                // refused observation per command taken, N² a tick, and 1,024 agents at
-                // 1 kHz ticked twice a second.
-                if resend_due(&mut self.next_resend, Instant::now()) {
-                    self.resend()?;
-                }
-                if !self.unsent.is_empty() {
-                    slice = slice.min(self.next_resend);
-                }
+        message_inbox::receive_commands(self, until, stop, on_command)
+    }
+}
+
+impl Inbox for UdsLink {
+    fn next_message(&mut self, until: Instant) -> Result<Option<FromAgent>> {
+        let mut until = until;
+        if !self.unsent.is_empty() {
+            // Once per RESEND_EVERY, not once per datagram received: with every agent's
+            // queue full (real time under overload) that was one send attempt per refused
+            // observation per command taken, N² a tick, and 1,024 agents at 1 kHz ticked
+            // twice a second.
+            if resend_due(&mut self.next_resend, Instant::now()) {
+                self.resend()?;
             }
-            match self.receive(slice)? {
-                Some(FromAgent::Command(i, command)) => {
-                    if i < self.agents.len() && on_command(i, &command, swarm::ops::clock::now_ns())
-                    {
-                        return Ok(Flow::Done);
-                    }
-                }
-                Some(FromAgent::Hello(i)) => {
-                    if let Some(absent) = self.absent.get_mut(i) {
-                        *absent = false;
-                    }
-                }
-                None => {
-                    // Only between datagrams: the check costs a syscall.
-                    if stop() {
-                        return Ok(Flow::Terminate);
-                    }
-                    if Instant::now() >= until {
-                        return Ok(Flow::TimedOut);
-                    }
-                }
+            if !self.unsent.is_empty() {
+                until = until.min(self.next_resend);
             }
         }
+        self.receive(until)
+    }
+
+    /// An agent that says hello is back (its predecessor's socket refused observations).
+    fn hello(&mut self, i: usize) {
+        self.absent[i] = false;
     }
 }
 

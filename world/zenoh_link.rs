@@ -11,6 +11,8 @@ use swarm::transport::zenoh_pubsub as zp;
 use swarm::wire::messages::{Neighbour, ObservationHeader};
 use swarm::wire::uds::FromAgent;
 
+use crate::message_inbox::{self, Inbox};
+
 /// The world's session, its publishers (robot order) and its subscriber.
 pub struct ZenohLink {
     _session: zenoh::Session,
@@ -61,34 +63,26 @@ impl ZenohLink {
             send_buf: Vec::new(),
         })
     }
+}
 
+impl Inbox for ZenohLink {
     /// The next sample that decodes as an agent's datagram for a robot of the run, before
     /// `until`; `None` when the time is up. Others are counted in `refused` and skipped.
-    fn receive(&mut self, until: Instant) -> Result<Option<FromAgent>> {
+    fn next_message(&mut self, until: Instant) -> Result<Option<FromAgent>> {
         loop {
-            let slice = (Instant::now() + zp::SLICE).min(until);
             let Some(sample) = self
                 .commands
-                .recv_deadline(slice)
+                .recv_deadline(until)
                 .map_err(|e| anyhow!("receive from the agents over zenoh: {e}"))?
             else {
-                if Instant::now() >= until {
-                    return Ok(None);
-                }
-                continue;
+                return Ok(None);
             };
             let bytes = sample.payload().to_bytes();
-            match swarm::wire::uds::decode_from_agent(&bytes) {
-                Ok(FromAgent::Command(i, _) | FromAgent::Hello(i))
-                    if i >= self.publishers.len() =>
-                {
-                    let robots = self.publishers.len();
-                    self.refused.record("robot index out of range", || {
-                        format!("sample for robot index {i}, the run has {robots}")
-                    });
-                }
-                Ok(message) => return Ok(Some(message)),
-                Err(e) => self.refused.record(e.kind(), || e.to_string()),
+            let robots = self.publishers.len();
+            if let Some(message) =
+                message_inbox::decode(&bytes, robots, "sample", &mut self.refused)
+            {
+                return Ok(Some(message));
             }
         }
     }
@@ -102,22 +96,9 @@ impl WorldLink for ZenohLink {
     /// before its reader is known.
     fn wait_for_agents(&mut self, timeout: Duration, stop: &dyn Fn() -> bool) -> Result<bool> {
         let deadline = Instant::now() + timeout;
-        let mut seen = vec![false; self.publishers.len()];
-        let mut missing = seen.len();
-        while missing > 0 {
-            if stop() {
-                return Ok(false);
-            }
-            if Instant::now() > deadline {
-                let silent: Vec<usize> = (0..seen.len()).filter(|&i| !seen[i]).collect();
-                bail!("{missing} agents did not say hello over zenoh within {timeout:?} (robot indices {silent:?})");
-            }
-            if let Some(FromAgent::Hello(i)) = self.receive(Instant::now() + zp::SLICE)? {
-                if !seen[i] {
-                    seen[i] = true;
-                    missing -= 1;
-                }
-            }
+        let robots = self.publishers.len();
+        if !message_inbox::wait_for_hellos(self, robots, timeout, stop, " over zenoh")? {
+            return Ok(false);
         }
         for (i, publisher) in self.publishers.iter().enumerate() {
             if !zp::await_match(
@@ -154,23 +135,6 @@ impl WorldLink for ZenohLink {
         stop: &dyn Fn() -> bool,
         on_command: &mut OnCommand<'_>,
     ) -> Result<Flow> {
-        loop {
-            match self.receive((Instant::now() + zp::SLICE).min(until))? {
-                Some(FromAgent::Command(i, command)) => {
-                    if on_command(i, &command, swarm::ops::clock::now_ns()) {
-                        return Ok(Flow::Done);
-                    }
-                }
-                Some(FromAgent::Hello(_)) => {}
-                None => {
-                    if stop() {
-                        return Ok(Flow::Terminate);
-                    }
-                    if Instant::now() >= until {
-                        return Ok(Flow::TimedOut);
-                    }
-                }
-            }
-        }
+        message_inbox::receive_commands(self, until, stop, on_command)
     }
 }

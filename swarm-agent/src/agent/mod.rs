@@ -50,6 +50,7 @@
 
 mod await_world;
 mod error;
+mod message_reply;
 mod observation;
 mod options;
 mod paper;

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use crate::agent::error::AgentError;
+use crate::agent::message_reply::Replier;
 use crate::transport::link::{self, AgentLink, WaitMode};
 use crate::wire::messages::{Command, Neighbour, ObservationHeader};
 
@@ -65,9 +66,7 @@ impl AgentLink for UdsAgent {
     ) -> Result<()> {
         let robot = self.robot;
         let mut buf = vec![0u8; 1 << 18];
-        let mut out = Vec::with_capacity(64);
-        let mut entries = Vec::new();
-        let mut refused = crate::wire::refusals::Refusals::default();
+        let mut replier = Replier::new(robot, self.index, "datagram");
         while !crate::sys::signals::stop_requested() {
             let received = match self.mode {
                 WaitMode::Adaptive => spin_recv(&self.socket, &mut buf),
@@ -75,21 +74,10 @@ impl AgentLink for UdsAgent {
             };
             match received {
                 Ok(n) => {
-                    let header = match crate::wire::uds::decode_observation(&buf[..n], &mut entries)
-                    {
-                        Ok(header) => header,
-                        Err(e) => {
-                            // Counted and dropped, never the end of the agent.
-                            refused.record(e.kind(), || e.to_string());
-                            if refused.total.is_power_of_two() {
-                                tracing::warn!(robot, total = refused.total, reason = %e, "refused a malformed datagram");
-                            }
-                            continue;
-                        }
+                    let Some(out) = replier.reply(&buf[..n], respond)? else {
+                        continue;
                     };
-                    let command = respond(&header, &entries)?;
-                    crate::wire::uds::encode_command(&mut out, self.index, &command);
-                    match send_retrying(&self.socket, &out, &self.world) {
+                    match send_retrying(&self.socket, out, &self.world) {
                         Ok(()) => {}
                         // The world answered an observation, so it was there: a socket no
                         // one holds any more (or one removed) is the world's end, which the

@@ -5,6 +5,7 @@
 use std::time::Duration;
 
 use crate::agent::error::AgentError;
+use crate::agent::message_reply::Replier;
 use crate::transport::link::AgentLink;
 use crate::transport::namespace::Namespace;
 use crate::transport::zenoh_pubsub as zp;
@@ -81,9 +82,7 @@ impl AgentLink for ZenohAgent {
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<()> {
         let robot = self.robot;
-        let mut entries = Vec::new();
-        let mut out = Vec::with_capacity(64);
-        let mut refused = crate::wire::refusals::Refusals::default();
+        let mut replier = Replier::new(robot, self.index, "sample");
         while !crate::sys::signals::stop_requested() {
             let sample = match self.observations.recv_timeout(zp::SLICE) {
                 Ok(Some(sample)) => sample,
@@ -97,20 +96,10 @@ impl AgentLink for ZenohAgent {
                 }
             };
             let bytes = sample.payload().to_bytes();
-            let header = match crate::wire::uds::decode_observation(&bytes, &mut entries) {
-                Ok(header) => header,
-                Err(e) => {
-                    // Counted and dropped, never the end of the agent.
-                    refused.record(e.kind(), || e.to_string());
-                    if refused.total.is_power_of_two() {
-                        tracing::warn!(robot, total = refused.total, reason = %e, "refused a malformed sample");
-                    }
-                    continue;
-                }
+            let Some(out) = replier.reply(&bytes, respond)? else {
+                continue;
             };
-            let command = respond(&header, &entries)?;
-            crate::wire::uds::encode_command(&mut out, self.index, &command);
-            zp::put(&self.commands, &out).map_err(|e| AgentError::Port {
+            zp::put(&self.commands, out).map_err(|e| AgentError::Port {
                 robot,
                 what: "zenoh send command",
                 source: e.into(),

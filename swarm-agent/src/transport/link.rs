@@ -191,7 +191,7 @@ pub type OnCommand<'a> = dyn FnMut(usize, &Command, u64) -> bool + 'a;
 
 /// What an agent answers each observation with: its command, or an error `E` that ends the
 /// serving (see [`AgentLink::serve`]).
-type Respond<'a, E> = dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command, E> + 'a;
+pub(crate) type Respond<'a, E> = dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command, E> + 'a;
 
 /// An agent's end of the control loop.
 pub trait AgentLink {
