@@ -1,10 +1,13 @@
 //! The peer runtimes the benchmark compares iceoryx2 with carry exactly the same lockstep
 //! work: a 4-robot formation for 200 ticks gives iceoryx2's trajectory.csv byte for byte
-//! over Zenoh pub/sub, with Zenoh's defaults and with express messages, and leaves nothing
-//! of the run behind.
+//! over Zenoh pub/sub (Zenoh's defaults and express messages) and over Cyclone DDS
+//! (Cyclone's defaults and its loopback-only unicast configuration), and leaves nothing of
+//! the run behind.
 //!
-//! The Zenoh tests are built only with the `zenoh` feature (the peer transports are kept out
-//! of the default build); a build without it refuses them, naming the feature.
+//! The Zenoh tests are built only with the `zenoh` feature and the DDS tests only with the
+//! `dds` feature (the peer transports are kept out of the default build); a build without
+//! one refuses its peer, naming the feature. A build without `dds` records the DDS test as
+//! skipped (tools/test lists it, and CI's SWARM_REQUIRE_DDS makes that a failure).
 
 mod common;
 
@@ -52,7 +55,7 @@ offset = [-0.4, 0.4]
 
 /// Runs the ring over `transport`; returns its sandbox once the run has ended on its tick
 /// limit with every agent exiting 0 and nothing refused.
-#[cfg(feature = "zenoh")]
+#[cfg(any(feature = "zenoh", feature = "dds"))]
 fn run_over(transport: &str) -> Sandbox {
     let config = ConfigCopy::write("ring4.toml", RING4);
     let mut sb = Sandbox::new(&format!("peers-{transport}"));
@@ -78,10 +81,17 @@ fn run_over(transport: &str) -> Sandbox {
 #[cfg(feature = "zenoh")]
 #[test]
 fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
+    assert_same_trajectory_as_iceoryx2(&["zenoh-pubsub", "zenoh-pubsub-express"]);
+}
+
+/// The ring over `transports` gives iceoryx2's trajectory.csv byte for byte, and each run
+/// leaves nothing behind.
+#[cfg(any(feature = "zenoh", feature = "dds"))]
+fn assert_same_trajectory_as_iceoryx2(transports: &[&str]) {
     let reference = run_over("iceoryx2");
     let theirs = std::fs::read(reference.out.join("trajectory.csv")).unwrap();
     assert_eq!(common::trajectory(&reference.out).len(), 4 * 200);
-    for transport in ["zenoh-pubsub", "zenoh-pubsub-express"] {
+    for transport in transports {
         let sb = run_over(transport);
         let ours = std::fs::read(sb.out.join("trajectory.csv")).unwrap();
         assert!(
@@ -95,10 +105,27 @@ fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting(
     reference.assert_clean();
 }
 
+#[cfg(feature = "dds")]
+#[test]
+fn dds_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
+    assert_same_trajectory_as_iceoryx2(&["dds", "dds-lowlatency"]);
+}
+
+/// Built without the `dds` feature, the DDS trajectory test above does not exist: this one
+/// says so in tools/test's list of skipped tests (and fails under SWARM_REQUIRE_DDS).
+#[cfg(not(feature = "dds"))]
+#[test]
+fn dds_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
+    common::skip::skip(
+        common::skip::Need::Dds,
+        "built without the dds feature (the system's Cyclone DDS: sudo apt-get install cyclonedds-dev cyclonedds-tools)",
+    );
+}
+
 /// `supervisor bench --transport dora,zenoh-pubsub,dds`: the peers this build lacks are
-/// named with how to enable them, Zenoh is measured in three rounds (the peer table's
-/// default) with its peer, version and setting in bench.json and bench.csv, and the peer
-/// table gives iceoryx2's ratio to it.
+/// named with how to enable them, Zenoh (and DDS, in a build with it) is measured in three
+/// rounds (the peer table's default) with its peer, version and setting in bench.json and
+/// bench.csv, and the peer table gives iceoryx2's ratio to it.
 #[cfg(feature = "zenoh")]
 #[test]
 fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
@@ -120,11 +147,16 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
         &out,
     ]);
     assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
-    for (peer, how) in [
-        ("dora", "dora-rs-cli"),
-        ("dds", "apt-get install cyclonedds-dev"),
-    ] {
-        let line = format!("not measured: {peer}: not built");
+    let mut lacking = vec![("dora", "not built", "dora-rs-cli")];
+    if !cfg!(feature = "dds") {
+        lacking.push((
+            "dds",
+            "this build has no `dds` feature",
+            "apt-get install cyclonedds-dev",
+        ));
+    }
+    for (peer, why, how) in lacking {
+        let line = format!("not measured: {peer}: {why}");
         assert!(
             done.stderr.contains(&line) && done.stdout.contains(&line) && done.stderr.contains(how),
             "{peer} named with {how:?}:\n{}\n{}",
@@ -134,49 +166,75 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
     }
     let text = std::fs::read_to_string(sb.out.join("bench.json")).unwrap();
     let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
-    let zenoh: Vec<&serde_json::Value> = rows
+    let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
+    let zenoh = swarm::transport::zenoh_pubsub::ZENOH_VERSION;
+    assert_peer_rows(
+        &rows,
+        &csv,
+        &done.stdout,
+        "zenoh-pubsub",
+        ("zenoh", zenoh, "defaults"),
+    );
+    #[cfg(feature = "dds")]
+    assert_peer_rows(
+        &rows,
+        &csv,
+        &done.stdout,
+        "dds",
+        (
+            "cyclonedds",
+            swarm::transport::dds::CYCLONEDDS_VERSION,
+            "defaults",
+        ),
+    );
+    sb.assert_clean();
+}
+
+/// `transport` has three rounds of 20 ticks in bench.json, each naming `(peer, version,
+/// setting)` as bench.csv's line does too, and a row in the peer table with iceoryx2's ratio
+/// to it.
+#[cfg(feature = "zenoh")]
+fn assert_peer_rows(
+    rows: &[serde_json::Value],
+    csv: &str,
+    stdout: &str,
+    transport: &str,
+    (peer, version, setting): (&str, &str, &str),
+) {
+    let of: Vec<&serde_json::Value> = rows
         .iter()
-        .filter(|r| r["transport"] == "zenoh-pubsub" && r["recorded"] == false)
+        .filter(|r| r["transport"] == transport && r["recorded"] == false)
         .collect();
-    assert_eq!(zenoh.len(), 3, "three rounds by default: {rows:?}");
-    for (round, r) in zenoh.iter().enumerate() {
+    assert_eq!(of.len(), 3, "three rounds by default: {rows:?}");
+    for (round, r) in of.iter().enumerate() {
         assert_eq!(r["repeat"], round as u64);
-        assert_eq!(r["peer"], "zenoh");
-        assert_eq!(
-            r["peer_version"],
-            swarm::transport::zenoh_pubsub::ZENOH_VERSION
-        );
-        assert_eq!(r["setting"], "defaults");
+        assert_eq!(r["peer"], peer);
+        assert_eq!(r["peer_version"], version);
+        assert_eq!(r["setting"], setting);
         assert_eq!(r["ticks"], 20, "{r}");
     }
-    let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
-    let zenoh_line = csv
+    let line = csv
         .lines()
-        .find(|l| l.starts_with("zenoh-pubsub,"))
-        .expect("a zenoh-pubsub line");
+        .find(|l| l.starts_with(&format!("{transport},")))
+        .unwrap_or_else(|| panic!("a {transport} line in {csv}"));
     assert!(
-        zenoh_line.ends_with(&format!(
-            ",zenoh,{},defaults",
-            swarm::transport::zenoh_pubsub::ZENOH_VERSION
-        )),
-        "{zenoh_line}"
+        line.ends_with(&format!(",{peer},{version},{setting}")),
+        "{line}"
     );
-    let table = done
-        .stdout
+    let table = stdout
         .split("peer runtimes")
         .nth(1)
         .expect("the peer table");
     let peer_row = table
         .lines()
-        .find(|l| l.starts_with("zenoh-pubsub "))
-        .expect("a zenoh-pubsub row in the peer table");
+        .find(|l| l.starts_with(&format!("{transport} ")))
+        .unwrap_or_else(|| panic!("a {transport} row in the peer table: {table}"));
     let ratio: f64 = peer_row
         .split_whitespace()
         .nth(7)
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("iceoryx2's ratio in {peer_row:?}"));
     assert!(ratio > 0.0, "{peer_row}");
-    sb.assert_clean();
 }
 
 /// A bench of peers none of which this build has exits 2 naming each, and runs nothing.
@@ -184,18 +242,20 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
 fn bench_of_only_missing_peers_is_refused_naming_each() {
     let mut sb = Sandbox::new("peers-missing");
     let out = sb.out.to_str().unwrap().to_string();
-    let done = sb.run(&["bench", "--transport", "dora,dds", "--out", &out]);
+    let asked = if cfg!(feature = "dds") {
+        "dora"
+    } else {
+        "dora,dds"
+    };
+    let done = sb.run(&["bench", "--transport", asked, "--out", &out]);
     assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
-    assert!(
-        done.stderr.contains("not measured: dora: "),
-        "{}",
-        done.stderr
-    );
-    assert!(
-        done.stderr.contains("not measured: dds: "),
-        "{}",
-        done.stderr
-    );
+    for peer in asked.split(',') {
+        assert!(
+            done.stderr.contains(&format!("not measured: {peer}: ")),
+            "{}",
+            done.stderr
+        );
+    }
     assert!(!sb.out.join("bench.json").exists());
 }
 
@@ -208,24 +268,50 @@ fn bench_of_only_missing_peers_is_refused_naming_each() {
     ignore = "for a build without the zenoh feature: cargo test --release --test peers"
 )]
 fn a_build_without_zenoh_refuses_its_peer_naming_the_feature() {
+    assert_refused_naming_the_feature("zenoh-pubsub", "--features zenoh", "--features zenoh");
+}
+
+/// Without the `dds` feature, a run or a bench over Cyclone DDS is refused (exit 2) naming
+/// the feature and the packages it needs, before anything starts.
+#[test]
+#[cfg_attr(
+    feature = "dds",
+    ignore = "for a build without the dds feature: cargo test --release --test peers"
+)]
+fn a_build_without_dds_refuses_its_peer_naming_the_feature() {
+    assert_refused_naming_the_feature(
+        "dds-lowlatency",
+        "--features dds",
+        "apt-get install cyclonedds-dev cyclonedds-tools",
+    );
+}
+
+/// `run` and `bench` over `transport` exit 2 with stderr naming `feature` and `how`.
+fn assert_refused_naming_the_feature(transport: &str, feature: &str, how: &str) {
     let config = ConfigCopy::write("ring4.toml", RING4);
-    let mut sb = Sandbox::new("peers-nofeature");
-    let done = sb.run(&["run", config.arg(), "--transport", "zenoh-pubsub"]);
+    let mut sb = Sandbox::new(&format!("peers-no-{transport}"));
+    let done = sb.run(&["run", config.arg(), "--transport", transport]);
     assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
-    assert!(done.stderr.contains("--features zenoh"), "{}", done.stderr);
+    assert!(
+        done.stderr.contains(feature) && done.stderr.contains(how),
+        "{}",
+        done.stderr
+    );
     assert!(!sb.out.join("trajectory.csv").exists());
     let out = sb.out.join("bench");
     let done = sb.run(&[
         "bench",
         "--transport",
-        "zenoh-pubsub",
+        transport,
         "--out",
         out.to_str().unwrap(),
     ]);
     assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
     assert!(
-        done.stderr.contains("not measured: zenoh-pubsub: ")
-            && done.stderr.contains("--features zenoh"),
+        done.stderr
+            .contains(&format!("not measured: {transport}: "))
+            && done.stderr.contains(feature)
+            && done.stderr.contains(how),
         "{}",
         done.stderr
     );

@@ -5,6 +5,8 @@
 
 #![deny(clippy::undocumented_unsafe_blocks)]
 
+#[cfg(feature = "dds")]
+mod dds_link;
 mod measure;
 mod message_inbox;
 mod realtime;
@@ -117,6 +119,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let mut uds;
     #[cfg(feature = "zenoh")]
     let mut zenoh;
+    #[cfg(feature = "dds")]
+    let mut dds;
     let link: &mut dyn WorldLink<Error = anyhow::Error> = match args.transport {
         Transport::Iceoryx2 | Transport::Iceoryx2Events => {
             shm_ports = shm_link::ShmPorts::create(
@@ -143,8 +147,17 @@ fn run(args: &Args) -> anyhow::Result<()> {
             )?;
             &mut zenoh
         }
-        #[cfg(not(feature = "zenoh"))]
-        other @ (Transport::ZenohPubsub | Transport::ZenohPubsubExpress) => {
+        #[cfg(feature = "dds")]
+        Transport::Dds | Transport::DdsLowlatency => {
+            let setting = match args.transport {
+                Transport::DdsLowlatency => swarm::transport::dds::Setting::LowLatency,
+                _ => swarm::transport::dds::Setting::Defaults,
+            };
+            dds = dds_link::DdsLink::bind(&args.namespace, scn.robots.len(), setting)?;
+            &mut dds
+        }
+        #[cfg(not(all(feature = "zenoh", feature = "dds")))]
+        other => {
             anyhow::bail!(
                 "--transport {}: {}",
                 swarm::agent::enum_name(other),

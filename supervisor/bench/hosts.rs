@@ -43,8 +43,14 @@ pub enum BenchTransport {
     ZenohPubsubExpress,
     /// Peer runtime: dora-rs Rust nodes under `dora run` (not built: the bench says why).
     Dora,
-    /// Peer runtime: Cyclone DDS, reliable, keyed topics (not built: the bench says why).
+    /// Peer runtime: Cyclone DDS, reliable, keyed topics, Cyclone's defaults (needs the
+    /// `dds` feature).
     Dds,
+    /// Peer runtime: Cyclone DDS with its loopback-only unicast configuration, its
+    /// documented setting for one machine (needs the `dds` feature).
+    #[value(name = "dds-lowlatency")]
+    #[serde(rename = "dds-lowlatency")]
+    DdsLowlatency,
 }
 
 impl BenchTransport {
@@ -57,8 +63,10 @@ impl BenchTransport {
             Self::Iceoryx2Events | Self::Zenoh => Transport::Iceoryx2Events,
             Self::ZenohPubsub => Transport::ZenohPubsub,
             Self::ZenohPubsubExpress => Transport::ZenohPubsubExpress,
-            // Never run: `bench::peers::available` leaves them out, saying why.
-            Self::Dora | Self::Dds => Transport::Iceoryx2,
+            Self::Dds => Transport::Dds,
+            Self::DdsLowlatency => Transport::DdsLowlatency,
+            // Never run: `bench::peers::available` leaves it out, saying why.
+            Self::Dora => Transport::Iceoryx2,
         }
     }
 
@@ -74,6 +82,7 @@ impl BenchTransport {
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
             Self::Dora => "dora",
             Self::Dds => "dds",
+            Self::DdsLowlatency => "dds-lowlatency",
         }
     }
 }

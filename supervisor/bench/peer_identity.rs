@@ -32,6 +32,16 @@ impl PeerIdentity {
                 peer_version: ZENOH_VERSION,
                 setting: "express",
             },
+            BenchTransport::Dds => Self {
+                peer: "cyclonedds",
+                peer_version: CYCLONEDDS_VERSION,
+                setting: "defaults",
+            },
+            BenchTransport::DdsLowlatency => Self {
+                peer: "cyclonedds",
+                peer_version: CYCLONEDDS_VERSION,
+                setting: "loopback-unicast",
+            },
             _ => Self::default(),
         }
     }
@@ -41,3 +51,7 @@ impl PeerIdentity {
 const ZENOH_VERSION: &str = swarm::transport::zenoh_pubsub::ZENOH_VERSION;
 #[cfg(not(feature = "zenoh"))]
 const ZENOH_VERSION: &str = "";
+#[cfg(feature = "dds")]
+const CYCLONEDDS_VERSION: &str = swarm::transport::dds::CYCLONEDDS_VERSION;
+#[cfg(not(feature = "dds"))]
+const CYCLONEDDS_VERSION: &str = "";

@@ -27,18 +27,19 @@ pub fn is_peer(transport: BenchTransport) -> bool {
             | BenchTransport::ZenohPubsubExpress
             | BenchTransport::Dora
             | BenchTransport::Dds
+            | BenchTransport::DdsLowlatency
     )
 }
 
 /// Why this build cannot measure `transport`, and what would enable it; `None` when it can.
 pub fn missing(transport: BenchTransport) -> Option<String> {
     match transport {
-        BenchTransport::ZenohPubsub | BenchTransport::ZenohPubsubExpress => transport.local().missing(),
+        BenchTransport::ZenohPubsub
+        | BenchTransport::ZenohPubsubExpress
+        | BenchTransport::Dds
+        | BenchTransport::DdsLowlatency => transport.local().missing(),
         BenchTransport::Dora => Some(
             "not built: the project has no dora-rs node yet (dora-node-api 1.1 and the dora CLI from PyPI `dora-rs-cli`, run with `dora run` without a coordinator, would be a workspace member of their own outside the default build)".into(),
-        ),
-        BenchTransport::Dds => Some(
-            "not built: the project has no Cyclone DDS binding yet (the system library is Debian's `cyclonedds-dev`: `apt-get install cyclonedds-dev`)".into(),
         ),
         _ => None,
     }

@@ -3,10 +3,12 @@
 //! payload sweep.
 
 /// A config with `n` robots that never converges within `ticks`: a ring formation (or, for
-/// one robot, a navigation to a goal far away), so every tick carries real work.
+/// one robot, a navigation to a goal far away), so every tick carries real work. Agents
+/// may take two minutes to connect (not measured): 64 Cyclone DDS processes on a loaded
+/// 2-core machine took over the default 30 s.
 pub(crate) fn workload(n: usize, ticks: u64) -> String {
     let head = format!(
-        "version = 1\ndescription = \"bench workload, {n} robots\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\n[repulsive]\nk_r = 1e-6\nd = 0.01\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n"
+        "version = 1\ndescription = \"bench workload, {n} robots\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\nconnect_timeout_s = 120\n[repulsive]\nk_r = 1e-6\nd = 0.01\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n"
     );
     if n == 1 {
         return head + "[navigation]\nk_a = 0.001\nstart = [0.0, 0.0]\ngoal = [1000.0, 0.0]\n";
@@ -47,7 +49,7 @@ pub(crate) fn workload(n: usize, ticks: u64) -> String {
 /// threshold, none near enough to matter, so each tick moves `k` entries each way.
 pub(crate) fn payload_workload(k: usize, ticks: u64) -> String {
     let mut s = format!(
-        "version = 1\ndescription = \"bench payload, {k} entries\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\n[repulsive]\nk_r = 1e-9\nd = 1e6\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n[navigation]\nk_a = 0.001\nstart = [-10.0, -10.0]\ngoal = [-1000.0, -10.0]\n"
+        "version = 1\ndescription = \"bench payload, {k} entries\"\n[run]\ndt = 0.001\nmax_ticks = {ticks}\nconnect_timeout_s = 120\n[repulsive]\nk_r = 1e-9\nd = 1e6\n[convergence]\ntolerance = 1e-300\nspeed_tolerance = 1e-300\nhold_time = 1.0\n[navigation]\nk_a = 0.001\nstart = [-10.0, -10.0]\ngoal = [-1000.0, -10.0]\n"
     );
     let side = (k as f64).sqrt().ceil() as usize;
     for j in 0..k {

@@ -18,6 +18,8 @@ pub enum Need {
     Browser,
     /// Root: a second user, network namespaces.
     Root,
+    /// A build with the `dds` feature (the system's Cyclone DDS and its idlc).
+    Dds,
 }
 
 impl Need {
@@ -27,6 +29,7 @@ impl Need {
             Need::Python => "SWARM_REQUIRE_PYTHON",
             Need::Browser => "SWARM_REQUIRE_BROWSER",
             Need::Root => "SWARM_REQUIRE_ROOT",
+            Need::Dds => "SWARM_REQUIRE_DDS",
         }
     }
 
@@ -36,6 +39,7 @@ impl Need {
             Need::Python => "python",
             Need::Browser => "browser",
             Need::Root => "root",
+            Need::Dds => "dds",
         }
     }
 }

@@ -92,3 +92,15 @@ pub enum AgentError {
         source: BoxError,
     },
 }
+
+impl AgentError {
+    /// What a peer transport's failed operation `what` of robot `robot` is, for `map_err`:
+    /// [`AgentError::Port`] with the transport's message as its source.
+    pub(crate) fn port(robot: u32, what: &'static str) -> impl Fn(String) -> AgentError {
+        move |e| AgentError::Port {
+            robot,
+            what,
+            source: e.into(),
+        }
+    }
+}

@@ -49,6 +49,8 @@
 //! ```
 
 mod await_world;
+#[cfg(feature = "dds")]
+mod dds;
 mod error;
 mod message_reply;
 mod observation;

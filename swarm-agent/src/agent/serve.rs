@@ -85,6 +85,31 @@ pub fn serve(
                 source: other.missing().unwrap_or_default().into(),
             })
         }
+        #[cfg(feature = "dds")]
+        Transport::Dds | Transport::DdsLowlatency => {
+            let setting = match opts.transport {
+                Transport::DdsLowlatency => crate::transport::dds::Setting::LowLatency,
+                _ => crate::transport::dds::Setting::Defaults,
+            };
+            match crate::agent::dds::DdsAgent::open(
+                &opts.namespace,
+                robot,
+                opts.index,
+                setting,
+                opts.await_world,
+            )? {
+                Some(agent) => Box::new(agent),
+                None => return Ok(()), // asked to stop while waiting for the world
+            }
+        }
+        #[cfg(not(feature = "dds"))]
+        other @ (Transport::Dds | Transport::DdsLowlatency) => {
+            return Err(AgentError::Port {
+                robot,
+                what: "transport",
+                source: other.missing().unwrap_or_default().into(),
+            })
+        }
     };
     tracing::debug!(robot, "connected");
     link.serve(&mut |header, entries| {

@@ -34,13 +34,7 @@ impl ZenohAgent {
         patience: Duration,
     ) -> Result<Option<Self>> {
         crate::sys::signals::install();
-        let failed = |what: &'static str| {
-            move |e: String| AgentError::Port {
-                robot,
-                what,
-                source: e.into(),
-            }
-        };
+        let failed = |what| AgentError::port(robot, what);
         let stop = crate::sys::signals::stop_requested;
         let Some(endpoint) =
             zp::await_endpoint(ns, patience, &stop).map_err(failed("zenoh endpoint"))?
@@ -99,11 +93,7 @@ impl AgentLink for ZenohAgent {
             let Some(out) = replier.reply(&bytes, respond)? else {
                 continue;
             };
-            zp::put(&self.commands, out).map_err(|e| AgentError::Port {
-                robot,
-                what: "zenoh send command",
-                source: e.into(),
-            })?;
+            zp::put(&self.commands, out).map_err(AgentError::port(robot, "zenoh send command"))?;
         }
         Ok(())
     }

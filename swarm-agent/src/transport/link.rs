@@ -45,6 +45,17 @@ pub enum Transport {
     #[cfg_attr(feature = "clap", value(name = "zenoh-pubsub-express"))]
     #[serde(rename = "zenoh-pubsub-express")]
     ZenohPubsubExpress,
+    /// Cyclone DDS between the world and each agent (a peer runtime the benchmark compares
+    /// with): reliable, keyed topics, Cyclone's default configuration (needs the `dds`
+    /// feature).
+    ///
+    /// See [`crate::transport::dds`].
+    Dds,
+    /// Cyclone DDS as `dds`, with Cyclone's loopback-only unicast configuration: its
+    /// documented setting for one machine (needs the `dds` feature).
+    #[cfg_attr(feature = "clap", value(name = "dds-lowlatency"))]
+    #[serde(rename = "dds-lowlatency")]
+    DdsLowlatency,
 }
 
 impl Transport {
@@ -54,6 +65,7 @@ impl Transport {
             Self::ZenohPubsub | Self::ZenohPubsubExpress => {
                 Some(("zenoh", cfg!(feature = "zenoh")))
             }
+            Self::Dds | Self::DdsLowlatency => Some(("dds", cfg!(feature = "dds"))),
             Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds => None,
         }
     }
@@ -63,7 +75,12 @@ impl Transport {
     pub fn missing(self) -> Option<String> {
         match self.feature() {
             Some((feature, false)) => Some(format!(
-                "this build has no `{feature}` feature (build with `cargo build --release --features {feature}`)"
+                "this build has no `{feature}` feature (build with `cargo build --release --features {feature}`{})",
+                if feature == "dds" {
+                    ", which needs the system's Cyclone DDS 0.10: `sudo apt-get install cyclonedds-dev cyclonedds-tools`"
+                } else {
+                    ""
+                }
             )),
             _ => None,
         }
@@ -96,6 +113,8 @@ impl Named for Transport {
         Self::Uds,
         Self::ZenohPubsub,
         Self::ZenohPubsubExpress,
+        Self::Dds,
+        Self::DdsLowlatency,
     ];
     fn name(self) -> &'static str {
         match self {
@@ -104,6 +123,8 @@ impl Named for Transport {
             Self::Uds => "uds",
             Self::ZenohPubsub => "zenoh-pubsub",
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
+            Self::Dds => "dds",
+            Self::DdsLowlatency => "dds-lowlatency",
         }
     }
 }
@@ -191,7 +212,8 @@ pub type OnCommand<'a> = dyn FnMut(usize, &Command, u64) -> bool + 'a;
 
 /// What an agent answers each observation with: its command, or an error `E` that ends the
 /// serving (see [`AgentLink::serve`]).
-pub(crate) type Respond<'a, E> = dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command, E> + 'a;
+pub(crate) type Respond<'a, E> =
+    dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command, E> + 'a;
 
 /// An agent's end of the control loop.
 pub trait AgentLink {

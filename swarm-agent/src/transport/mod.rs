@@ -5,9 +5,12 @@
 //! world/agent [`link`] interface both transports implement, and the lockstep tick
 //! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
 //! futex path's commands on a [`command_board`] per robot; with the `zenoh` feature, the
-//! Zenoh pub/sub peer transport's sessions and keys (`zenoh_pubsub`).
+//! Zenoh pub/sub peer transport's sessions and keys (`zenoh_pubsub`); with the `dds`
+//! feature, the Cyclone DDS peer transport's binding and topics (`dds`).
 
 pub mod command_board;
+#[cfg(feature = "dds")]
+pub mod dds;
 pub mod dead_nodes;
 pub mod iox;
 pub mod link;
