@@ -96,6 +96,7 @@ pub enum AgentError {
 impl AgentError {
     /// What a peer transport's failed operation `what` of robot `robot` is, for `map_err`:
     /// [`AgentError::Port`] with the transport's message as its source.
+    #[cfg(any(feature = "zenoh", feature = "dds"))]
     pub(crate) fn port(robot: u32, what: &'static str) -> impl Fn(String) -> AgentError {
         move |e| AgentError::Port {
             robot,
