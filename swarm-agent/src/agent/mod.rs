@@ -49,7 +49,10 @@
 //! ```
 
 mod await_world;
+#[cfg(feature = "dds")]
+mod dds;
 mod error;
+mod message_reply;
 mod observation;
 mod options;
 mod paper;
