@@ -14,23 +14,32 @@ use crate::bench::output;
 use crate::bench::workload::workload;
 use crate::bench::{name, BenchOptions, BenchRow, Machine};
 
-/// Runs every case, writes bench.json, bench.csv and the plots, prints the table. SIGINT or
-/// SIGTERM ends the bench after the running case (which is not counted): the rows measured
-/// before it are written all the same, and the error says so.
+/// Runs every case, writes bench.json, bench.csv and the plots, prints the table.
+///
+/// A peer runtime's case that fails (a peer that cannot connect its processes at some size)
+/// is named in [`FAILED_CASES`] and in the peer table, and the bench goes on; it ends with
+/// an error naming them once every row is written. Any other
+/// failure, or SIGINT or SIGTERM, ends the bench after the running case (which is not
+/// counted): the rows measured before it are written all the same, and the error says so.
 pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     crate::bench::stop::watch();
     let machine = Machine::read();
     std::fs::create_dir_all(opts.out.join("configs"))?;
     let mut rows = Vec::new();
-    let measured = measure(opts, &machine, &mut rows);
+    let mut failed = Vec::new();
+    let measured = measure(opts, &machine, &mut rows, &mut failed);
+    let failures = opts.out.join(FAILED_CASES);
+    if failed.is_empty() {
+        let _ = std::fs::remove_file(&failures);
+    } else {
+        std::fs::write(&failures, failed.join("\n") + "\n")?;
+    }
+    let notes: Vec<String> = opts.unavailable.iter().chain(&failed).cloned().collect();
     if let Err(e) = measured {
-        if !e.is::<crate::bench::stop::Interrupted>() {
-            return Err(e);
-        }
         if rows.is_empty() {
             return Err(e.context("no case finished"));
         }
-        publish(opts, &machine, &mut rows)?;
+        publish(opts, &machine, &mut rows, &notes)?;
         let done = format!(
             "{} case{} measured, written to {}",
             rows.len(),
@@ -39,12 +48,31 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
         );
         return Err(e.context(done));
     }
-    publish(opts, &machine, &mut rows)?;
+    publish(opts, &machine, &mut rows, &notes)?;
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} peer case{} failed (named in {}); the {} measured rows are written to {}",
+            failed.len(),
+            if failed.len() == 1 { "" } else { "s" },
+            failures.display(),
+            rows.len(),
+            opts.out.join("bench.json").display()
+        );
+    }
     Ok(rows)
 }
 
+/// The file in the bench's directory that names each peer case that failed, with why (one
+/// line each); absent when none did.
+pub const FAILED_CASES: &str = "failed-cases.txt";
+
 /// Every case the options ask for, in order, appended to `rows`.
-fn measure(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> Result<()> {
+fn measure(
+    opts: &BenchOptions,
+    machine: &Machine,
+    rows: &mut Vec<BenchRow>,
+    failed: &mut Vec<String>,
+) -> Result<()> {
     let rounds = opts.repeat.max(1);
     for round in 0..rounds {
         if rounds > 1 {
@@ -56,7 +84,7 @@ fn measure(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> 
             this.out = opts.out.join(format!("round{}", round + 1));
         }
         let first = rows.len();
-        let done = scaling_round(&this, &opts.out.join("configs"), machine, rows);
+        let done = scaling_round(&this, &opts.out.join("configs"), machine, rows, failed);
         // Numbered before the error goes up: an interrupted round's finished cases are
         // written too, under their own round.
         rows[first..].iter_mut().for_each(|r| r.repeat = round);
@@ -67,26 +95,34 @@ fn measure(opts: &BenchOptions, machine: &Machine, rows: &mut Vec<BenchRow>) -> 
     crate::bench::record::recording_cost(opts, machine, rows)
 }
 
-/// Writes bench.json, bench.csv and the plots of `rows` and prints their table.
-fn publish(opts: &BenchOptions, machine: &Machine, rows: &mut [BenchRow]) -> Result<()> {
+/// Writes bench.json, bench.csv and the plots of `rows` and prints their table, with `notes`
+/// (peers this build lacks, peer cases that failed) under the peer table.
+fn publish(
+    opts: &BenchOptions,
+    machine: &Machine,
+    rows: &mut [BenchRow],
+    notes: &[String],
+) -> Result<()> {
     crate::bench::floor::fractions(rows);
     write_json(&opts.out.join("bench.json"), &rows)?;
     output::write_csv(&opts.out.join("bench.csv"), rows)?;
     output::plots(&opts.out, rows)?;
     output::print_table(rows, machine);
     crate::bench::medians::print(rows);
-    crate::bench::peers::print(rows, &opts.unavailable);
+    crate::bench::peers::print(rows, notes);
     Ok(())
 }
 
 /// One round of the scaling cases (every agent count, transport and wait mode, lockstep
-/// and the real-time rates), appended to `rows`. Their configs go to `configs`, the same
-/// for every round: the cases after the rounds (the recording's cost) read them there.
+/// and the real-time rates), appended to `rows`; a failed peer case is added to `failed`
+/// instead. Their configs go to `configs`, the same for every round: the cases after the
+/// rounds (the recording's cost) read them there.
 fn scaling_round(
     opts: &BenchOptions,
     configs: &Path,
     machine: &Machine,
     rows: &mut Vec<BenchRow>,
+    failed: &mut Vec<String>,
 ) -> Result<()> {
     for &n in &opts.agents {
         let config = configs.join(format!("ring-{n}.toml"));
@@ -128,7 +164,7 @@ fn scaling_round(
                     opts.ticks
                 );
                 let namespace = derived(opts, rows.len());
-                rows.push(case(
+                let measured = case(
                     &scn,
                     &config,
                     n,
@@ -136,7 +172,23 @@ fn scaling_round(
                     namespace,
                     opts,
                     machine,
-                )?);
+                );
+                match measured {
+                    Ok(row) => rows.push(row),
+                    Err(e)
+                        if crate::bench::peers::is_peer(transport)
+                            && !e.is::<crate::bench::stop::Interrupted>() =>
+                    {
+                        let why = format!(
+                            "{} with {n} agents failed ({}): {e:#}",
+                            name(transport, wait),
+                            opts.out.display()
+                        );
+                        eprintln!("  {why}");
+                        failed.push(why);
+                    }
+                    Err(e) => return Err(e),
+                }
             }
             for &rate in &opts.rates {
                 if crate::bench::peers::is_peer(transport) {
