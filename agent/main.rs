@@ -17,6 +17,12 @@ use swarm::math::potential::Repulsive;
 use swarm::transport::link::{Transport, WaitMode};
 use swarm::transport::namespace::Namespace;
 
+// Built as `dora-agent` (dora/), the dora transports are served by dora's link.
+#[cfg(not(swarm_dora))]
+use swarm::agent::serve;
+#[cfg(swarm_dora)]
+use swarm_dora::serve;
+
 /// Command line of an agent process.
 #[derive(Debug, Parser)]
 #[command(
@@ -174,7 +180,7 @@ fn run(args: &Args) -> Result<()> {
         dt: args.dt,
         await_world: args.await_world_s,
     };
-    swarm::agent::serve(&options, &mut |obs: &Observation<'_>| {
+    serve(&options, &mut |obs: &Observation<'_>| {
         if args.delay_us > 0 {
             std::thread::sleep(std::time::Duration::from_micros(args.delay_us));
         }

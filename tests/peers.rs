@@ -1,13 +1,18 @@
 //! The peer runtimes the benchmark compares iceoryx2 with carry exactly the same lockstep
 //! work: a 4-robot formation for 200 ticks gives iceoryx2's trajectory.csv byte for byte
-//! over Zenoh pub/sub, with Zenoh's defaults and with express messages, and leaves nothing
-//! of the run behind.
+//! over Zenoh pub/sub, with Zenoh's defaults and with express messages, and over dora-rs,
+//! with dora's defaults and with every message through shared memory, and leaves nothing of
+//! the run behind.
 //!
 //! The Zenoh tests are built only with the `zenoh` feature (the peer transports are kept out
-//! of the default build); a build without it refuses them, naming the feature.
+//! of the default build); a build without it refuses them, naming the feature. The dora
+//! tests need the `swarm-dora` binaries (`cargo build --release -p swarm-dora`) and the dora
+//! CLI; without them they skip (a failure under `SWARM_REQUIRE_DORA`), and the supervisor
+//! refuses dora naming both.
 
 mod common;
 
+use common::skip::{skip, Need};
 use common::{ConfigCopy, Sandbox};
 
 /// Four robots in a ring formation that does not converge within 200 ticks: every tick
@@ -51,8 +56,8 @@ offset = [-0.4, 0.4]
 ";
 
 /// Runs the ring over `transport`; returns its sandbox once the run has ended on its tick
-/// limit with every agent exiting 0 and nothing refused.
-#[cfg(feature = "zenoh")]
+/// limit with every agent exiting 0 (over dora: `dora run`, which exits 0 only when every
+/// node did) and nothing refused.
 fn run_over(transport: &str) -> Sandbox {
     let config = ConfigCopy::write("ring4.toml", RING4);
     let mut sb = Sandbox::new(&format!("peers-{transport}"));
@@ -69,10 +74,151 @@ fn run_over(transport: &str) -> Sandbox {
         format!("{transport}, event wait"),
         "{report:#}"
     );
-    for agent in report["agents"].as_array().unwrap() {
-        assert_eq!(agent["exit"], "exit status: 0", "{transport}: {agent}");
+    if transport.starts_with("dora") {
+        assert_eq!(report["world_exit"], "exit status: 0", "{transport}: {report:#}");
+        let log = std::fs::read_to_string(sb.out.join("logs/dora.log")).unwrap();
+        assert!(!log.contains("agent failed"), "{transport}: {log}");
+    } else {
+        for agent in report["agents"].as_array().unwrap() {
+            assert_eq!(agent["exit"], "exit status: 0", "{transport}: {agent}");
+        }
     }
     sb
+}
+
+/// Why this machine cannot run the dora transport (`None`: it can): the `swarm-dora`
+/// binaries beside the supervisor, and the dora CLI (`$SWARM_DORA`, else `dora` on PATH).
+fn dora_missing() -> Option<String> {
+    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_supervisor"))
+        .parent()
+        .unwrap();
+    if !dir.join("dora-world").exists() || !dir.join("dora-agent").exists() {
+        return Some("the dora nodes are not built (cargo build --release -p swarm-dora)".into());
+    }
+    let cli = match std::env::var_os("SWARM_DORA") {
+        Some(path) => std::path::PathBuf::from(path).is_file(),
+        None => std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
+            .any(|d| d.join("dora").is_file()),
+    };
+    (!cli).then(|| "no dora CLI (pip install dora-rs-cli==1.1.0; SWARM_DORA or PATH)".into())
+}
+
+#[test]
+fn dora_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
+    if let Some(why) = dora_missing() {
+        return skip(Need::Dora, &why);
+    }
+    let reference = run_over("iceoryx2");
+    let theirs = std::fs::read(reference.out.join("trajectory.csv")).unwrap();
+    assert_eq!(common::trajectory(&reference.out).len(), 4 * 200);
+    for transport in ["dora", "dora-shm"] {
+        let sb = run_over(transport);
+        let ours = std::fs::read(sb.out.join("trajectory.csv")).unwrap();
+        assert!(
+            ours == theirs,
+            "{transport}'s trajectory differs from iceoryx2's ({} bytes against {})",
+            ours.len(),
+            theirs.len()
+        );
+        sb.assert_clean();
+    }
+    reference.assert_clean();
+}
+
+/// `supervisor bench --transport dora,dora-shm`: three rounds each (the peer table's
+/// default), each row naming the peer `dora`, its version and its setting in bench.json
+/// and bench.csv, every round's 20 ticks measured, and the peer table giving iceoryx2's
+/// ratio to both.
+#[test]
+fn bench_measures_dora_with_either_setting_naming_peer_version_and_setting() {
+    if let Some(why) = dora_missing() {
+        return skip(Need::Dora, &why);
+    }
+    let mut sb = Sandbox::new("peers-bench-dora");
+    let out = sb.out.to_str().unwrap().to_string();
+    let done = sb.run(&[
+        "bench",
+        "--transport",
+        "iceoryx2,dora,dora-shm",
+        "--agents",
+        "2",
+        "--ticks",
+        "20",
+        "--wait",
+        "event",
+        "--no-realtime",
+        "--no-payload",
+        "--out",
+        &out,
+    ]);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let text = std::fs::read_to_string(sb.out.join("bench.json")).unwrap();
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
+    let table = done.stdout.split("peer runtimes").nth(1).expect("the peer table");
+    for (transport, setting) in [("dora", "defaults"), ("dora-shm", "zero-copy-threshold-0")] {
+        let of: Vec<&serde_json::Value> = rows
+            .iter()
+            .filter(|r| r["transport"] == transport && r["recorded"] == false)
+            .collect();
+        assert_eq!(of.len(), 3, "three rounds by default: {rows:?}");
+        for (round, r) in of.iter().enumerate() {
+            assert_eq!(r["repeat"], round as u64);
+            assert_eq!(r["peer"], "dora");
+            assert_eq!(r["peer_version"], "1.1.0");
+            assert_eq!(r["setting"], setting);
+            assert_eq!(r["ticks"], 20, "{r}");
+        }
+        let line = csv
+            .lines()
+            .find(|l| l.starts_with(&format!("{transport},")))
+            .unwrap_or_else(|| panic!("a {transport} line in {csv}"));
+        assert!(line.ends_with(&format!(",dora,1.1.0,{setting}")), "{line}");
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(&format!("{transport} ")))
+            .unwrap_or_else(|| panic!("a {transport} row in the peer table: {table}"));
+        let ratio: f64 = row
+            .split_whitespace()
+            .nth(7)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("iceoryx2's ratio in {row:?}"));
+        assert!(ratio > 0.0, "{row}");
+    }
+    sb.assert_clean();
+}
+
+/// Without the dora nodes or the dora CLI, a run over dora is refused (exit 2) before
+/// anything starts, and the bench names what is missing with how to enable it. A missing
+/// CLI is simulated by pointing SWARM_DORA at no file.
+#[test]
+fn dora_without_its_cli_is_refused_naming_how_to_enable_it() {
+    let config = ConfigCopy::write("ring4.toml", RING4);
+    let mut sb = Sandbox::new("peers-nodora");
+    let mut cmd = sb.command(&["run", config.arg(), "--transport", "dora"]);
+    cmd.env("SWARM_DORA", sb.out.join("no-such-dora"));
+    sb.spawn_command(cmd);
+    let done = sb.wait(std::time::Duration::from_secs(300));
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    for words in ["SWARM_DORA=", "cargo build --release -p swarm-dora", "dora-rs-cli==1.1.0"] {
+        assert!(done.stderr.contains(words), "{words:?} in {}", done.stderr);
+    }
+    assert!(!sb.out.join("trajectory.csv").exists());
+    let out = sb.out.join("bench");
+    let mut cmd = sb.command(&["bench", "--transport", "dora,dora-shm", "--out", out.to_str().unwrap()]);
+    cmd.env("SWARM_DORA", sb.out.join("no-such-dora"));
+    sb.spawn_command(cmd);
+    let done = sb.wait(std::time::Duration::from_secs(300));
+    assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
+    for peer in ["dora", "dora-shm"] {
+        let line = format!("not measured: {peer}: ");
+        assert!(
+            done.stderr.contains(&line) && done.stderr.contains("dora-rs-cli==1.1.0"),
+            "{peer}: {}",
+            done.stderr
+        );
+    }
+    sb.assert_clean();
 }
 
 #[cfg(feature = "zenoh")]
@@ -104,7 +250,8 @@ fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting(
 fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
     let mut sb = Sandbox::new("peers-bench");
     let out = sb.out.to_str().unwrap().to_string();
-    let done = sb.run(&[
+    // A dora CLI that is not there: the bench names dora as missing on every machine.
+    let mut cmd = sb.command(&[
         "bench",
         "--transport",
         "limit,iceoryx2,dora,zenoh-pubsub,dds",
@@ -119,12 +266,15 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
         "--out",
         &out,
     ]);
+    cmd.env("SWARM_DORA", sb.out.join("no-such-dora"));
+    sb.spawn_command(cmd);
+    let done = sb.wait(std::time::Duration::from_secs(300));
     assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
     for (peer, how) in [
-        ("dora", "dora-rs-cli"),
+        ("dora", "dora-rs-cli==1.1.0"),
         ("dds", "apt-get install cyclonedds-dev"),
     ] {
-        let line = format!("not measured: {peer}: not built");
+        let line = format!("not measured: {peer}: ");
         assert!(
             done.stderr.contains(&line) && done.stdout.contains(&line) && done.stderr.contains(how),
             "{peer} named with {how:?}:\n{}\n{}",

@@ -116,6 +116,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let mut uds;
     #[cfg(feature = "zenoh")]
     let mut zenoh;
+    #[cfg(swarm_dora)]
+    let mut dora;
     let link: &mut dyn WorldLink<Error = anyhow::Error> = match args.transport {
         Transport::Iceoryx2 | Transport::Iceoryx2Events => {
             shm_ports = shm_link::ShmPorts::create(
@@ -148,6 +150,18 @@ fn run(args: &Args) -> anyhow::Result<()> {
                 "--transport {}: {}",
                 swarm::agent::enum_name(other),
                 other.missing().unwrap_or_default()
+            )
+        }
+        #[cfg(swarm_dora)]
+        Transport::Dora | Transport::DoraShm => {
+            dora = swarm_dora::DoraWorld::init(&args.namespace, scn.robots.len())?;
+            &mut dora
+        }
+        #[cfg(not(swarm_dora))]
+        other @ (Transport::Dora | Transport::DoraShm) => {
+            anyhow::bail!(
+                "--transport {}: the world of a dora run is a dora node, the `dora-world` binary under `dora run` (build it with `cargo build --release -p swarm-dora`)",
+                swarm::agent::enum_name(other)
             )
         }
     };

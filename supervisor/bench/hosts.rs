@@ -41,8 +41,14 @@ pub enum BenchTransport {
     #[value(name = "zenoh-pubsub-express")]
     #[serde(rename = "zenoh-pubsub-express")]
     ZenohPubsubExpress,
-    /// Peer runtime: dora-rs Rust nodes under `dora run` (not built: the bench says why).
+    /// Peer runtime: dora-rs Rust nodes under `dora run`, dora's defaults (needs the
+    /// `swarm-dora` binaries and the dora CLI: the bench says how when they are missing).
     Dora,
+    /// Peer runtime: dora-rs with its shared-memory threshold at 0 bytes, every message
+    /// through shared memory: dora's documented setting for small messages.
+    #[value(name = "dora-shm")]
+    #[serde(rename = "dora-shm")]
+    DoraShm,
     /// Peer runtime: Cyclone DDS, reliable, keyed topics (not built: the bench says why).
     Dds,
 }
@@ -57,8 +63,10 @@ impl BenchTransport {
             Self::Iceoryx2Events | Self::Zenoh => Transport::Iceoryx2Events,
             Self::ZenohPubsub => Transport::ZenohPubsub,
             Self::ZenohPubsubExpress => Transport::ZenohPubsubExpress,
-            // Never run: `bench::peers::available` leaves them out, saying why.
-            Self::Dora | Self::Dds => Transport::Iceoryx2,
+            Self::Dora => Transport::Dora,
+            Self::DoraShm => Transport::DoraShm,
+            // Never run: `bench::peers::available` leaves it out, saying why.
+            Self::Dds => Transport::Iceoryx2,
         }
     }
 
@@ -73,6 +81,7 @@ impl BenchTransport {
             Self::ZenohPubsub => "zenoh-pubsub",
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
             Self::Dora => "dora",
+            Self::DoraShm => "dora-shm",
             Self::Dds => "dds",
         }
     }

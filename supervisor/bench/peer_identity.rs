@@ -32,6 +32,16 @@ impl PeerIdentity {
                 peer_version: ZENOH_VERSION,
                 setting: "express",
             },
+            BenchTransport::Dora => Self {
+                peer: "dora",
+                peer_version: crate::run::dora_flow::DORA_VERSION,
+                setting: "defaults",
+            },
+            BenchTransport::DoraShm => Self {
+                peer: "dora",
+                peer_version: crate::run::dora_flow::DORA_VERSION,
+                setting: "zero-copy-threshold-0",
+            },
             _ => Self::default(),
         }
     }

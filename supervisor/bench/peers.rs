@@ -26,6 +26,7 @@ pub fn is_peer(transport: BenchTransport) -> bool {
         BenchTransport::ZenohPubsub
             | BenchTransport::ZenohPubsubExpress
             | BenchTransport::Dora
+            | BenchTransport::DoraShm
             | BenchTransport::Dds
     )
 }
@@ -34,9 +35,7 @@ pub fn is_peer(transport: BenchTransport) -> bool {
 pub fn missing(transport: BenchTransport) -> Option<String> {
     match transport {
         BenchTransport::ZenohPubsub | BenchTransport::ZenohPubsubExpress => transport.local().missing(),
-        BenchTransport::Dora => Some(
-            "not built: the project has no dora-rs node yet (dora-node-api 1.1 and the dora CLI from PyPI `dora-rs-cli`, run with `dora run` without a coordinator, would be a workspace member of their own outside the default build)".into(),
-        ),
+        BenchTransport::Dora | BenchTransport::DoraShm => crate::run::dora_flow::missing(),
         BenchTransport::Dds => Some(
             "not built: the project has no Cyclone DDS binding yet (the system library is Debian's `cyclonedds-dev`: `apt-get install cyclonedds-dev`)".into(),
         ),
@@ -192,9 +191,13 @@ mod tests {
             BenchTransport::ZenohPubsub,
         ]);
         assert!(runnable.contains(&BenchTransport::Iceoryx2));
-        assert!(notes
-            .iter()
-            .any(|n| n.starts_with("dora: ") && n.contains("dora-rs-cli")));
+        assert_eq!(
+            notes
+                .iter()
+                .any(|n| n.starts_with("dora: ") && n.contains("dora-rs-cli==1.1.0")),
+            crate::run::dora_flow::missing().is_some(),
+            "{notes:?}"
+        );
         assert!(notes
             .iter()
             .any(|n| n.starts_with("dds: ") && n.contains("cyclonedds-dev")));

@@ -75,6 +75,9 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     let spawned_at_ns = swarm::ops::clock::now_ns();
     let result = drive(scn, opts, &logs, &mut children, started);
     let wall = started.elapsed();
+    if let (true, Some(dora)) = (opts.transport.is_dora(), children.first_mut()) {
+        crate::run::dora_flow::stop(&opts.namespace, dora, Duration::from_secs(10));
+    }
     stop_all(&mut children, Duration::from_secs(3));
     let cleanup = iox::remove_namespace(&opts.namespace);
     let followed = result?;
@@ -166,13 +169,20 @@ fn drive(
         let id = scn.robots[index].id;
         scn.hosts.as_ref().is_none_or(|p| p.is_local(id))
     };
-    children.push(RunChild::spawn(
-        "world".into(),
-        &sibling_binary("world")?,
-        &crate::run::world_args::world_args(opts),
-        logs.join("world.log"),
-        opts.pin.then_some(0),
-    )?);
+    // Over dora, `dora run` starts the world and the agents as the nodes of the run's
+    // dataflow, and is the process watched in the world's place.
+    let dora = opts.transport.is_dora();
+    children.push(if dora {
+        crate::run::dora_flow::spawn(scn, opts, logs)?
+    } else {
+        RunChild::spawn(
+            "world".into(),
+            &sibling_binary("world")?,
+            &crate::run::world_args::world_args(opts),
+            logs.join("world.log"),
+            opts.pin.then_some(0),
+        )?
+    });
     let rate = opts.realtime.map(|(rate, _)| rate);
     let mut progress = Progress::new(scn, started);
     // On the futex path each agent starts as soon as its robot's services exist, while the
@@ -220,7 +230,7 @@ fn drive(
             rate,
             &mut |index, _| {
                 progress.starting(index);
-                Ok(local(index))
+                Ok(local(index) && !dora)
             },
             children,
         )?,

@@ -3,6 +3,7 @@
 
 pub mod agents;
 pub mod bridge;
+pub mod dora_flow;
 pub mod launch;
 pub mod live_view;
 pub mod progress;

@@ -31,7 +31,11 @@ pub fn choose(scn: &Scenario, asked: Option<Transport>) -> Result<Transport, Str
         .find(|&t| speaks(t))
         .unwrap_or(Transport::Iceoryx2),
     };
-    if let Some(missing) = transport.missing() {
+    let missing = match transport.is_dora() {
+        true => crate::run::dora_flow::missing(),
+        false => transport.missing(),
+    };
+    if let Some(missing) = missing {
         return Err(format!("--transport {}: {missing}", enum_name(transport)));
     }
     if speaks(transport) {

@@ -18,6 +18,8 @@ pub enum Need {
     Browser,
     /// Root: a second user, network namespaces.
     Root,
+    /// The dora peer transport: the `swarm-dora` binaries and the dora CLI.
+    Dora,
 }
 
 impl Need {
@@ -27,6 +29,7 @@ impl Need {
             Need::Python => "SWARM_REQUIRE_PYTHON",
             Need::Browser => "SWARM_REQUIRE_BROWSER",
             Need::Root => "SWARM_REQUIRE_ROOT",
+            Need::Dora => "SWARM_REQUIRE_DORA",
         }
     }
 
@@ -36,6 +39,7 @@ impl Need {
             Need::Python => "python",
             Need::Browser => "browser",
             Need::Root => "root",
+            Need::Dora => "dora",
         }
     }
 }

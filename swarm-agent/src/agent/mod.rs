@@ -68,7 +68,7 @@ pub use options::{
     ENV_IOX_ROOT, ENV_K_R, ENV_LAW, ENV_PARAMS, ENV_ROBOTS, ENV_ROBOT_ID, ENV_ROBOT_INDEX,
     ENV_ROBOT_RADIUS, ENV_TRANSPORT, ENV_WAIT,
 };
-pub use serve::{exit_code, run, serve};
+pub use serve::{exit_code, run, serve, serve_link};
 
 /// A robot's control law: one velocity for each observation. The world applies it for one
 /// step (saturated to the run's speed limit, if it has one; a non-finite velocity is

@@ -85,8 +85,31 @@ pub fn serve(
                 source: other.missing().unwrap_or_default().into(),
             })
         }
+        other @ (Transport::Dora | Transport::DoraShm) => {
+            return Err(AgentError::Port {
+                robot,
+                what: "transport",
+                source: format!(
+                    "--transport {}: dora's agents are dora nodes, the `dora-agent` binary under `dora run` (build it with `cargo build --release -p swarm-dora`)",
+                    crate::wire::names::Named::name(other)
+                )
+                .into(),
+            })
+        }
     };
     tracing::debug!(robot, "connected");
+    serve_link(opts, link.as_mut(), respond)
+}
+
+/// Serves an open `link` as [`serve`] does: each observation becomes an [`Observation`],
+/// `respond`'s velocity a [`Command`] stamped with when the observation was taken and when
+/// the answer left. For a transport whose link is opened outside this crate (dora's nodes).
+pub fn serve_link(
+    opts: &AgentOptions,
+    link: &mut dyn AgentLink<Error = AgentError>,
+    respond: &mut dyn FnMut(&Observation<'_>) -> Result<Vector2<f64>, BoxError>,
+) -> Result<(), AgentError> {
+    let robot = opts.id;
     link.serve(&mut |header, entries| {
         let received = now_ns();
         let obs = Observation::new(robot, opts.dt, header, entries);

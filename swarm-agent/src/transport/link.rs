@@ -45,6 +45,17 @@ pub enum Transport {
     #[cfg_attr(feature = "clap", value(name = "zenoh-pubsub-express"))]
     #[serde(rename = "zenoh-pubsub-express")]
     ZenohPubsubExpress,
+    /// dora-rs nodes under `dora run` (a peer runtime the benchmark compares with): the
+    /// world and each agent a dora node, one output per robot each way, dora's defaults
+    /// (the `dora-world` and `dora-agent` binaries of `cargo build --release -p swarm-dora`).
+    ///
+    /// See `docs/guides/benchmark-peers.md`.
+    Dora,
+    /// dora-rs as `dora`, with dora's shared-memory threshold at 0 bytes
+    /// (`DORA_ZERO_COPY_THRESHOLD=0`): every message, however small, through shared memory.
+    #[cfg_attr(feature = "clap", value(name = "dora-shm"))]
+    #[serde(rename = "dora-shm")]
+    DoraShm,
 }
 
 impl Transport {
@@ -54,8 +65,14 @@ impl Transport {
             Self::ZenohPubsub | Self::ZenohPubsubExpress => {
                 Some(("zenoh", cfg!(feature = "zenoh")))
             }
-            Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds => None,
+            Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds | Self::Dora | Self::DoraShm => None,
         }
+    }
+
+    /// Whether the processes of this transport are dora nodes, started by `dora run` (the
+    /// `dora-world` and `dora-agent` binaries) rather than by the supervisor.
+    pub fn is_dora(self) -> bool {
+        matches!(self, Self::Dora | Self::DoraShm)
     }
 
     /// Why this build cannot run this transport (a feature it was built without), if so:
@@ -96,6 +113,8 @@ impl Named for Transport {
         Self::Uds,
         Self::ZenohPubsub,
         Self::ZenohPubsubExpress,
+        Self::Dora,
+        Self::DoraShm,
     ];
     fn name(self) -> &'static str {
         match self {
@@ -104,6 +123,8 @@ impl Named for Transport {
             Self::Uds => "uds",
             Self::ZenohPubsub => "zenoh-pubsub",
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
+            Self::Dora => "dora",
+            Self::DoraShm => "dora-shm",
         }
     }
 }
