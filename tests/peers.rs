@@ -75,7 +75,10 @@ fn run_over(transport: &str) -> Sandbox {
         "{report:#}"
     );
     if transport.starts_with("dora") {
-        assert_eq!(report["world_exit"], "exit status: 0", "{transport}: {report:#}");
+        assert_eq!(
+            report["world_exit"], "exit status: 0",
+            "{transport}: {report:#}"
+        );
         let log = std::fs::read_to_string(sb.out.join("logs/dora.log")).unwrap();
         assert!(!log.contains("agent failed"), "{transport}: {log}");
     } else {
@@ -155,7 +158,11 @@ fn bench_measures_dora_with_either_setting_naming_peer_version_and_setting() {
     let text = std::fs::read_to_string(sb.out.join("bench.json")).unwrap();
     let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
     let csv = std::fs::read_to_string(sb.out.join("bench.csv")).unwrap();
-    let table = done.stdout.split("peer runtimes").nth(1).expect("the peer table");
+    let table = done
+        .stdout
+        .split("peer runtimes")
+        .nth(1)
+        .expect("the peer table");
     for (transport, setting) in [("dora", "defaults"), ("dora-shm", "zero-copy-threshold-0")] {
         let of: Vec<&serde_json::Value> = rows
             .iter()
@@ -200,12 +207,22 @@ fn dora_without_its_cli_is_refused_naming_how_to_enable_it() {
     sb.spawn_command(cmd);
     let done = sb.wait(std::time::Duration::from_secs(300));
     assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
-    for words in ["SWARM_DORA=", "cargo build --release -p swarm-dora", "dora-rs-cli==1.1.0"] {
+    for words in [
+        "SWARM_DORA=",
+        "cargo build --release -p swarm-dora",
+        "dora-rs-cli==1.1.0",
+    ] {
         assert!(done.stderr.contains(words), "{words:?} in {}", done.stderr);
     }
     assert!(!sb.out.join("trajectory.csv").exists());
     let out = sb.out.join("bench");
-    let mut cmd = sb.command(&["bench", "--transport", "dora,dora-shm", "--out", out.to_str().unwrap()]);
+    let mut cmd = sb.command(&[
+        "bench",
+        "--transport",
+        "dora,dora-shm",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     cmd.env("SWARM_DORA", sb.out.join("no-such-dora"));
     sb.spawn_command(cmd);
     let done = sb.wait(std::time::Duration::from_secs(300));
@@ -334,7 +351,11 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
 fn bench_of_only_missing_peers_is_refused_naming_each() {
     let mut sb = Sandbox::new("peers-missing");
     let out = sb.out.to_str().unwrap().to_string();
-    let done = sb.run(&["bench", "--transport", "dora,dds", "--out", &out]);
+    // A dora CLI that is not there: dora is missing on every machine.
+    let mut cmd = sb.command(&["bench", "--transport", "dora,dds", "--out", &out]);
+    cmd.env("SWARM_DORA", sb.out.join("no-such-dora"));
+    sb.spawn_command(cmd);
+    let done = sb.wait(std::time::Duration::from_secs(300));
     assert_eq!(done.code, 2, "{}\n{}", done.stdout, done.stderr);
     assert!(
         done.stderr.contains("not measured: dora: "),

@@ -21,7 +21,8 @@ pub struct DoraAgent {
 
 impl DoraAgent {
     /// Joins the dataflow `dora run` started this process in as robot `robot` (at `index`),
-    /// and says hello to the world.
+    /// and says hello to the world (and again when the world's welcome, an empty message,
+    /// arrives: see the world's link).
     pub fn open(robot: u32, index: usize) -> Result<Self> {
         let failed = |what: &'static str| {
             move |e: dora_node_api::NodeError| AgentError::Port {
@@ -73,6 +74,17 @@ impl AgentLink for DoraAgent {
                 Event::Stop(_) | Event::InputClosed { .. } => break,
                 _ => continue,
             };
+            // The world's welcome: the route from the world has carried a message; the
+            // second hello tells the world that this one has too.
+            if data.is_empty() {
+                self.send(&swarm::wire::uds::encode_hello(self.index))
+                    .map_err(|e| AgentError::Port {
+                        robot,
+                        what: "dora hello",
+                        source: e.to_string().into(),
+                    })?;
+                continue;
+            }
             let decoded = <&[u8]>::try_from(&data)
                 .map_err(|e| e.to_string())
                 .and_then(|bytes| {

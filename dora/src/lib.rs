@@ -17,8 +17,8 @@ mod world;
 pub use agent::DoraAgent;
 pub use world::DoraWorld;
 
-use swarm::agent::{AgentError, AgentOptions, BoxError, Observation};
 use nalgebra::Vector2;
+use swarm::agent::{AgentError, AgentOptions, BoxError, Observation};
 
 /// [`swarm::agent::serve`], with the dora transports served by a [`DoraAgent`]: what the
 /// `dora-agent` binary joins its run with.

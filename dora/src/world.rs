@@ -24,10 +24,15 @@ enum Received {
     Stopped,
 }
 
-/// The world's dora node, its event stream and its outputs (robot order).
-pub struct DoraWorld {
+/// The world's dora node and its event stream, once it has joined the dataflow.
+struct Joined {
     node: DoraNode,
     events: EventStream,
+}
+
+/// The world's end of the dataflow: its node (once joined) and its outputs (robot order).
+pub struct DoraWorld {
+    joined: Option<Joined>,
     outputs: Vec<DataId>,
     /// Robots whose command input dora closed (their agent exited).
     closed: Vec<bool>,
@@ -37,19 +42,17 @@ pub struct DoraWorld {
 }
 
 impl DoraWorld {
-    /// Joins the dataflow `dora run` started this process in, as the world of `robots`
-    /// robots, and writes its process id where the supervisor looks for it
-    /// ([`names::world_pid_file`]).
+    /// The world of `robots` robots in the dataflow `dora run` started this process in: writes
+    /// its process id where the supervisor looks for it ([`names::world_pid_file`]). It joins
+    /// the dataflow in [`WorldLink::wait_for_agents`], after the world's state service exists:
+    /// dora's join waits for every node of the dataflow to start, which takes seconds at
+    /// tens of agents, and the supervisor waits for that service for a fixed time only.
     pub fn init(ns: &Namespace, robots: usize) -> Result<Self> {
         let pid_file = names::world_pid_file(&ns.root, &ns.prefix);
         std::fs::write(&pid_file, std::process::id().to_string())
             .map_err(|e| anyhow!("write {}: {e}", pid_file.display()))?;
-        let (node, events) =
-            DoraNode::init_from_env().map_err(|e| anyhow!("join the dora dataflow: {e}"))?;
-        tracing::info!(node = %node.id(), robots, "dora node joined the dataflow");
         Ok(Self {
-            node,
-            events,
+            joined: None,
             outputs: (0..robots)
                 .map(|i| DataId::from(names::observation_output(i)))
                 .collect(),
@@ -59,11 +62,34 @@ impl DoraWorld {
         })
     }
 
+    /// Sends `bytes` on robot index `i`'s observation output.
+    fn send(&mut self, i: usize, bytes: &[u8]) -> Result<()> {
+        let joined = self
+            .joined
+            .as_mut()
+            .ok_or_else(|| anyhow!("a message before the world joined the dora dataflow"))?;
+        joined
+            .node
+            .send_output_bytes(
+                self.outputs[i].clone(),
+                MetadataParameters::default(),
+                bytes.len(),
+                bytes,
+            )
+            .map_err(|e| anyhow!("send robot index {i}'s observation over dora: {e}"))
+    }
+
     /// The next event before `until`, as the world sees it; malformed inputs are counted in
     /// `refused` and skipped.
     fn receive(&mut self, until: Instant) -> Received {
         let wait = until.saturating_duration_since(Instant::now());
-        let Some(event) = self.events.recv_timeout(wait.max(Duration::from_micros(1))) else {
+        let Some(joined) = self.joined.as_mut() else {
+            return Received::Stopped;
+        };
+        let Some(event) = joined
+            .events
+            .recv_timeout(wait.max(Duration::from_micros(1)))
+        else {
             return Received::Stopped;
         };
         match event {
@@ -71,13 +97,16 @@ impl DoraWorld {
                 let bytes = match <&[u8]>::try_from(&data) {
                     Ok(bytes) => bytes,
                     Err(e) => {
-                        self.refused
-                            .record("not bytes", || format!("a dora input of {}: {e}", data.type_name()));
+                        self.refused.record("not bytes", || {
+                            format!("a dora input of {}: {e}", data.type_name())
+                        });
                         return Received::Nothing;
                     }
                 };
                 match swarm::wire::uds::decode_from_agent(bytes) {
-                    Ok(FromAgent::Command(i, _) | FromAgent::Hello(i)) if i >= self.outputs.len() => {
+                    Ok(FromAgent::Command(i, _) | FromAgent::Hello(i))
+                        if i >= self.outputs.len() =>
+                    {
                         let robots = self.outputs.len();
                         self.refused.record("robot index out of range", || {
                             format!("input for robot index {i}, the run has {robots}")
@@ -92,7 +121,9 @@ impl DoraWorld {
                 }
             }
             Event::InputClosed { id } => {
-                if let Some(i) = (0..self.closed.len()).find(|&i| id.as_str() == names::command_input(i)) {
+                if let Some(i) =
+                    (0..self.closed.len()).find(|&i| id.as_str() == names::command_input(i))
+                {
                     tracing::warn!(robot_index = i, "dora closed the agent's command input");
                     self.closed[i] = true;
                 }
@@ -111,10 +142,23 @@ impl DoraWorld {
 impl WorldLink for DoraWorld {
     type Error = anyhow::Error;
 
-    /// Every agent has said hello on its command output: it is running and dora delivers
-    /// what it sends, so no robot misses the first ticks while its process starts.
+    /// Joins the dataflow (dora returns once every node has started), then waits until
+    /// every agent has said hello on its command output: it is running and dora delivers
+    /// what it sends, so no robot misses the first ticks while its process starts. The
+    /// `timeout` counts from the join.
     fn wait_for_agents(&mut self, timeout: Duration, stop: &dyn Fn() -> bool) -> Result<bool> {
+        if self.joined.is_none() {
+            let (node, events) =
+                DoraNode::init_from_env().map_err(|e| anyhow!("join the dora dataflow: {e}"))?;
+            tracing::info!(node = %node.id(), robots = self.outputs.len(), "dora node joined the dataflow");
+            self.joined = Some(Joined { node, events });
+        }
         let deadline = Instant::now() + timeout;
+        // Each agent says hello twice: once it has joined, and again when the world's
+        // welcome (an empty message on its observation output) reached it. Only then has
+        // each route carried a message both ways: dora's first message on a route can take
+        // seconds (its start-up handshake), which would cost the first tick its deadline.
+        let mut welcomed = vec![false; self.outputs.len()];
         let mut seen = vec![false; self.outputs.len()];
         let mut missing = seen.len();
         while missing > 0 {
@@ -126,6 +170,10 @@ impl WorldLink for DoraWorld {
                 bail!("{missing} agents did not say hello over dora within {timeout:?} (robot indices {silent:?})");
             }
             match self.receive(Instant::now() + swarm::transport::protocol::PRESENCE_POLL) {
+                Received::Message(FromAgent::Hello(i)) if !welcomed[i] => {
+                    welcomed[i] = true;
+                    self.send(i, &[])?;
+                }
                 Received::Message(FromAgent::Hello(i)) if !seen[i] => {
                     seen[i] = true;
                     missing -= 1;
@@ -152,14 +200,10 @@ impl WorldLink for DoraWorld {
         entries: &[Neighbour],
     ) -> Result<()> {
         swarm::wire::uds::encode_observation(&mut self.send_buf, header, entries);
-        self.node
-            .send_output_bytes(
-                self.outputs[i].clone(),
-                MetadataParameters::default(),
-                self.send_buf.len(),
-                &self.send_buf,
-            )
-            .map_err(|e| anyhow!("send robot index {i}'s observation over dora: {e}"))
+        let buf = std::mem::take(&mut self.send_buf);
+        let sent = self.send(i, &buf);
+        self.send_buf = buf;
+        sent
     }
 
     fn receive_commands(

@@ -168,7 +168,10 @@ pub const DORA_DIR: &str = "dora";
 /// logging to `logs/dora.log` (the world's and agents' output included).
 pub fn spawn(scn: &Scenario, opts: &RunOptions, logs: &Path) -> Result<RunChild> {
     if let Some(why) = missing() {
-        bail!("--transport {}: {why}", swarm::agent::enum_name(opts.transport));
+        bail!(
+            "--transport {}: {why}",
+            swarm::agent::enum_name(opts.transport)
+        );
     }
     let cli = cli().context("the dora CLI")?;
     let dir = opts.out.join(DORA_DIR);
@@ -179,10 +182,12 @@ pub fn spawn(scn: &Scenario, opts: &RunOptions, logs: &Path) -> Result<RunChild>
     let here = std::env::current_dir().context("the supervisor's working directory")?;
     let world_args: Vec<String> = crate::run::world_args::world_args(opts)
         .into_iter()
-        .map(|a| match opts.out.is_relative() && Path::new(&a).starts_with(&opts.out) {
-            true => here.join(a).display().to_string(),
-            false => a,
-        })
+        .map(
+            |a| match opts.out.is_relative() && Path::new(&a).starts_with(&opts.out) {
+                true => here.join(a).display().to_string(),
+                false => a,
+            },
+        )
         .collect();
     let text = dataflow(scn, opts, &world_args)?;
     std::fs::write(&file, text).with_context(|| format!("write {}", file.display()))?;
