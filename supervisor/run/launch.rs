@@ -209,7 +209,13 @@ fn drive(
     } else {
         Agents::Later(spawner)
     };
-    let state_service = crate::run::world_progress::wait_for_state(&node, &mut children[0])?;
+    // dora run spawns the nodes one by one, the world after the agents (in the order of
+    // their ids): up to a second each on a loaded machine.
+    let extra = match dora {
+        true => Duration::from_secs(scn.robots.len() as u64),
+        false => Duration::ZERO,
+    };
+    let state_service = crate::run::world_progress::wait_for_state(&node, &mut children[0], extra)?;
     let states = state_service
         .subscriber_builder()
         .buffer_size(swarm::transport::services::STATE_BUFFER)

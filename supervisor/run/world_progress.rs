@@ -57,9 +57,15 @@ impl WorldProgress {
     }
 }
 
-/// Waits until the world has created every service (the state service comes last).
-pub fn wait_for_state(node: &Node<ipc::Service>, world: &mut RunChild) -> Result<StateService> {
-    let start = Instant::now();
+/// Waits until the world has created every service (the state service comes last), for
+/// [`PATIENCE`] and `extra` on top (`dora run` starts its nodes one after another, the world
+/// among them).
+pub fn wait_for_state(
+    node: &Node<ipc::Service>,
+    world: &mut RunChild,
+    extra: Duration,
+) -> Result<StateService> {
+    let start = Instant::now() + extra;
     loop {
         if let Ok(service) = open_state(node) {
             return Ok(service);
