@@ -38,7 +38,7 @@ impl WorldProgress {
                     sync: TickSync::open(&path)?,
                 });
             }
-            alive(world, start, "create its tick-sync file", "")?;
+            alive(world, start, PATIENCE, "create its tick-sync file", "")?;
             std::thread::sleep(Duration::from_micros(500));
         }
     }
@@ -51,7 +51,13 @@ impl WorldProgress {
             if created >= robots {
                 return Ok(());
             }
-            alive(world, start, "create the next robot's services", "")?;
+            alive(
+                world,
+                start,
+                PATIENCE,
+                "create the next robot's services",
+                "",
+            )?;
             self.sync.wait_created(created, LOOK);
         }
     }
@@ -65,7 +71,7 @@ pub fn wait_for_state(
     world: &mut RunChild,
     extra: Duration,
 ) -> Result<StateService> {
-    let start = Instant::now() + extra;
+    let start = Instant::now();
     loop {
         if let Ok(service) = open_state(node) {
             return Ok(service);
@@ -73,6 +79,7 @@ pub fn wait_for_state(
         alive(
             world,
             start,
+            PATIENCE + extra,
             "create its services",
             " (a root on disk is slow: iceoryx2 syncs every service file it writes there; \
              the default root is on tmpfs, /dev/shm)",
@@ -83,17 +90,23 @@ pub fn wait_for_state(
     }
 }
 
-/// Fails when the world has exited, or has not done `what` within [`PATIENCE`] of `start`
+/// Fails when the world has exited, or has not done `what` within `patience` of `start`
 /// (the message ends with `hint`).
-fn alive(world: &mut RunChild, start: Instant, what: &str, hint: &str) -> Result<()> {
+fn alive(
+    world: &mut RunChild,
+    start: Instant,
+    patience: Duration,
+    what: &str,
+    hint: &str,
+) -> Result<()> {
     if let Some(status) = world.exited() {
         bail!(
             "world exited before it was ready ({status}):\n{}",
             world.log_tail(20)
         );
     }
-    if start.elapsed() > PATIENCE {
-        bail!("the world did not {what} within {PATIENCE:?}{hint}");
+    if start.elapsed() > patience {
+        bail!("the world did not {what} within {patience:?}{hint}");
     }
     Ok(())
 }
