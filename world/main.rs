@@ -121,6 +121,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let mut zenoh;
     #[cfg(feature = "dds")]
     let mut dds;
+    #[cfg(swarm_dora)]
+    let mut dora;
     let link: &mut dyn WorldLink<Error = anyhow::Error> = match args.transport {
         Transport::Iceoryx2 | Transport::Iceoryx2Events => {
             shm_ports = shm_link::ShmPorts::create(
@@ -155,6 +157,18 @@ fn run(args: &Args) -> anyhow::Result<()> {
             };
             dds = dds_link::DdsLink::bind(&args.namespace, scn.robots.len(), setting)?;
             &mut dds
+        }
+        #[cfg(swarm_dora)]
+        Transport::Dora | Transport::DoraShm => {
+            dora = swarm_dora::DoraWorld::init(&args.namespace, scn.robots.len())?;
+            &mut dora
+        }
+        #[cfg(not(swarm_dora))]
+        other @ (Transport::Dora | Transport::DoraShm) => {
+            anyhow::bail!(
+                "--transport {}: the world of a dora run is a dora node, the `dora-world` binary under `dora run` (build it with `cargo build --release -p swarm-dora`)",
+                swarm::agent::enum_name(other)
+            )
         }
         #[cfg(not(all(feature = "zenoh", feature = "dds")))]
         other => {

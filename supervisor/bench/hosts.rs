@@ -41,8 +41,14 @@ pub enum BenchTransport {
     #[value(name = "zenoh-pubsub-express")]
     #[serde(rename = "zenoh-pubsub-express")]
     ZenohPubsubExpress,
-    /// Peer runtime: dora-rs Rust nodes under `dora run` (not built: the bench says why).
+    /// Peer runtime: dora-rs Rust nodes under `dora run`, dora's defaults (needs the
+    /// `swarm-dora` binaries and the dora CLI: the bench says how when they are missing).
     Dora,
+    /// Peer runtime: dora-rs with its shared-memory threshold at 0 bytes, every message
+    /// through shared memory: dora's documented setting for small messages.
+    #[value(name = "dora-shm")]
+    #[serde(rename = "dora-shm")]
+    DoraShm,
     /// Peer runtime: Cyclone DDS, reliable, keyed topics, Cyclone's defaults (needs the
     /// `dds` feature).
     Dds,
@@ -65,8 +71,8 @@ impl BenchTransport {
             Self::ZenohPubsubExpress => Transport::ZenohPubsubExpress,
             Self::Dds => Transport::Dds,
             Self::DdsLowlatency => Transport::DdsLowlatency,
-            // Never run: `bench::peers::available` leaves it out, saying why.
-            Self::Dora => Transport::Iceoryx2,
+            Self::Dora => Transport::Dora,
+            Self::DoraShm => Transport::DoraShm,
         }
     }
 
@@ -81,6 +87,7 @@ impl BenchTransport {
             Self::ZenohPubsub => "zenoh-pubsub",
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
             Self::Dora => "dora",
+            Self::DoraShm => "dora-shm",
             Self::Dds => "dds",
             Self::DdsLowlatency => "dds-lowlatency",
         }

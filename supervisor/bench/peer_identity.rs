@@ -42,6 +42,16 @@ impl PeerIdentity {
                 peer_version: CYCLONEDDS_VERSION,
                 setting: "loopback-unicast",
             },
+            BenchTransport::Dora => Self {
+                peer: "dora",
+                peer_version: crate::run::dora_flow::DORA_VERSION,
+                setting: "defaults",
+            },
+            BenchTransport::DoraShm => Self {
+                peer: "dora",
+                peer_version: crate::run::dora_flow::DORA_VERSION,
+                setting: "zero-copy-threshold-0",
+            },
             _ => Self::default(),
         }
     }

@@ -26,6 +26,7 @@ pub fn is_peer(transport: BenchTransport) -> bool {
         BenchTransport::ZenohPubsub
             | BenchTransport::ZenohPubsubExpress
             | BenchTransport::Dora
+            | BenchTransport::DoraShm
             | BenchTransport::Dds
             | BenchTransport::DdsLowlatency
     )
@@ -38,9 +39,7 @@ pub fn missing(transport: BenchTransport) -> Option<String> {
         | BenchTransport::ZenohPubsubExpress
         | BenchTransport::Dds
         | BenchTransport::DdsLowlatency => transport.local().missing(),
-        BenchTransport::Dora => Some(
-            "not built: the project has no dora-rs node yet (dora-node-api 1.1 and the dora CLI from PyPI `dora-rs-cli`, run with `dora run` without a coordinator, would be a workspace member of their own outside the default build)".into(),
-        ),
+        BenchTransport::Dora | BenchTransport::DoraShm => crate::run::dora_flow::missing(),
         _ => None,
     }
 }
@@ -193,9 +192,13 @@ mod tests {
             BenchTransport::ZenohPubsub,
         ]);
         assert!(runnable.contains(&BenchTransport::Iceoryx2));
-        assert!(notes
-            .iter()
-            .any(|n| n.starts_with("dora: ") && n.contains("dora-rs-cli")));
+        assert_eq!(
+            notes
+                .iter()
+                .any(|n| n.starts_with("dora: ") && n.contains("dora-rs-cli==1.1.0")),
+            crate::run::dora_flow::missing().is_some(),
+            "{notes:?}"
+        );
         assert!(notes
             .iter()
             .any(|n| n.starts_with("dds: ") && n.contains("cyclonedds-dev")));

@@ -76,6 +76,9 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
     let spawned_at_ns = swarm::ops::clock::now_ns();
     let result = drive(scn, opts, &logs, &mut children, started);
     let wall = started.elapsed();
+    if let (true, Some(dora)) = (opts.transport.is_dora(), children.first_mut()) {
+        crate::run::dora_flow::stop(&opts.namespace, dora, Duration::from_secs(10));
+    }
     stop_all(&mut children, Duration::from_secs(3));
     let cleanup = iox::remove_namespace(&opts.namespace);
     let followed = result?;
@@ -167,13 +170,20 @@ fn drive(
         let id = scn.robots[index].id;
         scn.hosts.as_ref().is_none_or(|p| p.is_local(id))
     };
-    children.push(RunChild::spawn(
-        "world".into(),
-        &sibling_binary("world")?,
-        &crate::run::world_args::world_args(opts),
-        logs.join("world.log"),
-        opts.pin.then_some(0),
-    )?);
+    // Over dora, `dora run` starts the world and the agents as the nodes of the run's
+    // dataflow, and is the process watched in the world's place.
+    let dora = opts.transport.is_dora();
+    children.push(if dora {
+        crate::run::dora_flow::spawn(scn, opts, logs)?
+    } else {
+        RunChild::spawn(
+            "world".into(),
+            &sibling_binary("world")?,
+            &crate::run::world_args::world_args(opts),
+            logs.join("world.log"),
+            opts.pin.then_some(0),
+        )?
+    });
     let rate = opts.realtime.map(|(rate, _)| rate);
     let mut progress = Progress::new(scn, started);
     // On the futex path each agent starts as soon as its robot's services exist, while the
@@ -200,7 +210,13 @@ fn drive(
     } else {
         Agents::Later(spawner)
     };
-    let state_service = crate::run::world_progress::wait_for_state(&node, &mut children[0])?;
+    // dora run spawns the nodes one by one, the world after the agents (in the order of
+    // their ids): up to a second each on a loaded machine.
+    let extra = match dora {
+        true => Duration::from_secs(scn.robots.len() as u64),
+        false => Duration::ZERO,
+    };
+    let state_service = crate::run::world_progress::wait_for_state(&node, &mut children[0], extra)?;
     let states = state_service
         .subscriber_builder()
         .buffer_size(swarm::transport::services::STATE_BUFFER)
@@ -221,7 +237,7 @@ fn drive(
             rate,
             &mut |index, _| {
                 progress.starting(index);
-                Ok(local(index))
+                Ok(local(index) && !dora)
             },
             children,
         )?,

@@ -38,7 +38,7 @@ impl WorldProgress {
                     sync: TickSync::open(&path)?,
                 });
             }
-            alive(world, start, "create its tick-sync file", "")?;
+            alive(world, start, PATIENCE, "create its tick-sync file", "")?;
             std::thread::sleep(Duration::from_micros(500));
         }
     }
@@ -51,14 +51,26 @@ impl WorldProgress {
             if created >= robots {
                 return Ok(());
             }
-            alive(world, start, "create the next robot's services", "")?;
+            alive(
+                world,
+                start,
+                PATIENCE,
+                "create the next robot's services",
+                "",
+            )?;
             self.sync.wait_created(created, LOOK);
         }
     }
 }
 
-/// Waits until the world has created every service (the state service comes last).
-pub fn wait_for_state(node: &Node<ipc::Service>, world: &mut RunChild) -> Result<StateService> {
+/// Waits until the world has created every service (the state service comes last), for
+/// [`PATIENCE`] and `extra` on top (`dora run` starts its nodes one after another, the world
+/// among them).
+pub fn wait_for_state(
+    node: &Node<ipc::Service>,
+    world: &mut RunChild,
+    extra: Duration,
+) -> Result<StateService> {
     let start = Instant::now();
     loop {
         if let Ok(service) = open_state(node) {
@@ -67,6 +79,7 @@ pub fn wait_for_state(node: &Node<ipc::Service>, world: &mut RunChild) -> Result
         alive(
             world,
             start,
+            PATIENCE + extra,
             "create its services",
             " (a root on disk is slow: iceoryx2 syncs every service file it writes there; \
              the default root is on tmpfs, /dev/shm)",
@@ -77,17 +90,23 @@ pub fn wait_for_state(node: &Node<ipc::Service>, world: &mut RunChild) -> Result
     }
 }
 
-/// Fails when the world has exited, or has not done `what` within [`PATIENCE`] of `start`
+/// Fails when the world has exited, or has not done `what` within `patience` of `start`
 /// (the message ends with `hint`).
-fn alive(world: &mut RunChild, start: Instant, what: &str, hint: &str) -> Result<()> {
+fn alive(
+    world: &mut RunChild,
+    start: Instant,
+    patience: Duration,
+    what: &str,
+    hint: &str,
+) -> Result<()> {
     if let Some(status) = world.exited() {
         bail!(
             "world exited before it was ready ({status}):\n{}",
             world.log_tail(20)
         );
     }
-    if start.elapsed() > PATIENCE {
-        bail!("the world did not {what} within {PATIENCE:?}{hint}");
+    if start.elapsed() > patience {
+        bail!("the world did not {what} within {patience:?}{hint}");
     }
     Ok(())
 }

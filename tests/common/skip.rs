@@ -20,6 +20,8 @@ pub enum Need {
     Root,
     /// A build with the `dds` feature (the system's Cyclone DDS and its idlc).
     Dds,
+    /// The dora peer transport: the `swarm-dora` binaries and the dora CLI.
+    Dora,
 }
 
 impl Need {
@@ -30,6 +32,7 @@ impl Need {
             Need::Browser => "SWARM_REQUIRE_BROWSER",
             Need::Root => "SWARM_REQUIRE_ROOT",
             Need::Dds => "SWARM_REQUIRE_DDS",
+            Need::Dora => "SWARM_REQUIRE_DORA",
         }
     }
 
@@ -40,6 +43,7 @@ impl Need {
             Need::Browser => "browser",
             Need::Root => "root",
             Need::Dds => "dds",
+            Need::Dora => "dora",
         }
     }
 }

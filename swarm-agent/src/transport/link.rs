@@ -56,6 +56,17 @@ pub enum Transport {
     #[cfg_attr(feature = "clap", value(name = "dds-lowlatency"))]
     #[serde(rename = "dds-lowlatency")]
     DdsLowlatency,
+    /// dora-rs nodes under `dora run` (a peer runtime the benchmark compares with): the
+    /// world and each agent a dora node, one output per robot each way, dora's defaults
+    /// (the `dora-world` and `dora-agent` binaries of `cargo build --release -p swarm-dora`).
+    ///
+    /// See `docs/guides/benchmark-peers.md`.
+    Dora,
+    /// dora-rs as `dora`, with dora's shared-memory threshold at 0 bytes
+    /// (`DORA_ZERO_COPY_THRESHOLD=0`): every message, however small, through shared memory.
+    #[cfg_attr(feature = "clap", value(name = "dora-shm"))]
+    #[serde(rename = "dora-shm")]
+    DoraShm,
 }
 
 impl Transport {
@@ -66,8 +77,14 @@ impl Transport {
                 Some(("zenoh", cfg!(feature = "zenoh")))
             }
             Self::Dds | Self::DdsLowlatency => Some(("dds", cfg!(feature = "dds"))),
-            Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds => None,
+            Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds | Self::Dora | Self::DoraShm => None,
         }
+    }
+
+    /// Whether the processes of this transport are dora nodes, started by `dora run` (the
+    /// `dora-world` and `dora-agent` binaries) rather than by the supervisor.
+    pub fn is_dora(self) -> bool {
+        matches!(self, Self::Dora | Self::DoraShm)
     }
 
     /// Why this build cannot run this transport (a feature it was built without), if so:
@@ -115,6 +132,8 @@ impl Named for Transport {
         Self::ZenohPubsubExpress,
         Self::Dds,
         Self::DdsLowlatency,
+        Self::Dora,
+        Self::DoraShm,
     ];
     fn name(self) -> &'static str {
         match self {
@@ -125,6 +144,8 @@ impl Named for Transport {
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
             Self::Dds => "dds",
             Self::DdsLowlatency => "dds-lowlatency",
+            Self::Dora => "dora",
+            Self::DoraShm => "dora-shm",
         }
     }
 }
