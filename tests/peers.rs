@@ -91,6 +91,28 @@ fn run_over(transport: &str) -> Sandbox {
     sb
 }
 
+/// `supervisor bench` of `transports` at 2 agents for 20 ticks, event waits, lockstep only,
+/// into `out`, with `extra` arguments.
+fn small_bench<'a>(transports: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "bench",
+        "--transport",
+        transports,
+        "--agents",
+        "2",
+        "--ticks",
+        "20",
+        "--wait",
+        "event",
+        "--no-realtime",
+        "--no-payload",
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
 /// Why this machine cannot run the dora transport (`None`: it can): the `swarm-dora`
 /// binaries beside the supervisor, and the dora CLI (`$SWARM_DORA`, else `dora` on PATH).
 fn dora_missing() -> Option<String> {
@@ -130,6 +152,59 @@ fn dora_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
     reference.assert_clean();
 }
 
+/// A peer case that fails does not end the bench: with a "dora" that exits 1 at once, the
+/// dora case is named in failed-cases.txt and under the peer table, the iceoryx2 case after
+/// it is still measured, every measured row is in bench.json, and the bench exits 3 naming
+/// the failure.
+#[test]
+fn a_failed_peer_case_is_named_and_the_bench_goes_on() {
+    let dir = std::path::Path::new(env!("CARGO_BIN_EXE_supervisor"))
+        .parent()
+        .unwrap();
+    if !dir.join("dora-world").exists() || !dir.join("dora-agent").exists() {
+        return skip(
+            Need::Dora,
+            "the dora nodes are not built (cargo build --release -p swarm-dora)",
+        );
+    }
+    let mut sb = Sandbox::new("peers-failed-case");
+    let out = sb.out.to_str().unwrap().to_string();
+    let fake = sb.out.with_extension("fake-dora");
+    std::fs::write(&fake, "#!/bin/sh\necho 'fake dora: refusing' >&2\nexit 1\n").unwrap();
+    std::fs::set_permissions(&fake, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    let mut cmd = sb.command(&small_bench(
+        "limit,dora,iceoryx2",
+        &out,
+        &["--repeat", "1"],
+    ));
+    cmd.env("SWARM_DORA", &fake);
+    sb.spawn_command(cmd);
+    let done = sb.wait(std::time::Duration::from_secs(300));
+    let _ = std::fs::remove_file(&fake);
+    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
+    assert!(
+        done.stderr.contains("1 peer case failed"),
+        "{}",
+        done.stderr
+    );
+    let failed = std::fs::read_to_string(sb.out.join("failed-cases.txt")).unwrap();
+    assert!(failed.starts_with("dora with 2 agents failed"), "{failed}");
+    assert_eq!(failed.lines().count(), 1, "{failed}");
+    assert!(
+        done.stdout.contains("dora with 2 agents failed"),
+        "{}",
+        done.stdout
+    );
+    let text = std::fs::read_to_string(sb.out.join("bench.json")).unwrap();
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    let transports: Vec<&str> = rows
+        .iter()
+        .map(|r| r["transport"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(transports, ["limit", "iceoryx2"], "{text}");
+    sb.assert_clean();
+}
+
 /// `supervisor bench --transport dora,dora-shm`: three rounds each (the peer table's
 /// default), each row naming the peer `dora`, its version and its setting in bench.json
 /// and bench.csv, every round's 20 ticks measured, and the peer table giving iceoryx2's
@@ -141,21 +216,7 @@ fn bench_measures_dora_with_either_setting_naming_peer_version_and_setting() {
     }
     let mut sb = Sandbox::new("peers-bench-dora");
     let out = sb.out.to_str().unwrap().to_string();
-    let done = sb.run(&[
-        "bench",
-        "--transport",
-        "iceoryx2,dora,dora-shm",
-        "--agents",
-        "2",
-        "--ticks",
-        "20",
-        "--wait",
-        "event",
-        "--no-realtime",
-        "--no-payload",
-        "--out",
-        &out,
-    ]);
+    let done = sb.run(&small_bench("iceoryx2,dora,dora-shm", &out, &[]));
     assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
     let text = std::fs::read_to_string(sb.out.join("bench.json")).unwrap();
     let rows: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
@@ -294,21 +355,11 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
     let mut sb = Sandbox::new("peers-bench");
     let out = sb.out.to_str().unwrap().to_string();
     // A dora CLI that is not there: the bench names dora as missing on every machine.
-    let mut cmd = sb.command(&[
-        "bench",
-        "--transport",
+    let mut cmd = sb.command(&small_bench(
         "limit,iceoryx2,dora,zenoh-pubsub,dds",
-        "--agents",
-        "2",
-        "--ticks",
-        "20",
-        "--wait",
-        "event",
-        "--no-realtime",
-        "--no-payload",
-        "--out",
         &out,
-    ]);
+        &[],
+    ));
     cmd.env("SWARM_DORA", sb.out.join("no-such-dora"));
     sb.spawn_command(cmd);
     let done = sb.wait(std::time::Duration::from_secs(300));

@@ -179,10 +179,14 @@ fn scaling_round(
                         if crate::bench::peers::is_peer(transport)
                             && !e.is::<crate::bench::stop::Interrupted>() =>
                     {
+                        // One line per case: the error's own lines (a log's tail) joined.
+                        let error: Vec<String> =
+                            format!("{e:#}").lines().map(str::to_string).collect();
                         let why = format!(
-                            "{} with {n} agents failed ({}): {e:#}",
-                            name(transport, wait),
-                            opts.out.display()
+                            "{} with {n} agents failed ({}): {}",
+                            transport.label(),
+                            opts.out.display(),
+                            error.join(" / ")
                         );
                         eprintln!("  {why}");
                         failed.push(why);

@@ -193,7 +193,9 @@ pub fn spawn(scn: &Scenario, opts: &RunOptions, logs: &Path) -> Result<RunChild>
     std::fs::write(&file, text).with_context(|| format!("write {}", file.display()))?;
     let mut command = std::process::Command::new(cli);
     command.arg("run").arg(&file);
-    RunChild::spawn_with("dora run".into(), &mut command, logs.join("dora.log"), None)
+    let spawned =
+        RunChild::spawn_with("dora run".into(), &mut command, logs.join("dora.log"), None);
+    Ok(spawned?)
 }
 
 /// Ends a dora run in order: SIGTERM to the world (its pid from [`names::world_pid_file`]),
