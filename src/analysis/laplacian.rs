@@ -174,8 +174,8 @@ pub fn formation_trace(
     Ok(attraction + repulsion)
 }
 
-/// Why [`formation_trace`] and [`formation_minimum`] have no answer: the trace (10) is a formation's, and the
-/// scenario's task is another.
+/// Why [`formation_trace`] (and the crate's search for the smallest trace) has no answer:
+/// the trace (10) is a formation's, and the scenario's task is another.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("the trace (10) is defined for a formation, and this scenario's task is not one")]
 pub struct NotAFormation;
