@@ -199,9 +199,13 @@ mod tests {
             crate::run::dora_flow::missing().is_some(),
             "{notes:?}"
         );
-        assert!(notes
-            .iter()
-            .any(|n| n.starts_with("dds: ") && n.contains("cyclonedds-dev")));
+        assert_eq!(
+            notes
+                .iter()
+                .any(|n| n.starts_with("dds: ") && n.contains("cyclonedds-dev")),
+            !cfg!(feature = "dds"),
+            "{notes:?}"
+        );
         assert_eq!(
             runnable.contains(&BenchTransport::ZenohPubsub),
             cfg!(feature = "zenoh"),
