@@ -9,6 +9,8 @@ use std::time::{Duration, Instant};
 
 use crate::ops::capped_log::CappedLog;
 
+pub use crate::ops::child_error::ChildError;
+
 /// A process of the run, with the log file its output goes to.
 pub struct RunChild {
     /// "world" or "agent 3".
@@ -60,42 +62,6 @@ pub struct Usage {
     /// supervisor's resident set at the spawn (Linux keeps the high-water mark of the memory
     /// a process had before its exec).
     pub max_rss_kb: u64,
-}
-
-/// Why a child could not be started.
-#[derive(Debug, thiserror::Error)]
-pub enum ChildError {
-    /// The running binary's own path is unknown.
-    #[error("locate the supervisor binary")]
-    Locate(#[source] std::io::Error),
-    /// A sibling binary is not where the build puts it.
-    #[error("{name} not found next to {}: build all binaries (cargo build --release)", beside.display())]
-    NotBuilt {
-        /// The binary looked for.
-        name: String,
-        /// The running binary it should sit next to.
-        beside: PathBuf,
-    },
-    /// The child's log file could not be created.
-    #[error("create log {}", path.display())]
-    Log {
-        /// The log file.
-        path: PathBuf,
-        /// What the OS said.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The OS refused to start the program.
-    #[error("spawn {name} ({})", program.display())]
-    Spawn {
-        /// The child's name in the run.
-        name: String,
-        /// The program.
-        program: PathBuf,
-        /// What the OS said.
-        #[source]
-        source: std::io::Error,
-    },
 }
 
 /// What starting a child gives.

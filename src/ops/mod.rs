@@ -5,6 +5,7 @@ pub use swarm_agent::sys::{clock, signals};
 pub use swarm_agent::transport::owner_only;
 
 pub mod capped_log;
+pub mod child_error;
 pub mod children;
 pub mod cleanup;
 pub mod fifo_priority;
