@@ -179,12 +179,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
             )
         }
     };
-    // A unicycle or double-integrator run's samples hold a motion entry per robot too.
-    let per_robot = if scn.dynamics.is_single_integrator() {
-        1
-    } else {
-        2
-    };
+    // A run with unicycles or double integrators holds a motion entry per robot too.
+    let per_robot = if !scn.has_motion() { 1 } else { 2 };
     let state = state::StatePorts::create(&node, per_robot * scn.robots.len())?;
     tracing::info!(robots = scn.robots.len(), transport = ?args.transport, "services created");
     if !link.wait_for_agents(timeout, &stop)? || !state.wait_for_reader(&node, timeout)? {

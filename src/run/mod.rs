@@ -1,6 +1,7 @@
 //! What a run does: step the world ([`stepper`], with its [`impair`]ments; also in one
 //! process: [`sim`]), judge it
-//! ([`verdict`]), record and report it ([`recorder`], [`report`] with [`float_text`], [`html_report`],
+//! ([`verdict`]), record and report it ([`recorder`], [`report`] with [`float_text`], [`motion_report`],
+//! [`trajectory_csv`], [`html_report`],
 //! [`recovery_log`], [`mcap`], [`live`]), decide restarts ([`restart`]), give each agent its
 //! command line ([`agent_args`]), and judge a finished run against its config's `[expect]`
 //! ([`expect`]).
@@ -12,6 +13,7 @@ pub mod html_report;
 pub mod impair;
 pub mod live;
 pub mod mcap;
+pub mod motion_report;
 pub mod recorder;
 pub mod recovery_log;
 pub mod report;
@@ -21,4 +23,5 @@ pub mod sim;
 pub mod stepper;
 pub(crate) mod summary;
 pub(crate) mod task_measure;
+pub(crate) mod trajectory_csv;
 pub mod verdict;

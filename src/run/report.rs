@@ -1,4 +1,5 @@
-//! What a finished run writes: `report.json`, `trajectory.csv`, and the words of the verdict.
+//! What a finished run writes: `report.json` and the words of the verdict (`trajectory.csv`
+//! is [`crate::run::trajectory_csv`]'s).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -6,12 +7,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::config::model::world::Dynamics;
-use crate::config::model::Scenario;
 use crate::math::bounds::GainBound;
-use crate::run::float_text::push_f64;
 use crate::run::verdict::{Measures, Outcome};
-use crate::wire::messages::RobotState;
 
 /// One robot's line in the report.
 #[derive(Debug, Clone, Serialize)]
@@ -22,6 +19,9 @@ pub struct AgentReport {
     pub final_position: [f64; 2],
     /// Formation target (start centroid + shape), when there is one.
     pub(crate) target: Option<[f64; 2]>,
+    /// Ticks at which the world scaled this robot's command down to a limit of its
+    /// dynamics.
+    pub(crate) saturated_commands: u64,
     /// Ticks at which this robot's command missed the deadline (or, in real-time mode, was
     /// stale).
     pub(crate) deadline_misses: u64,
@@ -84,7 +84,11 @@ pub struct Report {
     /// The paper's gain bound against the configured gain; `None` where no bound applies
     /// (a user's task: see [`NO_BOUND`]).
     pub bound: Option<BoundReport>,
-    /// Commands the world scaled down to `run.speed_limit`.
+    /// How the robots moved: the dynamics and their limits, swarm-wide and for each robot
+    /// whose own differ.
+    pub dynamics: crate::run::motion_report::DynamicsReport,
+    /// Commands the world scaled down to a limit (the speed limit; a unicycle's turn rate; a
+    /// double integrator's acceleration, or its velocity capped at the speed limit).
     pub(crate) saturated_commands: u64,
     /// NaN or infinite commands the world replaced by zero velocity (never integrated).
     pub(crate) rejected_commands: u64,
@@ -205,112 +209,4 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), WriteError>
         out.flush()
     };
     write().map_err(WriteError::at(path))
-}
-
-/// The columns a row of `trajectory.csv` ends in, by dynamics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum MotionColumns {
-    /// Single integrators: none.
-    None,
-    /// `heading,v,omega`.
-    Unicycle,
-    /// `ax,ay`.
-    Acceleration,
-}
-
-/// Streams `trajectory.csv`: `tick,time,id,x,y,vx,vy`, floats in shortest round-trip form so
-/// that equal runs give byte-identical files and the file can be read back exactly. A
-/// unicycle run's rows end in `heading,v,omega`, a double-integrator run's in `ax,ay` (the
-/// motion entries of its state samples; empty in a replay, whose recording has none).
-pub(crate) struct TrajectoryWriter {
-    out: BufWriter<File>,
-    dt: f64,
-    /// The motion columns that end every row.
-    columns: MotionColumns,
-    path: PathBuf,
-    /// One tick's rows, built before they are written.
-    rows: Vec<u8>,
-    /// The start every row of the tick shares (tick and time).
-    prefix: Vec<u8>,
-}
-
-impl TrajectoryWriter {
-    /// Creates the file and writes the header line.
-    pub(crate) fn create(path: &Path, scn: &Scenario) -> Result<Self, WriteError> {
-        let mut out = BufWriter::new(File::create(path).map_err(WriteError::at(path))?);
-        let extra = match scn.dynamics {
-            Dynamics::SingleIntegrator => "",
-            Dynamics::Unicycle { .. } => ",heading,v,omega",
-            Dynamics::DoubleIntegrator { .. } => ",ax,ay",
-        };
-        writeln!(out, "tick,time,id,x,y,vx,vy{extra}").map_err(WriteError::at(path))?;
-        Ok(Self {
-            out,
-            dt: scn.dt,
-            columns: match scn.dynamics {
-                Dynamics::SingleIntegrator => MotionColumns::None,
-                Dynamics::Unicycle { .. } => MotionColumns::Unicycle,
-                Dynamics::DoubleIntegrator { .. } => MotionColumns::Acceleration,
-            },
-            path: path.to_path_buf(),
-            rows: Vec::new(),
-            prefix: Vec::new(),
-        })
-    }
-
-    /// Appends one tick's rows: `{tick},{time:?},{id},{x:?},{y:?},{vx:?},{vy:?}`, the floats
-    /// through [`crate::run::float_text`] (the same bytes as `{:?}`, without its cost), then
-    /// each robot's motion entry's columns (none in a single-integrator run, whose `motion`
-    /// is empty).
-    pub(crate) fn write_tick(
-        &mut self,
-        tick: u64,
-        robots: &[RobotState],
-        motion: &[RobotState],
-    ) -> Result<(), WriteError> {
-        // `{tick},{time:?},` is the same on every row of the tick: written once.
-        self.prefix.clear();
-        self.prefix
-            .extend_from_slice(itoa::Buffer::new().format(tick).as_bytes());
-        self.prefix.push(b',');
-        push_f64(&mut self.prefix, tick as f64 * self.dt);
-        self.prefix.push(b',');
-        self.rows.clear();
-        let mut id = itoa::Buffer::new();
-        for (k, r) in robots.iter().enumerate() {
-            self.rows.extend_from_slice(&self.prefix);
-            self.rows.extend_from_slice(id.format(r.id).as_bytes());
-            for v in [r.position[0], r.position[1], r.velocity[0], r.velocity[1]] {
-                self.rows.push(b',');
-                push_f64(&mut self.rows, v);
-            }
-            match (motion.get(k), self.columns) {
-                (_, MotionColumns::None) => {}
-                (Some(m), MotionColumns::Unicycle) => {
-                    for v in [m.position[0], m.velocity[0], m.velocity[1]] {
-                        self.rows.push(b',');
-                        push_f64(&mut self.rows, v);
-                    }
-                }
-                (Some(m), MotionColumns::Acceleration) => {
-                    for v in [m.velocity[0], m.velocity[1]] {
-                        self.rows.push(b',');
-                        push_f64(&mut self.rows, v);
-                    }
-                }
-                // A replay: the recording holds no motion entries.
-                (None, MotionColumns::Unicycle) => self.rows.extend_from_slice(b",,,"),
-                (None, MotionColumns::Acceleration) => self.rows.extend_from_slice(b",,"),
-            }
-            self.rows.push(b'\n');
-        }
-        self.out
-            .write_all(&self.rows)
-            .map_err(WriteError::at(&self.path))
-    }
-
-    /// Flushes the file.
-    pub(crate) fn finish(&mut self) -> Result<(), WriteError> {
-        self.out.flush().map_err(WriteError::at(&self.path))
-    }
 }

@@ -47,14 +47,17 @@ pub struct Stepper {
     impair: Option<Impair>,
     ids: Vec<u32>,
     positions: Vec<Point2<f64>>,
-    /// How the robots move.
-    dynamics: Dynamics,
+    /// How each robot moves.
+    dynamics: Vec<Dynamics>,
+    /// Whether any robot is not a single integrator (the records then hold motion entries).
+    has_motion: bool,
     /// Each robot's heading θ (unicycles; else unused).
     headings: Vec<f64>,
     /// Each robot's velocity q̇ (double integrators; else unused).
     velocities: Vec<Vector2<f64>>,
     dt: f64,
-    speed_limit: f64,
+    /// Each robot's speed limit.
+    speed_limits: Vec<f64>,
     tick: u64,
     deadline_misses: u64,
     saturated: u64,
@@ -79,20 +82,22 @@ impl Stepper {
                 .impairments
                 .map(|params| Impair::new(params, &positions)),
             ids: scn.robots.iter().map(|r| r.id).collect(),
-            dynamics: scn.dynamics,
-            headings: vec![
-                match scn.dynamics {
+            dynamics: scn.robots.iter().map(|r| r.dynamics).collect(),
+            has_motion: scn.has_motion(),
+            headings: scn
+                .robots
+                .iter()
+                .map(|r| match r.dynamics {
                     Dynamics::Unicycle {
                         initial_heading, ..
                     } => wrap_angle(initial_heading),
                     _ => 0.0,
-                };
-                positions.len()
-            ],
+                })
+                .collect(),
             velocities: vec![Vector2::zeros(); positions.len()],
             positions,
             dt: scn.dt,
-            speed_limit: scn.speed_limit,
+            speed_limits: scn.robots.iter().map(|r| r.speed_limit).collect(),
             tick: 0,
             deadline_misses: 0,
             saturated: 0,
@@ -139,7 +144,7 @@ impl Stepper {
     /// Robot index `i`'s self entry (unicycles and double integrators only): its own
     /// motion state, exact and current whatever the impairments (docs/PROTOCOL.md §3).
     fn own_entry(&self, i: usize) -> Option<Neighbour> {
-        let (flags, radius, offset) = match self.dynamics {
+        let (flags, radius, offset) = match self.dynamics[i] {
             Dynamics::SingleIntegrator => return None,
             Dynamics::Unicycle { point_offset, .. } => {
                 let theta = self.headings[i];
@@ -196,12 +201,12 @@ impl Stepper {
         }
     }
 
-    /// The command as the dynamics admit it: saturated to the limits, or rejected.
-    fn admit(&self, u: Vector2<f64>) -> (Vector2<f64>, Admission) {
-        match self.dynamics {
-            Dynamics::SingleIntegrator => admissible(u, self.speed_limit),
+    /// Robot `i`'s command as its dynamics admit it: saturated to the limits, or rejected.
+    fn admit(&self, i: usize, u: Vector2<f64>) -> (Vector2<f64>, Admission) {
+        match self.dynamics[i] {
+            Dynamics::SingleIntegrator => admissible(u, self.speed_limits[i]),
             Dynamics::Unicycle { max_turn_rate, .. } => {
-                admissible_turn(u, self.speed_limit, max_turn_rate)
+                admissible_turn(u, self.speed_limits[i], max_turn_rate)
             }
             Dynamics::DoubleIntegrator { max_accel } => admissible(u, max_accel),
         }
@@ -210,7 +215,7 @@ impl Stepper {
     /// The command of a robot without one: stand still (zero velocity, zero (v, ω)); a double
     /// integrator brakes towards rest as hard as `max_accel` allows.
     fn hold(&self, i: usize) -> Vector2<f64> {
-        match self.dynamics {
+        match self.dynamics[i] {
             Dynamics::DoubleIntegrator { max_accel } => {
                 admissible(-self.velocities[i] / self.dt, max_accel).0
             }
@@ -223,7 +228,7 @@ impl Stepper {
     /// acted on it.
     fn move_robot(&mut self, i: usize, u: Vector2<f64>) -> (Vector2<f64>, bool) {
         let (q, dt) = (self.positions[i], self.dt);
-        match self.dynamics {
+        match self.dynamics[i] {
             Dynamics::SingleIntegrator => {
                 self.positions[i] = integrate(q, u, dt);
                 (u, false)
@@ -238,7 +243,8 @@ impl Stepper {
                 ((next.q - q) / dt, false)
             }
             Dynamics::DoubleIntegrator { .. } => {
-                let (next, v, capped) = accelerate(q, self.velocities[i], u, dt, self.speed_limit);
+                let (next, v, capped) =
+                    accelerate(q, self.velocities[i], u, dt, self.speed_limits[i]);
                 (self.positions[i], self.velocities[i]) = (next, v);
                 (v, capped)
             }
@@ -247,8 +253,9 @@ impl Stepper {
 
     /// Applies one tick's inputs (a robot without a command holds still; a double integrator
     /// brakes towards rest within its acceleration limit), writes the tick's record into `record` (the robots'
-    /// states, then for unicycles and double integrators one motion entry per robot,
-    /// [`STATUS_MOTION`]) and advances to tick k+1.
+    /// states, then, when any robot is a unicycle or a double integrator, one motion entry
+    /// per robot, [`STATUS_MOTION`]: heading and command, zero heading for the others) and
+    /// advances to tick k+1.
     pub fn advance(&mut self, inputs: &[Input], record: &mut Vec<RobotState>) {
         record.clear();
         let mut motion = Vec::new();
@@ -261,7 +268,7 @@ impl Stepper {
                 Input::Command(_) if lost.is_some() => {
                     (lost.unwrap_or_else(Vector2::zeros), STATUS_LOST)
                 }
-                Input::Command(u) => match self.admit(*u) {
+                Input::Command(u) => match self.admit(i, *u) {
                     (v, Admission::Accepted) => (v, STATUS_APPLIED),
                     (v, Admission::Saturated) => (v, STATUS_SATURATED),
                     (v, Admission::Rejected) => (v, STATUS_REJECTED),
@@ -293,8 +300,8 @@ impl Stepper {
                 position: [q.x, q.y],
                 velocity: [velocity.x, velocity.y],
             });
-            if !self.dynamics.is_single_integrator() {
-                let shown = match self.dynamics {
+            if self.has_motion {
+                let shown = match self.dynamics[i] {
                     Dynamics::Unicycle { .. } => heading,
                     _ => 0.0,
                 };

@@ -41,6 +41,11 @@ pub struct Robot {
     pub agent: crate::config::model::agent::AgentProgram,
     /// Its parameters: `[agent] params` with the robot's own `params` over them.
     pub params: toml::Table,
+    /// How it moves: `[world]`'s dynamics and limits, with the robot entry's own over them.
+    pub dynamics: crate::config::model::world::Dynamics,
+    /// Its speed limit (infinite when unlimited): the robot entry's `max_speed`, else
+    /// `[world] max_speed` or `run.speed_limit`.
+    pub(crate) speed_limit: f64,
 }
 
 /// A communication edge between robot indices (into [`Scenario::robots`]): `i < j` when
@@ -109,7 +114,8 @@ pub struct Scenario {
     pub deadline: Duration,
     /// How long the world waits for every agent to connect.
     pub connect_timeout: Duration,
-    /// Saturation speed (infinite when unlimited).
+    /// The swarm-wide speed limit (infinite when unlimited); each robot's own is
+    /// [`Robot::speed_limit`].
     pub(crate) speed_limit: f64,
     /// r(β): always given for the paper's tasks and for a built-in agent; `None` when a
     /// user's task has no `[repulsive]`.
@@ -136,7 +142,7 @@ pub struct Scenario {
     pub agent_log_cap: u64,
     /// Which robots run on which machine; `None` for one machine (see [`crate::config::model::placement`]).
     pub hosts: Option<crate::config::model::placement::Placement>,
-    /// How the robots move (`[world]`).
+    /// How the robots move by default (`[world]`); each robot's own is [`Robot::dynamics`].
     pub dynamics: crate::config::model::world::Dynamics,
     /// Seeded impairments of sensing and communication (`[impairments]`); `None`: the
     /// paper's perfect world.
@@ -235,6 +241,41 @@ impl Scenario {
     /// Whether bounds (6) and (11) apply: the paper's task, with r(β) and gains given.
     pub fn bound_applies(&self) -> bool {
         self.kind.is_paper() && self.repulsive.is_some()
+    }
+
+    /// Whether any robot is not a single integrator: the state samples then hold a motion
+    /// entry per robot, and `trajectory.csv` and `run.mcap` its motion columns.
+    pub fn has_motion(&self) -> bool {
+        self.robots
+            .iter()
+            .any(|r| !r.dynamics.is_single_integrator())
+    }
+
+    /// Whether the robots move by more than one kind of dynamics.
+    pub fn mixed_dynamics(&self) -> bool {
+        self.robots
+            .windows(2)
+            .any(|w| w[0].dynamics.name() != w[1].dynamics.name())
+    }
+
+    /// Whether some robot is a unicycle (`heading,v,omega` columns).
+    pub(crate) fn has_unicycles(&self) -> bool {
+        self.robots.iter().any(|r| {
+            matches!(
+                r.dynamics,
+                crate::config::model::world::Dynamics::Unicycle { .. }
+            )
+        })
+    }
+
+    /// Whether some robot is a double integrator (`ax,ay` columns).
+    pub(crate) fn has_double_integrators(&self) -> bool {
+        self.robots.iter().any(|r| {
+            matches!(
+                r.dynamics,
+                crate::config::model::world::Dynamics::DoubleIntegrator { .. }
+            )
+        })
     }
 
     /// The obstacles.

@@ -188,6 +188,12 @@ pub(crate) struct RobotSection {
     /// This robot's parameters, merged over `[agent] params` (default: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) params: Option<toml::Table>,
+    /// This robot's own `[world]`: how it moves, where not as the swarm-wide `[world]`
+    /// says (the same keys; a key left out is `[world]`'s, except that a robot of other
+    /// dynamics than `[world]`'s takes only its speed limit), e.g.
+    /// `world = { dynamics = "unicycle", max_turn_rate = 4.0 }` (default: `[world]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) world: Option<crate::config::schema::world::WorldSection>,
 }
 
 /// `[[formation.edges]]` and `[[swarm.edges]]`: robots i and j communicate (and, with an

@@ -106,6 +106,9 @@ pub(super) fn members_task(
                 r.params.as_ref(),
                 &format!("{table}.robots[{k}].params"),
             )?,
+            // Set once `[world]` is checked ([`super::world::robot_dynamics`]).
+            dynamics: Default::default(),
+            speed_limit: f64::INFINITY,
         });
     }
     goals_and_obstacles(ck, m, &robots, &obstacles)?;

@@ -59,13 +59,26 @@ pub(crate) fn scenario(
     };
     let tolerances = task::tolerances(&ck, &cfg)?;
     let kind_name = task::kind_name(&cfg);
-    let (robots, geometry) = robots_and_graph(&ck, &cfg, kind_name, repulsive.is_some())?;
+    let (mut robots, geometry) = robots_and_graph(&ck, &cfg, kind_name, repulsive.is_some())?;
     let robot_radius = match &geometry {
         Task::Formation { robot_radius, .. } => *robot_radius,
         Task::Navigation { .. } => 0.0,
     };
     let (dynamics, speed_limit) =
         world::dynamics(&ck, cfg.world.as_ref(), cfg.run.speed_limit, robot_radius)?;
+    let entries = match (&cfg.formation, &cfg.swarm) {
+        (Some(f), _) => ("formation", f.robots.as_slice()),
+        (None, Some(s)) => ("swarm", s.robots.as_slice()),
+        (None, None) => ("navigation", &[][..]),
+    };
+    world::robot_dynamics(
+        &ck,
+        cfg.world.as_ref(),
+        (dynamics, speed_limit),
+        entries,
+        robot_radius,
+        &mut robots,
+    )?;
     let speed_limit = speed_limit.unwrap_or(f64::INFINITY);
     let kind = task::kind(&ck, &cfg, kind_name, &robots, &geometry)?;
     if let Some(r) = robots.iter().find(|r| r.agent == AgentProgram::BuiltIn) {
@@ -274,6 +287,9 @@ fn navigation(
         goal: Some(goal),
         agent: agent::program(ck, agent_section, None, "agent.command", 1)?,
         params: agent::params(ck, agent_section, None, "agent.params")?,
+        // Set once `[world]` is checked ([`world::robot_dynamics`]).
+        dynamics: Default::default(),
+        speed_limit: f64::INFINITY,
     };
     Ok((vec![robot], Task::Navigation { goal, obstacles }))
 }

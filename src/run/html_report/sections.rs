@@ -78,6 +78,7 @@ pub fn facts(r: &Report) -> String {
                 r.tolerance
             ),
         ),
+        ("dynamics", escape(&r.dynamics.words())),
         (
             "saturated / rejected commands",
             format!("{} / {}", r.saturated_commands, r.rejected_commands),

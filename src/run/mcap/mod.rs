@@ -6,13 +6,19 @@
 //!   the tick and each robot's id, status, position and velocity as columns in index order
 //!   (`state_text.rs`). Shortest round-trip numbers, so a replay rebuilds `trajectory.csv`
 //!   byte for byte, and Foxglove plots `/swarm/state.x[0]`.
+//! - `/swarm/motion` (`swarm.Motion`, JSON), only in a run with unicycles or double
+//!   integrators: every tick, each robot's heading and applied (v, ω), or its applied
+//!   acceleration, as columns (`motion_text.rs`), so a replay rebuilds `trajectory.csv`'s
+//!   motion columns too.
 //! - `/scene/static` (`foxglove.SceneUpdate`, JSON): the scenario (obstacles with their
 //!   sensing bands, goals, formation targets), at the start and again as the first message
 //!   of every chunk, so a player that seeks anywhere finds it in the chunk it reads.
 //! - `/scene` (`foxglove.SceneUpdate`, JSON): the robots (bodies, sensing discs, velocity
 //!   arrows, ids, communication edges) at most 50 times per simulated second and at the
 //!   last tick.
-//! - `/poses` (`foxglove.PosesInFrame`, JSON): every robot's pose, at the scene's ticks.
+//! - `/poses` (`foxglove.PosesInFrame`, JSON): every robot's pose, at the scene's ticks (a
+//!   unicycle's along its heading, and its body in `/scene` turned to it; the others'
+//!   along their velocity).
 //! - `/swarm/measure` (`swarm.Measure`, JSON): the task's measure (what the verdict compares
 //!   with the tolerance), the speed and the separation, at the scene's ticks (`measure.rs`).
 //! - `/log` (`foxglove.Log`, JSON): faults, restarts and the verdict.
@@ -31,8 +37,10 @@
 //! first that is not whole).
 
 mod chunked;
+mod columns;
 pub(crate) mod log_lines;
 mod measure;
+mod motion_text;
 mod observations;
 mod read;
 pub(crate) mod scene;
@@ -96,6 +104,8 @@ struct Channels {
     log: u16,
     config: u16,
     outcome: u16,
+    /// `/swarm/motion`, in a run with unicycles or double integrators.
+    motion: Option<u16>,
 }
 
 /// A recording in progress.
@@ -109,6 +119,10 @@ pub struct McapLog {
     last_drawn: Option<u64>,
     /// The text of the tick's state message, reused.
     state_text: String,
+    /// The motion columns of a run with unicycles or double integrators.
+    motion: Option<motion_text::MotionColumns>,
+    /// The drawn tick's headings (a unicycle's; `None` for the others), reused.
+    headings: Vec<Option<f64>>,
     /// What the task's measure is ([`measure::name`]).
     measure_name: &'static str,
     /// The live view, fed the same scene, poses and log messages.
@@ -151,6 +165,16 @@ impl McapLog {
             log: out.json_channel("/log", "foxglove.Log", &schemas::log())?,
             config: out.json_channel("/swarm/config", "swarm.Text", &text)?,
             outcome: out.json_channel("/swarm/outcome", "swarm.Text", &text)?,
+            // After every other channel, so a run of single integrators is recorded as it
+            // was before motion was.
+            motion: match motion_text::MotionColumns::of(scn) {
+                Some(_) => Some(out.json_channel(
+                    "/swarm/motion",
+                    "swarm.Motion",
+                    &motion_text::schema(),
+                )?),
+                None => None,
+            },
         };
         let style = scene::SceneStyle::new(scn);
         let entity = scene::static_entity(scn, &style);
@@ -164,6 +188,8 @@ impl McapLog {
             every: ((1.0 / 50.0) / scn.dt).ceil().max(1.0) as u64,
             last_drawn: None,
             state_text: String::new(),
+            motion: motion_text::MotionColumns::of(scn),
+            headings: Vec::new(),
             measure_name: measure::name(scn),
             live: None,
             scenario: entity.to_string(),
@@ -204,27 +230,51 @@ impl McapLog {
         self.out.write(channel, seconds, text.as_bytes())
     }
 
-    /// Records tick `tick`: its state always, the robots' scene and poses at the scene rate.
-    pub fn tick(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
+    /// Records tick `tick`: its state (the robots' states, and their motion entries in a run
+    /// with unicycles or double integrators) always, the robots' scene and poses at the scene
+    /// rate.
+    pub fn tick(
+        &mut self,
+        tick: u64,
+        robots: &[RobotState],
+        motion: &[RobotState],
+    ) -> Result<(), McapLogError> {
         let seconds = tick as f64 * self.scn.dt;
         let mut text = std::mem::take(&mut self.state_text);
         state_text::write(&mut text, tick, robots);
-        let written = self
+        let mut written = self
             .out
             .write(self.channels.state, seconds, text.as_bytes());
+        if let (Some(columns), Some(channel), Ok(())) =
+            (&self.motion, self.channels.motion, &written)
+        {
+            columns.write(&mut text, tick, motion);
+            written = self.out.write(channel, seconds, text.as_bytes());
+        }
         self.state_text = text;
         written?;
         if tick.is_multiple_of(self.every) {
-            self.draw(tick, robots)?;
+            self.draw(tick, robots, motion)?;
         }
         Ok(())
     }
 
-    fn draw(&mut self, tick: u64, robots: &[RobotState]) -> Result<(), McapLogError> {
+    fn draw(
+        &mut self,
+        tick: u64,
+        robots: &[RobotState],
+        motion: &[RobotState],
+    ) -> Result<(), McapLogError> {
         let seconds = tick as f64 * self.scn.dt;
+        let mut headings = std::mem::take(&mut self.headings);
+        headings.clear();
+        if let Some(columns) = &self.motion {
+            headings.extend((0..robots.len()).map(|k| columns.heading(k, motion)));
+        }
+        let drawn = (robots, headings.as_slice());
         let mut text = std::mem::take(&mut self.text);
         text.clear();
-        scene_text::robots_update(&mut text, &self.scn, &self.style, seconds, robots);
+        scene_text::robots_update(&mut text, &self.scn, &self.style, seconds, drawn);
         if let Some(live) = &self.live {
             let mut both = std::mem::take(&mut self.live_text);
             scene_text::with_first_entity(&mut both, &self.scenario, &text);
@@ -235,7 +285,7 @@ impl McapLog {
             .out
             .write(self.channels.scene, seconds, text.as_bytes());
         text.clear();
-        scene_text::poses(&mut text, seconds, robots);
+        scene_text::poses(&mut text, seconds, drawn);
         if let Some(live) = &self.live {
             live.publish("/poses", nanos(seconds), text.as_bytes());
         }
@@ -244,6 +294,7 @@ impl McapLog {
                 .write(self.channels.poses, seconds, text.as_bytes())
         });
         self.text = text;
+        self.headings = headings;
         written?;
         self.last_drawn = Some(tick);
         Ok(())
@@ -290,20 +341,20 @@ impl McapLog {
         Ok(())
     }
 
-    /// Draws the last state (if not drawn yet), logs every fault and restart and the
-    /// verdict, writes the outcome and closes the file.
+    /// Draws the last state (robots and motion entries, if not drawn yet), logs every fault
+    /// and restart and the verdict, writes the outcome and closes the file.
     pub fn finish(
         mut self,
-        last: Option<(u64, &[RobotState])>,
+        last: Option<(u64, &[RobotState], &[RobotState])>,
         outcome: &Outcome,
         summary: &str,
         recovery: &RecoveryLog,
         observations: Option<&Path>,
     ) -> Result<(), McapLogError> {
         let end = match last {
-            Some((tick, robots)) => {
+            Some((tick, robots, motion)) => {
                 if self.last_drawn != Some(tick) {
-                    self.draw(tick, robots)?;
+                    self.draw(tick, robots, motion)?;
                 }
                 tick as f64 * self.scn.dt
             }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use mcap::records::Record;
 
 use crate::config::bounded_read::{self, ReadError, RECORDING_CAP};
-use crate::run::mcap::state_text;
+use crate::run::mcap::{motion_text, state_text};
 use crate::run::verdict::Outcome;
 use crate::wire::messages::RobotState;
 
@@ -65,7 +65,9 @@ pub struct Recording {
     pub config_text: String,
     /// The run's name (its config file's stem).
     pub name: String,
-    /// Every tick's state, in order: the tick and one entry per robot in index order.
+    /// Every tick's state sample, in order: the tick and one entry per robot in index
+    /// order, then, in a run with unicycles or double integrators, one motion entry per
+    /// robot (`/swarm/motion`), as the world published them.
     pub states: Vec<(u64, Vec<RobotState>)>,
     /// The outcome the run reported, if the recording was finished.
     pub outcome: Option<Outcome>,
@@ -200,6 +202,19 @@ impl<'a> Contents<'a> {
             "/swarm/state" => self
                 .states
                 .push(state_text::parse(data).map_err(malformed)?),
+            "/swarm/motion" => {
+                let (tick, motion) = motion_text::parse(data).map_err(&malformed)?;
+                match self.states.last_mut() {
+                    Some((at, robots)) if *at == tick && robots.len() == motion.len() => {
+                        robots.extend(motion);
+                    }
+                    _ => {
+                        return Err(malformed(format!(
+                            "motion of tick {tick} without that tick's state before it"
+                        )))
+                    }
+                }
+            }
             "/swarm/config" => {
                 self.config_text = Some(text(data).map_err(malformed)?);
                 self.name = serde_json::from_slice::<serde_json::Value>(data)

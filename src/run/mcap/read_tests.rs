@@ -25,11 +25,11 @@ fn record(path: &Path) -> Vec<(u64, Vec<RobotState>)> {
     let mut states = Vec::new();
     for _ in 0..TICKS {
         let (tick, robots) = swarm.step();
-        log.tick(tick, robots).unwrap();
+        log.tick(tick, robots, &[]).unwrap();
         states.push((tick, robots.to_vec()));
     }
     let (tick, robots) = states.last().unwrap();
-    let last = Some((*tick, robots.as_slice()));
+    let last = Some((*tick, robots.as_slice(), &[][..]));
     log.finish(
         last,
         &Outcome::Timeout,

@@ -37,9 +37,9 @@ fn pose(x: f64, y: f64, yaw: f64) -> Value {
     })
 }
 
-fn disc(x: f64, y: f64, radius: f64, height: f64, c: Value) -> Value {
+fn disc([x, y, yaw]: [f64; 3], radius: f64, height: f64, c: Value) -> Value {
     json!({
-        "pose": pose(x, y, 0.0),
+        "pose": pose(x, y, yaw),
         "size": {"x": 2.0 * radius, "y": 2.0 * radius, "z": height},
         "bottom_scale": 1.0, "top_scale": 1.0, "color": c
     })
@@ -107,16 +107,14 @@ pub(crate) fn static_entity(scn: &Scenario, style: &SceneStyle) -> Value {
     let mut cylinders = Vec::new();
     for o in scn.obstacles() {
         cylinders.push(disc(
-            o.center.x,
-            o.center.y,
+            [o.center.x, o.center.y, 0.0],
             o.radius,
             0.02 * style.extent,
             color(0.45, 0.45, 0.45, 1.0),
         ));
         let band = (d + o.radius * o.radius).sqrt();
         cylinders.push(disc(
-            o.center.x,
-            o.center.y,
+            [o.center.x, o.center.y, 0.0],
             band,
             0.001 * style.extent,
             color(0.5, 0.5, 0.5, 0.15),
@@ -147,23 +145,21 @@ pub(crate) fn robots_entity(
     scn: &Scenario,
     style: &SceneStyle,
     seconds: f64,
-    robots: &[RobotState],
+    (robots, headings): (&[RobotState], &[Option<f64>]),
 ) -> Value {
     let mut cylinders = Vec::with_capacity(2 * robots.len());
     let mut arrows = Vec::with_capacity(robots.len());
     let mut texts = Vec::with_capacity(robots.len());
-    for r in robots {
+    for (k, r) in robots.iter().enumerate() {
         let [x, y] = r.position;
         cylinders.push(disc(
-            x,
-            y,
+            [x, y, headings.get(k).copied().flatten().unwrap_or(0.0)],
             style.body,
             0.01 * style.extent,
             color(0.12, 0.47, 0.71, 1.0),
         ));
         cylinders.push(disc(
-            x,
-            y,
+            [x, y, 0.0],
             style.sensing,
             0.0005 * style.extent,
             color(0.12, 0.47, 0.71, 0.08),
@@ -204,17 +200,20 @@ pub(crate) fn robots_entity(
     )
 }
 
-/// Every robot's pose at one tick (`foxglove.PosesInFrame`), heading along its velocity
-/// (the value [`super::scene_text::poses`] writes as text).
+/// Every robot's pose at one tick (`foxglove.PosesInFrame`): a unicycle's along its
+/// heading, the others' along their velocity (the value [`super::scene_text::poses`] writes
+/// as text).
 #[cfg(test)]
-pub(crate) fn poses(seconds: f64, robots: &[RobotState]) -> Value {
+pub(crate) fn poses(seconds: f64, (robots, headings): (&[RobotState], &[Option<f64>])) -> Value {
     let poses: Vec<Value> = robots
         .iter()
-        .map(|r| {
+        .enumerate()
+        .map(|(k, r)| {
+            let along = r.velocity[1].atan2(r.velocity[0]);
             pose(
                 r.position[0],
                 r.position[1],
-                r.velocity[1].atan2(r.velocity[0]),
+                headings.get(k).copied().flatten().unwrap_or(along),
             )
         })
         .collect();

@@ -56,9 +56,9 @@ fn pose(out: &mut String, x: f64, y: f64, yaw: f64) {
     out.push_str("}}");
 }
 
-fn disc(out: &mut String, x: f64, y: f64, radius: f64, height: f64, c: [f64; 4]) {
+fn disc(out: &mut String, [x, y, yaw]: [f64; 3], radius: f64, height: f64, c: [f64; 4]) {
     out.push_str(r#"{"pose":"#);
-    pose(out, x, y, 0.0);
+    pose(out, x, y, yaw);
     out.push_str(r#","size":{"x":"#);
     num(out, 2.0 * radius);
     out.push_str(r#","y":"#);
@@ -94,14 +94,15 @@ const ARROW: [f64; 4] = [0.84, 0.15, 0.16, 1.0];
 const TEXT: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
 const EDGE: [f64; 4] = [0.3, 0.3, 0.3, 0.6];
 
-/// Appends the robots' entity of one tick: bodies, sensing discs, velocity arrows, ids and
-/// the formation's edges (the text of [`super::scene::robots_entity`]'s value).
+/// Appends the robots' entity of one tick: bodies (a unicycle's turned to its heading,
+/// `headings[k]`; the others' unturned), sensing discs, velocity arrows, ids and the
+/// formation's edges (the text of [`super::scene::robots_entity`]'s value).
 pub(crate) fn robots_entity(
     out: &mut String,
     scn: &Scenario,
     style: &SceneStyle,
     seconds: f64,
-    robots: &[RobotState],
+    (robots, headings): (&[RobotState], &[Option<f64>]),
 ) {
     out.push_str(r#"{"timestamp":"#);
     time(out, seconds);
@@ -114,9 +115,16 @@ pub(crate) fn robots_entity(
         if k > 0 {
             out.push(',');
         }
-        disc(out, x, y, style.body, 0.01 * style.extent, BODY);
+        let yaw = headings.get(k).copied().flatten().unwrap_or(0.0);
+        disc(out, [x, y, yaw], style.body, 0.01 * style.extent, BODY);
         out.push(',');
-        disc(out, x, y, style.sensing, 0.0005 * style.extent, SENSING);
+        disc(
+            out,
+            [x, y, 0.0],
+            style.sensing,
+            0.0005 * style.extent,
+            SENSING,
+        );
     }
     out.push_str(r#"],"arrows":"#);
     array(out, robots, |out, r| {
@@ -180,16 +188,17 @@ pub(crate) fn robots_entity(
 /// How every update of [`robots_update`] begins, up to its first entity.
 const UPDATE_HEAD: &str = r#"{"deletions":[],"entities":["#;
 
-/// Appends one tick's `foxglove.SceneUpdate`: no deletions, the robots' entity.
+/// Appends one tick's `foxglove.SceneUpdate`: no deletions, the robots' entity
+/// ([`robots_entity`]).
 pub(crate) fn robots_update(
     out: &mut String,
     scn: &Scenario,
     style: &SceneStyle,
     seconds: f64,
-    robots: &[RobotState],
+    drawn: (&[RobotState], &[Option<f64>]),
 ) {
     out.push_str(UPDATE_HEAD);
-    robots_entity(out, scn, style, seconds, robots);
+    robots_entity(out, scn, style, seconds, drawn);
     out.push_str("]}");
 }
 
@@ -207,18 +216,26 @@ pub(crate) fn with_first_entity(out: &mut String, first: &str, update: &str) {
     out.push_str(rest);
 }
 
-/// Appends every robot's pose at one tick (`foxglove.PosesInFrame`), heading along its
-/// velocity (the text of [`super::scene::poses`]'s value).
-pub(crate) fn poses(out: &mut String, seconds: f64, robots: &[RobotState]) {
+/// Appends every robot's pose at one tick (`foxglove.PosesInFrame`): a unicycle's along its
+/// heading (`headings[k]`), the others' along their velocity (the text of
+/// [`super::scene::poses`]'s value).
+pub(crate) fn poses(
+    out: &mut String,
+    seconds: f64,
+    (robots, headings): (&[RobotState], &[Option<f64>]),
+) {
     out.push_str(r#"{"timestamp":"#);
     time(out, seconds);
     let _ = write!(out, r#","frame_id":"{FRAME}","poses":"#);
+    let mut k = 0;
     array(out, robots, |out, r| {
+        let yaw = headings.get(k).copied().flatten();
+        k += 1;
         pose(
             out,
             r.position[0],
             r.position[1],
-            r.velocity[1].atan2(r.velocity[0]),
+            yaw.unwrap_or_else(|| r.velocity[1].atan2(r.velocity[0])),
         );
         true
     });

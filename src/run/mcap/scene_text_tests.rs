@@ -78,15 +78,21 @@ fn the_text_is_the_value_tree_written_out() {
         "grid16.toml",
         "paper-fig1-trapped.toml",
         "leader-follower.toml",
+        "paper-fig2-unicycle.toml",
     ] {
         let scn = shipped(name);
         let style = SceneStyle::new(&scn);
         let robots = states(&scn);
+        // Every other robot turned (a unicycle's heading), the rest along their velocity.
+        let headings: Vec<Option<f64>> = (0..robots.len())
+            .map(|k| (k % 2 == 1).then_some(0.25 - k as f64))
+            .collect();
+        let robots = (robots.as_slice(), headings.as_slice());
         for seconds in [0.0, 0.005, 12.345678901, 1e6 + 0.25] {
-            let entity = scene::robots_entity(&scn, &style, seconds, &robots);
+            let entity = scene::robots_entity(&scn, &style, seconds, robots);
 
             let mut text = String::new();
-            robots_update(&mut text, &scn, &style, seconds, &robots);
+            robots_update(&mut text, &scn, &style, seconds, robots);
             let want = json!({"deletions": [], "entities": [entity]});
             assert_text_is(&text, &want, &format!("{name} at {seconds} s"));
 
@@ -97,8 +103,8 @@ fn the_text_is_the_value_tree_written_out() {
             assert_text_is(&live, &want, &format!("{name} at {seconds} s, live"));
 
             let mut text = String::new();
-            poses(&mut text, seconds, &robots);
-            let want = scene::poses(seconds, &robots);
+            poses(&mut text, seconds, robots);
+            let want = scene::poses(seconds, robots);
             assert_text_is(&text, &want, &format!("{name} poses at {seconds} s"));
         }
     }
@@ -113,7 +119,7 @@ fn an_empty_swarm_and_a_still_one_are_valid_json() {
         s.velocity = [0.0, 0.0];
     }
     let mut text = String::new();
-    robots_update(&mut text, &scn, &style, 1.0, &still);
+    robots_update(&mut text, &scn, &style, 1.0, (&still, &[]));
     let value = parse(&text);
     assert_eq!(value["entities"][0]["arrows"], json!([]), "{text}");
     assert_eq!(
@@ -121,6 +127,6 @@ fn an_empty_swarm_and_a_still_one_are_valid_json() {
         Some(still.len())
     );
     let mut text = String::new();
-    poses(&mut text, 1.0, &[]);
+    poses(&mut text, 1.0, (&[], &[]));
     assert_eq!(parse(&text)["poses"], json!([]));
 }

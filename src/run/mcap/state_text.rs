@@ -1,37 +1,18 @@
 //! `/swarm/state` as JSON text (schema `swarm.State`): one message per tick, the robots'
-//! fields as columns in index order,
+//! fields as columns in index order ([`columns`]),
 //! `{"tick":N,"id":[..],"status":[..],"x":[..],"y":[..],"vx":[..],"vy":[..]}`.
 //!
-//! Columns keep the text small (no key per robot) and give Foxglove plain message paths
-//! (`/swarm/state.x[0]` is robot 0's x). Numbers are the shortest text that reads back to
+//! Numbers are the shortest text that reads back to
 //! the same `f64` (`ryu`; `null` for a value that is not finite), and the reader here parses
 //! them with the standard library's correctly rounded parser, so a replay gets every state
 //! back to the bit (a NaN reads back as NaN) and rebuilds `trajectory.csv` byte for byte.
 
+use crate::run::mcap::columns::{self, column, real};
 use crate::run::mcap::scene_text::num;
 use crate::wire::messages::RobotState;
 
 /// The columns after the tick, in the order they are written.
 const COLUMNS: [&str; 6] = ["id", "status", "x", "y", "vx", "vy"];
-
-/// Appends one column: `"name":[v0,v1,..]`, each value written by `each`.
-fn column(
-    out: &mut String,
-    name: &str,
-    robots: &[RobotState],
-    mut each: impl FnMut(&mut String, &RobotState),
-) {
-    out.push_str(",\"");
-    out.push_str(name);
-    out.push_str("\":[");
-    for (k, r) in robots.iter().enumerate() {
-        if k > 0 {
-            out.push(',');
-        }
-        each(out, r);
-    }
-    out.push(']');
-}
 
 /// Writes into `out` tick `tick`'s state message.
 pub(crate) fn write(out: &mut String, tick: u64, robots: &[RobotState]) {
@@ -55,73 +36,17 @@ pub(crate) fn write(out: &mut String, tick: u64, robots: &[RobotState]) {
 /// Reads a state message as [`write`] writes it (whitespace between tokens allowed; the
 /// keys in that order): the tick and one `RobotState` per robot.
 pub(crate) fn parse(data: &[u8]) -> Result<(u64, Vec<RobotState>), String> {
-    let text = std::str::from_utf8(data).map_err(|e| format!("not UTF-8: {e}"))?;
-    let mut rest = text;
-    let mut token = |want: &str| -> Result<(), String> {
-        let trimmed = rest.trim_start();
-        match trimmed.strip_prefix(want) {
-            Some(after) => {
-                rest = after;
-                Ok(())
-            }
-            None => Err(format!(
-                "expected {want} at byte {}",
-                text.len() - trimmed.len()
-            )),
-        }
-    };
-    token("{")?;
-    token("\"tick\"")?;
-    token(":")?;
-    let (tick_text, after) = split_number(rest);
-    rest = after;
-    let tick: u64 = tick_text
-        .parse()
-        .map_err(|_| format!("tick {tick_text:?} is not a whole number"))?;
-    let mut columns: Vec<Vec<&str>> = Vec::with_capacity(COLUMNS.len());
-    for name in COLUMNS {
-        let mut token = |want: &str| -> Result<(), String> {
-            let trimmed = rest.trim_start();
-            rest = trimmed
-                .strip_prefix(want)
-                .ok_or_else(|| format!("expected {want} before column {name}"))?;
-            Ok(())
-        };
-        token(",")?;
-        token(&format!("\"{name}\""))?;
-        token(":")?;
-        token("[")?;
-        let end = rest
-            .find(']')
-            .ok_or_else(|| format!("column {name} has no ]"))?;
-        let inside = rest[..end].trim();
-        rest = &rest[end + 1..];
-        let values: Vec<&str> = if inside.is_empty() {
-            Vec::new()
-        } else {
-            inside.split(',').map(str::trim).collect()
-        };
-        columns.push(values);
-    }
-    if rest.trim() != "}" {
-        return Err("text after the last column".into());
-    }
-    let n = columns[0].len();
-    if let Some((name, c)) = COLUMNS.iter().zip(&columns).find(|(_, c)| c.len() != n) {
-        return Err(format!("column {name} has {} values, id has {n}", c.len()));
+    let (tick, columns) = columns::read(data)?;
+    let names: Vec<&str> = columns.iter().map(|(name, _)| *name).collect();
+    if names != COLUMNS {
+        return Err(format!("columns {names:?}, expected {COLUMNS:?}"));
     }
     let int = |name: &str, v: &str| {
         v.parse::<u32>()
             .map_err(|_| format!("{name} value {v:?} is not a u32"))
     };
-    let real = |name: &str, v: &str| match v {
-        "null" => Ok(f64::NAN),
-        _ => v
-            .parse::<f64>()
-            .map_err(|_| format!("{name} value {v:?} is not a number")),
-    };
-    let c = &columns;
-    let robots = (0..n)
+    let c: Vec<&Vec<&str>> = columns.iter().map(|(_, values)| values).collect();
+    let robots = (0..c[0].len())
         .map(|k| {
             Ok(RobotState {
                 id: int("id", c[0][k])?,
@@ -132,15 +57,6 @@ pub(crate) fn parse(data: &[u8]) -> Result<(u64, Vec<RobotState>), String> {
         })
         .collect::<Result<Vec<_>, String>>()?;
     Ok((tick, robots))
-}
-
-/// Splits `text` (after optional whitespace) into a leading number's text and the rest.
-fn split_number(text: &str) -> (&str, &str) {
-    let text = text.trim_start();
-    let end = text
-        .find(|c: char| !(c.is_ascii_alphanumeric() || matches!(c, '-' | '+' | '.')))
-        .unwrap_or(text.len());
-    text.split_at(end)
 }
 
 /// The schema of `/swarm/state` (`swarm.State`, JSON Schema).
@@ -224,6 +140,9 @@ mod tests {
         let short = br#"{"tick":3,"id":[1,2],"status":[0],"x":[0.5,1.0],"y":[2.0,3.0],"vx":[0.0,0.0],"vy":[0.0,0.0]}"#;
         let e = parse(short).unwrap_err();
         assert!(e.contains("column status has 1 values"), "{e}");
+        let renamed =
+            br#"{"tick":3,"id":[1],"status":[0],"x":[0.5],"y":[2.0],"vx":[0.0],"w":[0.0]}"#;
+        assert!(parse(renamed).unwrap_err().contains("expected"));
     }
 
     #[test]
