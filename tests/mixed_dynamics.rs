@@ -159,20 +159,8 @@ fn the_report_names_the_robots_of_their_own_dynamics_and_the_replay_rebuilds_the
         "report.html does not state robot 2's dynamics"
     );
 
-    let replay = sb.out.join("replay");
-    let done = sb
-        .command(&[
-            "replay",
-            sb.out.join("run.mcap").to_str().unwrap(),
-            "--out",
-            replay.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(done.status.code() == Some(0) || done.status.code() == Some(1));
-    let a = common::trajectory_bytes(&sb);
-    let b = std::fs::read(replay.join("trajectory.csv")).unwrap();
-    assert!(a == b, "the replay of a mixed swarm differs");
+    let (code, stdout, _) = common::replay_to_same_trajectory(&sb, "the mixed swarm");
+    assert!(code == Some(0) || code == Some(1), "{stdout}");
     sb.assert_clean();
 }
 

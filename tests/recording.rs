@@ -37,23 +37,8 @@ fn run_and_replay(name: &str, verdict: &str, code: i32) -> Sandbox {
     assert_eq!(done.code, code, "{}\n{}", done.stdout, done.stderr);
     let recording = sb.out.join("run.mcap");
     assert!(recording.exists(), "no run.mcap");
-    let replay = sb.out.join("replay");
-    let done = sb
-        .command(&[
-            "replay",
-            recording.to_str().unwrap(),
-            "--out",
-            replay.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&done.stdout);
-    assert_eq!(
-        done.status.code(),
-        Some(code),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    let (code_again, stdout, replay) = common::replay_to_same_trajectory(&sb, name);
+    assert_eq!(code_again, Some(code), "{stdout}");
     assert!(
         stdout.contains(&format!("verdict {verdict}, judged again from the states")),
         "{stdout}"
@@ -64,14 +49,6 @@ fn run_and_replay(name: &str, verdict: &str, code: i32) -> Sandbox {
     assert_eq!(report["outcome"]["verdict"], verdict);
     assert_eq!(report["mode"], "replay");
     assert!(replay.join("trajectory.svg").exists());
-    let a = std::fs::read(sb.out.join("trajectory.csv")).unwrap();
-    let b = std::fs::read(replay.join("trajectory.csv")).unwrap();
-    assert!(
-        a == b,
-        "{name}: the replayed trajectory differs ({} vs {} bytes)",
-        a.len(),
-        b.len()
-    );
     sb.assert_clean();
     sb
 }

@@ -27,25 +27,8 @@ fn run_and_replay(name: &str) -> Sandbox {
     let mut sb = Sandbox::new(&format!("rec-motion-{}", name.trim_end_matches(".toml")));
     let done = sb.run(&["run", config(name).to_str().unwrap()]);
     assert_eq!(done.code, 0, "{name}: {}\n{}", done.stdout, done.stderr);
-    let replay = sb.out.join("replay");
-    let done = sb
-        .command(&[
-            "replay",
-            sb.out.join("run.mcap").to_str().unwrap(),
-            "--out",
-            replay.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(done.status.code(), Some(0), "{name}: {done:?}");
-    let a = common::trajectory_bytes(&sb);
-    let b = std::fs::read(replay.join("trajectory.csv")).unwrap();
-    assert!(
-        a == b,
-        "{name}: the replayed trajectory differs ({} vs {} bytes)",
-        a.len(),
-        b.len()
-    );
+    let (code, stdout, _) = common::replay_to_same_trajectory(&sb, name);
+    assert_eq!(code, Some(0), "{name}: {stdout}");
     sb
 }
 

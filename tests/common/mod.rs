@@ -254,6 +254,34 @@ pub fn trajectory_bytes(sb: &Sandbox) -> Vec<u8> {
     std::fs::read(sb.out.join("trajectory.csv")).expect("trajectory.csv")
 }
 
+/// Replays the run's `run.mcap` into `replay/` in its directory and asserts that the
+/// replay's `trajectory.csv` is the run's, byte for byte (`name` says whose in a failure).
+/// Returns the replay's exit code and what it printed, and its directory.
+pub fn replay_to_same_trajectory(sb: &Sandbox, name: &str) -> (Option<i32>, String, PathBuf) {
+    let replay = sb.out.join("replay");
+    let recording = sb.out.join("run.mcap");
+    let done = sb
+        .command(&[
+            "replay",
+            recording.to_str().unwrap(),
+            "--out",
+            replay.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let a = trajectory_bytes(sb);
+    let b = std::fs::read(replay.join("trajectory.csv")).unwrap_or_default();
+    assert!(
+        a == b,
+        "{name}: the replayed trajectory differs ({} vs {} bytes): {}",
+        a.len(),
+        b.len(),
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&done.stdout).into_owned();
+    (done.status.code(), stdout, replay)
+}
+
 /// One row of `trajectory.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Row {
