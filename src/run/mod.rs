@@ -23,5 +23,5 @@ pub mod sim;
 pub mod stepper;
 pub(crate) mod summary;
 pub(crate) mod task_measure;
-pub(crate) mod trajectory_csv;
+pub mod trajectory_csv;
 pub mod verdict;
