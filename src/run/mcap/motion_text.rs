@@ -129,3 +129,63 @@ pub(crate) fn schema() -> String {
         reals = reals
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(id: u32, heading: f64, command: [f64; 2]) -> RobotState {
+        RobotState {
+            id,
+            status: STATUS_MOTION,
+            position: [heading, 0.0],
+            velocity: command,
+        }
+    }
+
+    #[test]
+    fn a_mixed_swarms_motion_reads_back_to_the_bit_with_null_where_a_robot_has_none() {
+        let columns = MotionColumns {
+            dynamics: vec![
+                Dynamics::Unicycle {
+                    max_turn_rate: 2.0,
+                    point_offset: 0.1,
+                    initial_heading: 0.0,
+                },
+                Dynamics::DoubleIntegrator { max_accel: 1.0 },
+                Dynamics::SingleIntegrator,
+            ],
+            turn: true,
+            accel: true,
+        };
+        let motion = [
+            entry(1, -3.0000000000000004, [0.1, -2.0]),
+            entry(2, 0.0, [5e-324, -0.0]),
+            entry(3, 0.0, [0.25, 0.5]),
+        ];
+        let mut text = String::new();
+        columns.write(&mut text, 7, &motion);
+        let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(value["heading"][1], serde_json::Value::Null, "{text}");
+        assert_eq!(value["ax"][0], serde_json::Value::Null, "{text}");
+        assert_eq!(value["v"][2], serde_json::Value::Null, "{text}");
+        let (tick, back) = parse(text.as_bytes()).unwrap();
+        assert_eq!(tick, 7);
+        assert_eq!(back[0], motion[0]);
+        assert_eq!(back[1].velocity[0].to_bits(), 5e-324f64.to_bits());
+        assert_eq!(back[1].velocity[1].to_bits(), (-0.0f64).to_bits());
+        // A single integrator's entry carries nothing: it reads back as zeros.
+        assert_eq!(back[2], entry(3, 0.0, [0.0, 0.0]));
+        assert_eq!(columns.heading(0, &motion), Some(-3.0000000000000004));
+        assert_eq!(columns.heading(1, &motion), None);
+    }
+
+    #[test]
+    fn the_schema_is_json_naming_every_column() {
+        let v: serde_json::Value = serde_json::from_str(&schema()).unwrap();
+        assert_eq!(v["title"], "swarm.Motion");
+        for c in ["tick", "id", "heading", "v", "omega", "ax", "ay"] {
+            assert!(v["properties"][c].is_object(), "{c}");
+        }
+    }
+}

@@ -1,8 +1,8 @@
 //! The JSON schemas of the recording's channels. Foxglove's own (`foxglove.SceneUpdate`,
 //! `foxglove.PosesInFrame`, `foxglove.Log`) are the official schemas of `@foxglove/schemas`
 //! as published (in `foxglove/`, minified), so a player checks the messages against exactly
-//! what it expects; the run's own (`swarm.Text`, `swarm.Observation`, `swarm.State`) are
-//! written here.
+//! what it expects; the run's own (`swarm.Text`, `swarm.Observation`) are written here,
+//! `swarm.State` and `swarm.Motion` beside their writers.
 
 /// The version of the npm package `@foxglove/schemas` whose JSON schemas the recording
 /// embeds (docs/guides/foxglove.md names it too).
@@ -48,6 +48,7 @@ mod tests {
             (super::text(), "swarm.Text"),
             (super::observation(), "swarm.Observation"),
             (super::super::state_text::schema(), "swarm.State"),
+            (super::super::motion_text::schema(), "swarm.Motion"),
         ] {
             let v: serde_json::Value = serde_json::from_str(&schema).expect(title);
             assert_eq!(v["title"], title);
