@@ -65,7 +65,7 @@ impl HostRun {
         host: &str,
     ) -> Result<Self> {
         let node = iox::node(&ns, "bridge-host")?;
-        let max_entries = scn.robots.len() + scn.obstacles().len();
+        let max_entries = swarm::run::motion_entries::max_entries(scn);
         let mut ports = Vec::with_capacity(robots.len());
         for &id in robots {
             let observation_service = swarm::transport::services::create_observation(&node, id)?;

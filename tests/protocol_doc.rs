@@ -172,10 +172,17 @@ fn the_socket_section_gives_the_tags_bytes_sizes_and_paths_the_code_uses() {
     // The largest observation, in the sizes of §3.
     let (h, e) = (size_of::<ObservationHeader>(), size_of::<Neighbour>());
     assert!(text.contains(&format!("`{h} + {e}·(N − 1 + O)` bytes")));
+    assert!(text.contains(&format!("`{h} + {e}·(2N − 1 + O)` bytes")));
     assert!(text.contains(&format!("`{h} + {e}·entries`")));
+    let buffer = swarm::wire::uds::MAX_OBSERVATION_DATAGRAM;
+    assert!(text.contains(&format!(
+        "{} KiB (`1 << {}`",
+        buffer >> 10,
+        buffer.trailing_zeros()
+    )));
     assert!(
-        (1 << 18) >= h + e * 5000,
-        "256 KiB holds 5,000 robots and obstacles"
+        buffer >= h + e * (2 * 5000 - 1),
+        "the agent's buffer holds 5,000 robots and obstacles with motion entries"
     );
     // The socket paths.
     let root = std::path::Path::new("/r");

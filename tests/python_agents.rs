@@ -2,7 +2,8 @@
 //! world and supervisor: the paper's law in Python gives the Rust agents' trajectory byte for
 //! byte, on both transports it speaks; Python, Rust-example and built-in agents mix in one
 //! run, and drive unicycles and double integrators alike (through the observation's self
-//! entry); a Python program that opens its port with the wrong type is refused by iceoryx2's
+//! entry) and read the headings and velocities of the robots they sense (their motion
+//! entries); a Python program that opens its port with the wrong type is refused by iceoryx2's
 //! type check and named; NaN from Python is contained like NaN from Rust.
 //!
 //! Needs `python/.venv` (docs/guides/controllers.md: "The Python set-up"). Without it each test says
@@ -130,6 +131,26 @@ fn python_rust_example_and_built_in_agents_mix_in_one_run() {
     rust.assert_clean();
 }
 
+/// Shipped config `name` cut to 600 ticks, as it is and with every agent the Python program
+/// `program` (a repository path) run by `python` (quoted) over Unix sockets, `agent` added to
+/// its `[agent]` table.
+fn cut_with_python(
+    name: &str,
+    python: &str,
+    program: &str,
+    agent: &str,
+) -> (ConfigCopy, ConfigCopy) {
+    let text = std::fs::read_to_string(config(name)).unwrap();
+    let text = edit(&text, "max_ticks = 100000", "max_ticks = 600");
+    let rust_config = ConfigCopy::write(name, &text);
+    let table = format!(
+        "[agent]\ncommand = [{python}, {}]\ntransports = [\"uds\"]\n{agent}\n[formation]\n",
+        repo(program)
+    );
+    let text = edit(&text, "[formation]\n", &table);
+    (rust_config, ConfigCopy::write(name, &text))
+}
+
 #[test]
 fn the_paper_law_in_python_drives_unicycles_and_double_integrators_as_rust_does() {
     let Some(python) = python() else { return };
@@ -138,18 +159,8 @@ fn the_paper_law_in_python_drives_unicycles_and_double_integrators_as_rust_does(
         "paper-fig2-unicycle.toml",
         "paper-fig2-double-integrator.toml",
     ] {
-        let text = std::fs::read_to_string(config(name)).unwrap();
-        let text = edit(&text, "max_ticks = 100000", "max_ticks = 600");
-        let rust_config = ConfigCopy::write(name, &text);
-        let text = edit(
-            &text,
-            "[formation]\n",
-            &format!(
-                "[agent]\ncommand = [{python}, {}]\ntransports = [\"uds\"]\n\n[formation]\n",
-                repo("python/examples/formation.py")
-            ),
-        );
-        let python_config = ConfigCopy::write(name, &text);
+        let (rust_config, python_config) =
+            cut_with_python(name, &python, "python/examples/formation.py", "");
         let rust = run("py-dyn-ref", rust_config.arg(), &[], 1);
         let sb = run("py-dyn", python_config.arg(), &[], 1);
         let header = std::fs::read_to_string(sb.out.join("trajectory.csv")).unwrap();
@@ -160,6 +171,61 @@ fn the_paper_law_in_python_drives_unicycles_and_double_integrators_as_rust_does(
         );
         sb.assert_clean();
         rust.assert_clean();
+    }
+}
+
+#[test]
+fn python_agents_read_the_headings_and_velocities_of_the_robots_they_sense() {
+    let Some(python) = python() else { return };
+    let python = format!("{:?}", python.display().to_string());
+    for (name, kind) in [
+        ("paper-fig2-unicycle.toml", "h"),
+        ("paper-fig2-double-integrator.toml", "v"),
+    ] {
+        let (rust_config, python_config) = cut_with_python(
+            name,
+            &python,
+            "tests/fixtures/motion_log.py",
+            "params = { log = \"motion-{id}.csv\" }\n",
+        );
+        let rust = run(
+            "py-motion-ref",
+            rust_config.arg(),
+            &["--record-observations"],
+            1,
+        );
+        let sb = run("py-motion", python_config.arg(), &[], 1);
+        assert!(
+            same_trajectory(&sb, &rust),
+            "{name}: Python and Rust differ"
+        );
+        sb.assert_clean();
+        let mut lines = 0;
+        for id in 1..=4 {
+            // What the built-in agent received, as the Python log's `tick,id,kind,x,y` with
+            // the floats as bits (Rust and Python write exponents differently).
+            let line = |f: &[&str]| {
+                let bits = |v: &str| v.parse::<f64>().unwrap().to_bits();
+                format!("{},{},{},{},{}", f[0], f[1], f[2], bits(f[3]), bits(f[4]))
+            };
+            let sent: Vec<String> = common::observation_log(&rust, id)
+                .iter()
+                .filter(|f| matches!(f[2].as_str(), "16" | "32"))
+                .map(|f| line(&[&f[0], &f[1], kind, &f[6], &f[7]]))
+                .collect();
+            // The agent runs in its config's directory, where its log is.
+            let log = python_config
+                .path()
+                .with_file_name(format!("motion-{id}.csv"));
+            let read = std::fs::read_to_string(log).unwrap();
+            let read: Vec<String> = read
+                .lines()
+                .map(|l| line(&l.split(',').collect::<Vec<_>>()))
+                .collect();
+            assert_eq!(read, sent, "{name}: robot {id}'s sensed motions");
+            lines += sent.len();
+        }
+        assert!(lines > 0, "{name}: the robots must sense each other");
     }
 }
 

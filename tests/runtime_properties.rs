@@ -82,20 +82,15 @@ struct Seen {
 }
 
 fn observations(sb: &Sandbox, id: u32) -> Vec<Seen> {
-    let path = sb.out.join("observations").join(format!("agent-{id}.csv"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    text.lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            Seen {
-                tick: f[0].parse().unwrap(),
-                id: f[1].parse().unwrap(),
-                flags: f[2].parse().unwrap(),
-                x: f[3].parse().unwrap(),
-                y: f[4].parse().unwrap(),
-                offset: (f[6].parse().unwrap(), f[7].parse().unwrap()),
-            }
+    common::observation_log(sb, id)
+        .into_iter()
+        .map(|f| Seen {
+            tick: f[0].parse().unwrap(),
+            id: f[1].parse().unwrap(),
+            flags: f[2].parse().unwrap(),
+            x: f[3].parse().unwrap(),
+            y: f[4].parse().unwrap(),
+            offset: (f[6].parse().unwrap(), f[7].parse().unwrap()),
         })
         .collect()
 }

@@ -46,7 +46,7 @@ pub fn realtime(
     }
     let period = Duration::from_secs_f64(1.0 / rate);
     let mut stepper = Stepper::new(scn);
-    let mut entries = Vec::with_capacity(n + scn.obstacles().len());
+    let mut entries = Vec::with_capacity(swarm::run::motion_entries::max_entries(scn));
     // Newest command per robot: (tick it answers, velocity).
     let mut newest: Vec<Option<(u64, Vector2<f64>)>> = vec![None; n];
     let mut sent_ns: Vec<u64> = Vec::with_capacity(scn.max_ticks.min(1 << 20) as usize);

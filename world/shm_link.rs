@@ -45,8 +45,8 @@ pub struct ShmPorts {
     agents: Vec<AgentPorts>,
     /// The robots' ids, in index order (for messages).
     ids: Vec<u32>,
-    /// The longest observation of the run (robots and obstacles); each sample has room
-    /// for it.
+    /// The longest observation of the run (robots, obstacles, motion and self entries:
+    /// `motion_entries::max_entries`); each sample has room for it.
     max_entries: usize,
     /// What wakes the world, created before any robot's services.
     wake: WorldWake,
@@ -95,7 +95,7 @@ impl ShmPorts {
         events: bool,
         sync: &Path,
     ) -> Result<Self> {
-        let max_entries = scn.robots.len() + scn.obstacles().len();
+        let max_entries = swarm::run::motion_entries::max_entries(scn);
         let world_wake = if events {
             let service = swarm::transport::services::create_world_wake(node, scn.robots.len())?;
             let listener = service

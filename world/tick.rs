@@ -25,7 +25,7 @@ pub fn lockstep(
 ) -> Result<()> {
     let n = scn.robots.len();
     let mut stepper = Stepper::new(scn);
-    let mut entries = Vec::with_capacity(n + scn.obstacles().len());
+    let mut entries = Vec::with_capacity(swarm::run::motion_entries::max_entries(scn));
     let mut ledger = TickLedger::new(n);
     let mut inputs = vec![Input::Missed; n];
     let mut sent_at = vec![0u64; n];

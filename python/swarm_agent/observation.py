@@ -9,7 +9,8 @@ operations gets the Rust agent's bits.
 
 from typing import Iterator, List, Optional, Sequence, Tuple
 
-from .wire import FLAG_COMMUNICATION, FLAG_OBSTACLE, FLAG_SELF, FLAG_SENSED
+from .wire import (FLAG_COMMUNICATION, FLAG_DOUBLE_INTEGRATOR, FLAG_OBSTACLE, FLAG_SELF,
+                   FLAG_SENSED, FLAG_UNICYCLE)
 
 Point = Tuple[float, float]
 
@@ -53,6 +54,22 @@ class Entry:
     def is_obstacle(self) -> bool:
         """Whether the entry is an obstacle rather than a robot."""
         return self.flags & FLAG_OBSTACLE != 0
+
+    @property
+    def is_motion(self) -> bool:
+        """Whether the entry is a sensed robot's motion entry (its heading or velocity)."""
+        return (self.flags & (FLAG_UNICYCLE | FLAG_DOUBLE_INTEGRATOR) != 0
+                and self.flags & FLAG_SELF == 0)
+
+    @property
+    def heading(self) -> Optional[Point]:
+        """A unicycle's heading (cos theta, sin theta), from a motion or self entry; else None."""
+        return self.offset if self.flags & FLAG_UNICYCLE else None
+
+    @property
+    def velocity(self) -> Optional[Point]:
+        """A double integrator's velocity, from a motion or self entry; else None."""
+        return self.offset if self.flags & FLAG_DOUBLE_INTEGRATOR else None
 
     def __repr__(self) -> str:
         return (f"Entry(id={self.id}, flags={self.flags}, position={self.position}, "
@@ -104,6 +121,17 @@ class Observation:
     def obstacles(self) -> Iterator[Entry]:
         """The obstacles inside the sensing threshold."""
         return (e for e in self.entries if e.flags & FLAG_OBSTACLE)
+
+    def sensed_motions(self) -> Iterator[Entry]:
+        """The motion entries of the robots it senses, in the world's order: each with the
+        robot's ``id``, its ``position`` as its robot entry has it, and its ``heading``
+        (unicycles) or ``velocity`` (double integrators), as of the tick the observation
+        shows. None in a single-integrator run, and none for a robot left out."""
+        return (e for e in self.entries if e.is_motion)
+
+    def motion_of(self, id: int) -> Optional[Entry]:
+        """The motion entry of the sensed robot ``id``, or None when it is not sensed."""
+        return next((e for e in self.sensed_motions() if e.id == id), None)
 
     def own(self) -> Optional[Entry]:
         """The robot's self entry (its heading or velocity; docs/PROTOCOL.md §3), or None

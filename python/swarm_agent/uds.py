@@ -15,8 +15,9 @@ from .wire import decode_observation, encode_command, encode_hello, DecodeError
 
 #: Receive timeout (seconds): how soon a stop request is seen while idle.
 STOP_CHECK = 0.05
-#: Largest observation datagram taken (the Rust agent's buffer: 256 KiB).
-MAX_DATAGRAM = 1 << 18
+#: Largest observation datagram taken (the Rust agent's buffer, 512 KiB: any run of up to
+#: 5,000 robots and obstacles, motion entries included; docs/PROTOCOL.md section 7).
+MAX_DATAGRAM = 1 << 19
 
 
 class UdsLink:

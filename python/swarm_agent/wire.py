@@ -19,11 +19,12 @@ FLAG_OBSTACLE = 4
 #: Entry flag: the robot itself, with its motion state (unicycles and double integrators
 #: only; always the last entry).
 FLAG_SELF = 8
-#: Entry flag (with FLAG_SELF): a unicycle; ``offset`` is (cos theta, sin theta), ``radius``
-#: the point offset l, and the command means (v, omega).
+#: Entry flag: a unicycle; ``offset`` is its heading (cos theta, sin theta). With FLAG_SELF
+#: the robot itself (``radius`` the point offset l; the command means (v, omega)); without
+#: it a sensed robot's motion entry (``radius`` its body radius).
 FLAG_UNICYCLE = 16
-#: Entry flag (with FLAG_SELF): a double integrator; ``offset`` is its velocity, and the
-#: command means an acceleration.
+#: Entry flag: a double integrator; ``offset`` is its velocity. With FLAG_SELF the robot
+#: itself (the command means an acceleration); without it a sensed robot's motion entry.
 FLAG_DOUBLE_INTEGRATOR = 32
 
 #: The protocol version these layouts belong to (``transport::protocol::PROTOCOL_VERSION``).

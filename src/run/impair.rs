@@ -65,14 +65,17 @@ impl ImpairmentCounts {
     }
 }
 
-/// The impairments of one run and the state they need: past positions (for the delay) and
-/// each robot's last applied velocity (for a lost command).
+/// The impairments of one run and the state they need: past positions and motion states
+/// (for the delay) and each robot's last applied velocity (for a lost command).
 #[derive(Debug, Clone)]
 pub(crate) struct Impair {
     params: Impairments,
     random: KeyedRandom,
     /// The positions of the last `delay_ticks + 1` ticks, oldest first (only with a delay).
     history: VecDeque<Vec<Point2<f64>>>,
+    /// The motion states (headings or velocities, as motion entries carry them) of the same
+    /// ticks (only with a delay, and empty for single integrators).
+    motion_history: VecDeque<Vec<[f64; 2]>>,
     last_velocity: Vec<Vector2<f64>>,
     counts: Cell<ImpairmentCounts>,
 }
@@ -88,16 +91,19 @@ fn entry_key(e: &Neighbour) -> u64 {
 }
 
 impl Impair {
-    /// The impairments `params` over robots starting at `starts`.
-    pub(crate) fn new(params: Impairments, starts: &[Point2<f64>]) -> Self {
-        let mut history = VecDeque::new();
+    /// The impairments `params` over robots starting at `starts` in the motion states
+    /// `motion` (empty for single integrators).
+    pub(crate) fn new(params: Impairments, starts: &[Point2<f64>], motion: &[[f64; 2]]) -> Self {
+        let (mut history, mut motion_history) = (VecDeque::new(), VecDeque::new());
         if params.delay_ticks > 0 {
             history.push_back(starts.to_vec());
+            motion_history.push_back(motion.to_vec());
         }
         Self {
             params,
             random: KeyedRandom::new(params.seed),
             history,
+            motion_history,
             last_velocity: vec![Vector2::zeros(); starts.len()],
             counts: Cell::new(ImpairmentCounts::default()),
         }
@@ -124,6 +130,15 @@ impl Impair {
         match self.history.front() {
             Some(oldest) if tick > 0 => (oldest, true),
             _ => (current, false),
+        }
+    }
+
+    /// The motion states the robots are shown at tick `tick` (`current` without a delay): of
+    /// the same tick as [`Self::shown`]'s positions.
+    pub(crate) fn shown_motion<'a>(&'a self, tick: u64, current: &'a [[f64; 2]]) -> &'a [[f64; 2]] {
+        match self.motion_history.front() {
+            Some(oldest) if tick > 0 => oldest,
+            _ => current,
         }
     }
 
@@ -189,19 +204,26 @@ impl Impair {
         self.last_velocity[i] = velocity;
     }
 
-    /// Keeps the tick's new positions for the delay.
-    pub(crate) fn advanced(&mut self, positions: &[Point2<f64>]) {
+    /// Keeps the tick's new positions and motion states for the delay.
+    pub(crate) fn advanced(&mut self, positions: &[Point2<f64>], motion: &[[f64; 2]]) {
         if self.params.delay_ticks == 0 {
             return;
         }
-        if self.history.len() as u64 > self.params.delay_ticks {
-            let mut reuse = self.history.pop_front().expect("the history is not empty");
-            reuse.clear();
-            reuse.extend_from_slice(positions);
-            self.history.push_back(reuse);
-        } else {
-            self.history.push_back(positions.to_vec());
-        }
+        keep(&mut self.history, positions, self.params.delay_ticks);
+        keep(&mut self.motion_history, motion, self.params.delay_ticks);
+    }
+}
+
+/// Appends `now` to `history`, which holds at most `delay + 1` ticks (the oldest's storage
+/// is reused).
+fn keep<T: Copy>(history: &mut VecDeque<Vec<T>>, now: &[T], delay: u64) {
+    if history.len() as u64 > delay {
+        let mut reuse = history.pop_front().expect("the history is not empty");
+        reuse.clear();
+        reuse.extend_from_slice(now);
+        history.push_back(reuse);
+    } else {
+        history.push_back(now.to_vec());
     }
 }
 
@@ -216,14 +238,17 @@ mod tests {
             ..Impairments::none(1)
         };
         let at = |x: f64| vec![Point2::new(x, 0.0)];
-        let mut imp = Impair::new(params, &at(0.0));
+        let heading = |x: f64| vec![[x, -x]];
+        let mut imp = Impair::new(params, &at(0.0), &heading(0.0));
         assert_eq!(imp.shown(0, &at(0.0)), (&at(0.0)[..], false));
         for tick in 1..6u64 {
             let now = at(tick as f64);
-            imp.advanced(&now);
+            imp.advanced(&now, &heading(tick as f64));
             let (shown, delayed) = imp.shown(tick, &now);
             assert!(delayed);
-            assert_eq!(shown[0].x, tick.saturating_sub(2) as f64, "tick {tick}");
+            let then = tick.saturating_sub(2) as f64;
+            assert_eq!(shown[0].x, then, "tick {tick}");
+            assert_eq!(imp.shown_motion(tick, &heading(9.0)), &heading(then)[..]);
         }
     }
 

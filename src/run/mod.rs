@@ -1,4 +1,5 @@
-//! What a run does: step the world ([`stepper`], with its [`impair`]ments; also in one
+//! What a run does: step the world ([`stepper`], with its [`impair`]ments and
+//! [`motion_entries`]; also in one
 //! process: [`sim`]), judge it
 //! ([`verdict`]), record and report it ([`recorder`], [`report`] with [`float_text`], [`motion_report`],
 //! [`trajectory_csv`], [`html_report`],
@@ -13,6 +14,7 @@ pub mod html_report;
 pub mod impair;
 pub mod live;
 pub mod mcap;
+pub mod motion_entries;
 pub mod motion_report;
 pub mod recorder;
 pub mod recovery_log;

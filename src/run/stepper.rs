@@ -16,6 +16,7 @@ use crate::math::dynamics::{
 use crate::math::sensing::Sensing;
 use crate::math::sensing_grid::{SensingGrid, GRID_FROM};
 use crate::run::impair::{Impair, ImpairmentCounts};
+use crate::run::motion_entries::{motion_state, MotionEntries};
 use crate::wire::messages::{
     Neighbour, ObservationHeader, RobotState, FLAG_DOUBLE_INTEGRATOR, FLAG_SELF, FLAG_UNICYCLE,
     STATUS_ABSENT, STATUS_APPLIED, STATUS_LOST, STATUS_MISSED, STATUS_MOTION, STATUS_REJECTED,
@@ -55,6 +56,10 @@ pub struct Stepper {
     headings: Vec<f64>,
     /// Each robot's velocity q̇ (double integrators; else unused).
     velocities: Vec<Vector2<f64>>,
+    /// Each robot's motion state as motion entries carry it (empty for single integrators).
+    motion: Vec<[f64; 2]>,
+    /// How observations get their motion entries (`None` for single integrators).
+    motion_entries: Option<MotionEntries>,
     dt: f64,
     /// Each robot's speed limit.
     speed_limits: Vec<f64>,
@@ -74,27 +79,40 @@ impl Stepper {
             grid.rebuild(&positions);
             grid
         });
+        let dynamics: Vec<Dynamics> = scn.robots.iter().map(|r| r.dynamics).collect();
+        let headings: Vec<f64> = dynamics
+            .iter()
+            .map(|d| match *d {
+                Dynamics::Unicycle {
+                    initial_heading, ..
+                } => wrap_angle(initial_heading),
+                _ => 0.0,
+            })
+            .collect();
+        let has_motion = scn.has_motion();
+        // A single integrator's slot in a mixed swarm stays zero: it has no motion entry.
+        let motion: Vec<[f64; 2]> = if has_motion {
+            (dynamics.iter().zip(&headings))
+                .map(|(d, h)| motion_state(*d, *h, Vector2::zeros()).unwrap_or_default())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let ids: Vec<u32> = scn.robots.iter().map(|r| r.id).collect();
         Self {
             sensing,
             grid,
             scratch: RefCell::new(Vec::new()),
             impair: scn
                 .impairments
-                .map(|params| Impair::new(params, &positions)),
-            ids: scn.robots.iter().map(|r| r.id).collect(),
-            dynamics: scn.robots.iter().map(|r| r.dynamics).collect(),
-            has_motion: scn.has_motion(),
-            headings: scn
-                .robots
-                .iter()
-                .map(|r| match r.dynamics {
-                    Dynamics::Unicycle {
-                        initial_heading, ..
-                    } => wrap_angle(initial_heading),
-                    _ => 0.0,
-                })
-                .collect(),
+                .map(|params| Impair::new(params, &positions, &motion)),
+            motion_entries: MotionEntries::new(&dynamics, &ids),
+            ids,
+            dynamics,
+            has_motion,
+            headings,
             velocities: vec![Vector2::zeros(); positions.len()],
+            motion,
             positions,
             dt: scn.dt,
             speed_limits: scn.robots.iter().map(|r| r.speed_limit).collect(),
@@ -131,30 +149,33 @@ impl Stepper {
     }
 
     /// Robot index `i`'s observation for the current tick (entries into `out`), impaired
-    /// as the config's `[impairments]` say.
+    /// as the config's `[impairments]` say; for unicycles and double integrators followed by
+    /// the motion entries of the robots it senses and its self entry (docs/PROTOCOL.md §3).
     pub fn observe(&self, i: usize, out: &mut Vec<Neighbour>) -> ObservationHeader {
         let mut header = self.observe_impaired(i, out);
+        if let Some(entries) = &self.motion_entries {
+            let shown = match &self.impair {
+                Some(impair) => impair.shown_motion(self.tick, &self.motion),
+                None => &self.motion,
+            };
+            entries.append(shown, out);
+        }
         if let Some(own) = self.own_entry(i) {
             out.push(own);
-            header.entries += 1;
         }
+        header.entries = out.len() as u32;
         header
     }
 
     /// Robot index `i`'s self entry (unicycles and double integrators only): its own
     /// motion state, exact and current whatever the impairments (docs/PROTOCOL.md §3).
     fn own_entry(&self, i: usize) -> Option<Neighbour> {
-        let (flags, radius, offset) = match self.dynamics[i] {
+        let (flags, radius) = match self.dynamics[i] {
             Dynamics::SingleIntegrator => return None,
-            Dynamics::Unicycle { point_offset, .. } => {
-                let theta = self.headings[i];
-                (FLAG_UNICYCLE, point_offset, [theta.cos(), theta.sin()])
-            }
-            Dynamics::DoubleIntegrator { .. } => {
-                let v = self.velocities[i];
-                (FLAG_DOUBLE_INTEGRATOR, 0.0, [v.x, v.y])
-            }
+            Dynamics::Unicycle { point_offset, .. } => (FLAG_UNICYCLE, point_offset),
+            Dynamics::DoubleIntegrator { .. } => (FLAG_DOUBLE_INTEGRATOR, 0.0),
         };
+        let offset = self.motion[i];
         let q = self.positions[i];
         Some(Neighbour {
             id: self.ids[i],
@@ -314,11 +335,16 @@ impl Stepper {
             }
         }
         record.extend_from_slice(&motion);
+        for (i, state) in self.motion.iter_mut().enumerate() {
+            if let Some(now) = motion_state(self.dynamics[i], self.headings[i], self.velocities[i]) {
+                *state = now;
+            }
+        }
         if let Some(grid) = &mut self.grid {
             grid.rebuild(&self.positions);
         }
         if let Some(impair) = &mut self.impair {
-            impair.advanced(&self.positions);
+            impair.advanced(&self.positions, &self.motion);
         }
         self.tick += 1;
     }

@@ -249,6 +249,17 @@ pub fn run_to_verdict(tag: &str, config: &Path, extra: &[&str]) -> Sandbox {
     sb
 }
 
+/// Agent `id`'s `--record-observations` log (`observations/agent-<id>.csv`: `tick,id,flags,
+/// x,y,radius,offset_x,offset_y`), the fields of each line after the header.
+pub fn observation_log(sb: &Sandbox, id: u32) -> Vec<Vec<String>> {
+    let path = sb.out.join("observations").join(format!("agent-{id}.csv"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
 /// The bytes of a run's `trajectory.csv`.
 pub fn trajectory_bytes(sb: &Sandbox) -> Vec<u8> {
     std::fs::read(sb.out.join("trajectory.csv")).expect("trajectory.csv")

@@ -96,6 +96,27 @@ impl<'a> Observation<'a> {
         crate::math::drive::OwnMotion::of(self.entries)
     }
 
+    /// The motion state of every robot it senses, in the world's order (robots by index),
+    /// with the robot's motion entry (its `id`, and its `position` as the robot's entry has
+    /// it): unicycles' headings or double integrators' velocities, as of the tick the
+    /// observation shows (older under `[impairments] delay_ticks`). None in a
+    /// single-integrator run, and none for a robot the observation left out.
+    pub fn sensed_motions(
+        &self,
+    ) -> impl Iterator<Item = (&'a Neighbour, crate::math::drive::SensedMotion)> {
+        self.entries
+            .iter()
+            .filter_map(|e| crate::math::drive::SensedMotion::of(e).map(|m| (e, m)))
+    }
+
+    /// The motion state of the sensed robot `id` (`None` when it is not sensed this tick, or
+    /// in a single-integrator run).
+    pub fn motion_of(&self, id: u32) -> Option<crate::math::drive::SensedMotion> {
+        self.sensed_motions()
+            .find(|(e, _)| e.id == id)
+            .map(|(_, m)| m)
+    }
+
     /// The raw header, as the world wrote it.
     pub fn header(&self) -> &'a ObservationHeader {
         self.header

@@ -65,7 +65,7 @@ impl AgentLink for UdsAgent {
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<()> {
         let robot = self.robot;
-        let mut buf = vec![0u8; 1 << 18];
+        let mut buf = vec![0u8; crate::wire::uds::MAX_OBSERVATION_DATAGRAM];
         let mut replier = Replier::new(robot, self.index, "datagram");
         while !crate::sys::signals::stop_requested() {
             let received = match self.mode {

@@ -52,6 +52,45 @@ impl OwnMotion {
     }
 }
 
+/// Another robot's motion state as robot i senses it: its motion entry
+/// ([`Neighbour::is_motion`], docs/PROTOCOL.md §3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SensedMotion {
+    /// A unicycle heading along this unit vector (cos θ, sin θ).
+    Heading(Vector2<f64>),
+    /// A double integrator moving at this velocity q̇.
+    Velocity(Vector2<f64>),
+}
+
+impl SensedMotion {
+    /// The motion state a motion entry gives (`None` for any other entry).
+    pub fn of(entry: &Neighbour) -> Option<Self> {
+        if !entry.is_motion() {
+            None
+        } else if entry.flags & FLAG_UNICYCLE != 0 {
+            Some(Self::Heading(vector(entry.offset)))
+        } else {
+            Some(Self::Velocity(vector(entry.offset)))
+        }
+    }
+
+    /// The unicycle's heading as a unit vector (`None` for a double integrator).
+    pub fn heading(&self) -> Option<Vector2<f64>> {
+        match self {
+            Self::Heading(h) => Some(*h),
+            Self::Velocity(_) => None,
+        }
+    }
+
+    /// The double integrator's velocity (`None` for a unicycle).
+    pub fn velocity(&self) -> Option<Vector2<f64>> {
+        match self {
+            Self::Velocity(v) => Some(*v),
+            Self::Heading(_) => None,
+        }
+    }
+}
+
 /// The command that makes a robot of motion `own` follow the desired velocity `u`, with a
 /// step of `dt` seconds:
 /// - single integrator: `u` itself;
@@ -76,6 +115,29 @@ pub fn command(u: Vector2<f64>, own: OwnMotion, dt: f64) -> Vector2<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::wire::messages::{FLAG_SELF, FLAG_SENSED};
+
+    #[test]
+    fn only_motion_entries_give_a_sensed_motion() {
+        let entry = |flags| Neighbour {
+            id: 2,
+            flags,
+            offset: [0.6, 0.8],
+            ..Neighbour::default()
+        };
+        let h = Vector2::new(0.6, 0.8);
+        let heading = SensedMotion::of(&entry(FLAG_UNICYCLE)).unwrap();
+        assert_eq!((heading.heading(), heading.velocity()), (Some(h), None));
+        let velocity = SensedMotion::of(&entry(FLAG_DOUBLE_INTEGRATOR)).unwrap();
+        assert_eq!((velocity.heading(), velocity.velocity()), (None, Some(h)));
+        for flags in [
+            FLAG_SELF | FLAG_UNICYCLE,
+            FLAG_SELF | FLAG_DOUBLE_INTEGRATOR,
+            FLAG_SENSED,
+        ] {
+            assert_eq!(SensedMotion::of(&entry(flags)), None, "flags {flags}");
+        }
+    }
 
     #[test]
     fn the_point_ahead_moves_as_asked() {

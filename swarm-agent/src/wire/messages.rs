@@ -16,12 +16,14 @@ pub const FLAG_OBSTACLE: u32 = 4;
 /// Entry flag: the entry is the robot itself, with its own motion state (a unicycle or a
 /// double integrator; never in a single-integrator run). Always the last entry.
 pub const FLAG_SELF: u32 = 8;
-/// Entry flag (with [`FLAG_SELF`]): the robot is a unicycle. `offset` is its heading as a
-/// unit vector (cos θ, sin θ), `radius` the point offset ℓ its controller steers, and the
-/// command's `velocity` means (v, ω).
+/// Entry flag: the robot is a unicycle, and `offset` is its heading as a unit vector
+/// (cos θ, sin θ). With [`FLAG_SELF`] the robot itself (`radius` the point offset ℓ its
+/// controller steers; the command's `velocity` means (v, ω)); without it a sensed robot's
+/// motion entry (`radius` its body radius), after the robot and obstacle entries.
 pub const FLAG_UNICYCLE: u32 = 16;
-/// Entry flag (with [`FLAG_SELF`]): the robot is a double integrator. `offset` is its
-/// velocity q̇, `radius` 0, and the command's `velocity` means an acceleration.
+/// Entry flag: the robot is a double integrator, and `offset` is its velocity q̇. With
+/// [`FLAG_SELF`] the robot itself (`radius` 0; the command's `velocity` means an
+/// acceleration); without it a sensed robot's motion entry (`radius` its body radius).
 pub const FLAG_DOUBLE_INTEGRATOR: u32 = 32;
 
 /// Header of agent i's observation for one tick: what the robot knows of itself.
@@ -96,6 +98,12 @@ impl Neighbour {
     /// Whether the entry is the robot's own motion state ([`FLAG_SELF`]).
     pub fn is_self(&self) -> bool {
         self.flags & FLAG_SELF != 0
+    }
+
+    /// Whether the entry is a sensed robot's motion entry: [`FLAG_UNICYCLE`] or
+    /// [`FLAG_DOUBLE_INTEGRATOR`] without [`FLAG_SELF`].
+    pub fn is_motion(&self) -> bool {
+        self.flags & (FLAG_UNICYCLE | FLAG_DOUBLE_INTEGRATOR) != 0 && !self.is_self()
     }
 }
 

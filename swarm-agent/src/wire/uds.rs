@@ -31,6 +31,11 @@ pub enum DecodeError {
     },
 }
 
+/// The receive buffer an agent needs for any observation datagram of a run of up to 5,000
+/// robots and obstacles, with a unicycle's or double integrator's motion entries and self
+/// entry (512 KiB; docs/PROTOCOL.md §7).
+pub const MAX_OBSERVATION_DATAGRAM: usize = 1 << 19;
+
 /// Frame tag of an agent's hello (it is listening).
 pub const HELLO: u32 = 0x4845_4c4f;
 /// Frame tag of a command.
