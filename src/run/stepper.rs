@@ -336,7 +336,8 @@ impl Stepper {
         }
         record.extend_from_slice(&motion);
         for (i, state) in self.motion.iter_mut().enumerate() {
-            if let Some(now) = motion_state(self.dynamics[i], self.headings[i], self.velocities[i]) {
+            if let Some(now) = motion_state(self.dynamics[i], self.headings[i], self.velocities[i])
+            {
                 *state = now;
             }
         }
