@@ -13,6 +13,7 @@ pub mod hosts;
 #[cfg(feature = "zenoh")]
 pub mod netns;
 pub mod other_user;
+pub mod peers;
 pub mod procs;
 pub mod runs;
 pub mod schema_check;
