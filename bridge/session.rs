@@ -41,6 +41,9 @@ pub fn open(listen: &[String], connect: &[String], security: &Security) -> Resul
         ("connect/endpoints", json(connect)),
         ("scouting/multicast/enabled", "false".into()),
         ("scouting/gossip/enabled", "false".into()),
+        // Bridges join machines: no Zenoh shared memory between them, even in a build whose
+        // zenoh has it (the `zenoh-shm` feature).
+        ("transport/shared_memory/enabled", "false".into()),
         // Retry a lost or absent peer quickly: a host that comes back is served again
         // within a fraction of a second, not the default's up to 4 s.
         (

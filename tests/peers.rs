@@ -20,14 +20,30 @@ use common::{ConfigCopy, Sandbox};
 
 #[cfg(feature = "zenoh")]
 #[test]
-fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
-    assert_same_trajectory_as_iceoryx2(&["zenoh-pubsub", "zenoh-pubsub-express"]);
+fn zenoh_pubsub_gives_the_iceoryx2_trajectory_byte_for_byte_with_each_setting() {
+    let mut transports = vec!["zenoh-pubsub", "zenoh-pubsub-express"];
+    if cfg!(feature = "zenoh-shm") {
+        transports.push("zenoh-pubsub-shm");
+    }
+    assert_same_trajectory_as_iceoryx2(&transports);
 }
 
 #[cfg(feature = "dds")]
 #[test]
 fn dds_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
     assert_same_trajectory_as_iceoryx2(&["dds", "dds-lowlatency"]);
+}
+
+/// Above 32 agents per core the bench does not start Cyclone DDS (its all-to-all discovery
+/// took 90 s of the 120 s connect limit for 65 processes on two cores): the peer table says
+/// so with the reason, nothing is counted as failed, and the bench exits 0 with the floor's
+/// row measured.
+#[cfg(feature = "dds")]
+#[test]
+fn bench_says_why_it_does_not_run_dds_above_its_size() {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let limit = 32 * cores;
+    common::peers::assert_not_run_at("dds", limit + 1, limit, "connect limit");
 }
 
 /// Built without the `dds` feature, the DDS trajectory test above does not exist: this one
@@ -51,7 +67,12 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
     let mut sb = Sandbox::new("peers-bench");
     let out = sb.out.to_str().unwrap().to_string();
     // A dora CLI that is not there: the bench names dora as missing on every machine.
-    let args = small_bench("limit,iceoryx2,dora,zenoh-pubsub,dds", &out, &[]);
+    let asked = if cfg!(feature = "zenoh-shm") {
+        "limit,iceoryx2,dora,zenoh-pubsub,zenoh-pubsub-shm,dds"
+    } else {
+        "limit,iceoryx2,dora,zenoh-pubsub,dds"
+    };
+    let args = small_bench(asked, &out, &[]);
     let done = run_without_dora(&mut sb, &args);
     assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
     let mut lacking = vec![("dora", "dora-rs-cli==1.1.0")];
@@ -75,6 +96,14 @@ fn bench_measures_zenoh_in_three_rounds_and_names_the_peers_it_lacks() {
         &done.stdout,
         "zenoh-pubsub",
         ("zenoh", zenoh, "defaults"),
+    );
+    #[cfg(feature = "zenoh-shm")]
+    assert_peer_rows(
+        &rows,
+        &csv,
+        &done.stdout,
+        "zenoh-pubsub-shm",
+        ("zenoh", zenoh, "shared-memory"),
     );
     #[cfg(feature = "dds")]
     assert_peer_rows(
@@ -124,6 +153,21 @@ fn bench_of_only_missing_peers_is_refused_naming_each() {
 )]
 fn a_build_without_zenoh_refuses_its_peer_naming_the_feature() {
     assert_refused_naming_the_feature("zenoh-pubsub", "--features zenoh", "--features zenoh");
+}
+
+/// Without the `zenoh-shm` feature, a run or a bench over Zenoh's shared memory is refused
+/// (exit 2) naming the feature, before anything starts.
+#[test]
+#[cfg_attr(
+    feature = "zenoh-shm",
+    ignore = "for a build without the zenoh-shm feature: cargo test --release --test peers"
+)]
+fn a_build_without_zenoh_shm_refuses_its_peer_naming_the_feature() {
+    assert_refused_naming_the_feature(
+        "zenoh-pubsub-shm",
+        "--features zenoh-shm",
+        "--features zenoh-shm",
+    );
 }
 
 /// Without the `dds` feature, a run or a bench over Cyclone DDS is refused (exit 2) naming

@@ -12,8 +12,8 @@
 mod common;
 
 use common::peers::{
-    assert_peer_rows, assert_same_trajectory_as_iceoryx2, bench_rows, run_with_dora_cli,
-    run_without_dora, small_bench, RING4,
+    assert_not_run_at, assert_peer_rows, assert_same_trajectory_as_iceoryx2, bench_rows, run_over,
+    run_with_dora_cli, run_without_dora, small_bench, RING4,
 };
 use common::skip::{skip, Need};
 use common::{ConfigCopy, Sandbox};
@@ -47,6 +47,28 @@ fn dora_gives_the_iceoryx2_trajectory_byte_for_byte_with_either_setting() {
         return skip(Need::Dora, &why);
     }
     assert_same_trajectory_as_iceoryx2(&["dora", "dora-shm"]);
+}
+
+/// `dora run`'s daemon and nodes open their Zenoh sessions (one per node in dora 1.1) from
+/// the run's one-machine configuration: no listener, no multicast scouting. With dora's
+/// default scouting every node dialled every other, and 65 of them never started.
+#[test]
+fn dora_nodes_neither_listen_nor_scout_on_zenoh() {
+    if let Some(why) = dora_missing() {
+        return skip(Need::Dora, &why);
+    }
+    let sb = run_over("dora");
+    let config = std::fs::read_to_string(sb.out.join("dora/zenoh.json5")).unwrap();
+    assert!(config.contains("multicast: { enabled: false }"), "{config}");
+    let log = std::fs::read_to_string(sb.out.join("logs/dora.log")).unwrap();
+    for scouting in [
+        "Zenoh can be reached at",
+        "Scouting delay elapsed",
+        "scouted peer",
+    ] {
+        assert!(!log.contains(scouting), "{scouting:?} in {log}");
+    }
+    sb.assert_clean();
 }
 
 /// A peer case that fails does not end the bench: with a "dora" that exits 1 at once, the
@@ -108,6 +130,17 @@ fn bench_measures_dora_with_either_setting_naming_peer_version_and_setting() {
         assert_peer_rows(&rows, &csv, &done.stdout, transport, named);
     }
     sb.assert_clean();
+}
+
+/// Above 64 agents the bench does not start dora (with 256 robots `dora run` could not
+/// spawn its nodes): the peer table says so with the reason, nothing is counted as failed,
+/// and the bench exits 0 with the floor's row measured.
+#[test]
+fn bench_says_why_it_does_not_run_dora_above_64_agents() {
+    if let Some(why) = dora_missing() {
+        return skip(Need::Dora, &why);
+    }
+    assert_not_run_at("dora", 65, 64, "Argument list too long");
 }
 
 /// Without the dora nodes or the dora CLI, a run over dora is refused (exit 2) before

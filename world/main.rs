@@ -141,11 +141,11 @@ fn run(args: &Args) -> anyhow::Result<()> {
             &mut uds
         }
         #[cfg(feature = "zenoh")]
-        Transport::ZenohPubsub | Transport::ZenohPubsubExpress => {
+        Transport::ZenohPubsub | Transport::ZenohPubsubExpress | Transport::ZenohPubsubShm => {
             zenoh = zenoh_link::ZenohLink::bind(
                 &args.namespace,
                 scn.robots.len(),
-                args.transport == Transport::ZenohPubsubExpress,
+                swarm::transport::zenoh_pubsub::Setting::of(args.transport),
             )?;
             &mut zenoh
         }

@@ -18,6 +18,7 @@ pub struct ZenohLink {
     _session: zenoh::Session,
     publishers: Vec<zenoh::pubsub::Publisher<'static>>,
     commands: zp::SampleSubscriber,
+    outbox: zp::Outbox,
     /// Samples that did not decode (or named no robot of the run), dropped.
     refused: swarm::wire::refusals::Refusals,
     send_buf: Vec<u8>,
@@ -27,15 +28,21 @@ pub struct ZenohLink {
 /// between the look-up and Zenoh's bind).
 const PORT_TRIES: usize = 5;
 
+/// The world's shared-memory segment under [`zp::Setting::SharedMemory`]: 16 MiB, the size
+/// of Zenoh's own default pool. Lockstep has one observation per robot in flight (208 bytes
+/// each with the formation workload, 1,024 robots fill 213 KB); a full segment makes the
+/// world wait for released buffers, not fail.
+const WORLD_SEGMENT: usize = 16 << 20;
+
 impl ZenohLink {
-    /// Opens the world's session on a free loopback port, declares its keys for `robots`
-    /// agents, and publishes its endpoint for them under the run's root.
-    pub fn bind(ns: &Namespace, robots: usize, express: bool) -> Result<Self> {
+    /// Opens the world's session with `setting` on a free loopback port, declares its keys
+    /// for `robots` agents, and publishes its endpoint for them under the run's root.
+    pub fn bind(ns: &Namespace, robots: usize, setting: zp::Setting) -> Result<Self> {
         let mut last = String::new();
         let mut opened = None;
         for _ in 0..PORT_TRIES {
             let endpoint = format!("tcp/127.0.0.1:{}", zp::free_port()?);
-            match zp::open(std::slice::from_ref(&endpoint), &[]) {
+            match zp::open(std::slice::from_ref(&endpoint), &[], setting) {
                 Ok(session) => {
                     opened = Some((session, endpoint));
                     break;
@@ -46,6 +53,8 @@ impl ZenohLink {
         let Some((session, endpoint)) = opened else {
             bail!("{last}");
         };
+        let express = setting.express();
+        let outbox = zp::Outbox::new(setting, WORLD_SEGMENT).map_err(|e| anyhow!(e))?;
         let publishers = (0..robots)
             .map(|i| zp::publisher(&session, zp::observation_key(&ns.prefix, i), express))
             .collect::<Result<Vec<_>, _>>()
@@ -54,11 +63,12 @@ impl ZenohLink {
             zp::subscriber(&session, zp::all_commands(&ns.prefix)).map_err(|e| anyhow!(e))?;
         zp::publish_endpoint(ns, &endpoint)
             .map_err(|e| anyhow!("write {}: {e}", zp::endpoint_file(ns).display()))?;
-        tracing::info!(%endpoint, express, "zenoh pub/sub session listening");
+        tracing::info!(%endpoint, ?setting, "zenoh pub/sub session listening");
         Ok(Self {
             _session: session,
             publishers,
             commands,
+            outbox,
             refused: Default::default(),
             send_buf: Vec::new(),
         })
@@ -126,7 +136,9 @@ impl WorldLink for ZenohLink {
         entries: &[Neighbour],
     ) -> Result<()> {
         swarm::wire::uds::encode_observation(&mut self.send_buf, header, entries);
-        zp::put(&self.publishers[i], &self.send_buf).map_err(|e| anyhow!(e))
+        self.outbox
+            .put(&self.publishers[i], &self.send_buf)
+            .map_err(|e| anyhow!(e))
     }
 
     fn receive_commands(

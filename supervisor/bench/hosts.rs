@@ -41,6 +41,11 @@ pub enum BenchTransport {
     #[value(name = "zenoh-pubsub-express")]
     #[serde(rename = "zenoh-pubsub-express")]
     ZenohPubsubExpress,
+    /// Peer runtime: Zenoh pub/sub with every message in a Zenoh shared-memory buffer
+    /// (needs the `zenoh-shm` feature).
+    #[value(name = "zenoh-pubsub-shm")]
+    #[serde(rename = "zenoh-pubsub-shm")]
+    ZenohPubsubShm,
     /// Peer runtime: dora-rs Rust nodes under `dora run`, dora's defaults (needs the
     /// `swarm-dora` binaries and the dora CLI: the bench says how when they are missing).
     Dora,
@@ -69,6 +74,7 @@ impl BenchTransport {
             Self::Iceoryx2Events | Self::Zenoh => Transport::Iceoryx2Events,
             Self::ZenohPubsub => Transport::ZenohPubsub,
             Self::ZenohPubsubExpress => Transport::ZenohPubsubExpress,
+            Self::ZenohPubsubShm => Transport::ZenohPubsubShm,
             Self::Dds => Transport::Dds,
             Self::DdsLowlatency => Transport::DdsLowlatency,
             Self::Dora => Transport::Dora,
@@ -86,6 +92,7 @@ impl BenchTransport {
             Self::Zenoh => "zenoh",
             Self::ZenohPubsub => "zenoh-pubsub",
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
+            Self::ZenohPubsubShm => "zenoh-pubsub-shm",
             Self::Dora => "dora",
             Self::DoraShm => "dora-shm",
             Self::Dds => "dds",

@@ -14,6 +14,7 @@ pub mod peers;
 pub mod plan;
 pub mod python;
 pub mod record;
+pub mod sizes;
 pub mod stop;
 pub mod workload;
 

@@ -32,6 +32,11 @@ impl PeerIdentity {
                 peer_version: ZENOH_VERSION,
                 setting: "express",
             },
+            BenchTransport::ZenohPubsubShm => Self {
+                peer: "zenoh",
+                peer_version: ZENOH_VERSION,
+                setting: "shared-memory",
+            },
             BenchTransport::Dds => Self {
                 peer: "cyclonedds",
                 peer_version: CYCLONEDDS_VERSION,

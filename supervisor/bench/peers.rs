@@ -25,6 +25,7 @@ pub fn is_peer(transport: BenchTransport) -> bool {
         transport,
         BenchTransport::ZenohPubsub
             | BenchTransport::ZenohPubsubExpress
+            | BenchTransport::ZenohPubsubShm
             | BenchTransport::Dora
             | BenchTransport::DoraShm
             | BenchTransport::Dds
@@ -37,6 +38,7 @@ pub fn missing(transport: BenchTransport) -> Option<String> {
     match transport {
         BenchTransport::ZenohPubsub
         | BenchTransport::ZenohPubsubExpress
+        | BenchTransport::ZenohPubsubShm
         | BenchTransport::Dds
         | BenchTransport::DdsLowlatency => transport.local().missing(),
         BenchTransport::Dora | BenchTransport::DoraShm => crate::run::dora_flow::missing(),

@@ -27,14 +27,21 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
     std::fs::create_dir_all(opts.out.join("configs"))?;
     let mut rows = Vec::new();
     let mut failed = Vec::new();
-    let measured = measure(opts, &machine, &mut rows, &mut failed);
+    let mut not_run = Vec::new();
+    let measured = measure(opts, &machine, &mut rows, &mut failed, &mut not_run);
     let failures = opts.out.join(FAILED_CASES);
     if failed.is_empty() {
         let _ = std::fs::remove_file(&failures);
     } else {
         std::fs::write(&failures, failed.join("\n") + "\n")?;
     }
-    let notes: Vec<String> = opts.unavailable.iter().chain(&failed).cloned().collect();
+    let notes: Vec<String> = opts
+        .unavailable
+        .iter()
+        .chain(&not_run)
+        .chain(&failed)
+        .cloned()
+        .collect();
     if let Err(e) = measured {
         if rows.is_empty() {
             return Err(e.context("no case finished"));
@@ -66,12 +73,14 @@ pub fn bench(opts: &BenchOptions) -> Result<Vec<BenchRow>> {
 /// line each); absent when none did.
 pub const FAILED_CASES: &str = "failed-cases.txt";
 
-/// Every case the options ask for, in order, appended to `rows`.
+/// Every case the options ask for, in order, appended to `rows`; a peer case that failed is
+/// named in `failed`, one the bench does not run at its size in `not_run` (once).
 fn measure(
     opts: &BenchOptions,
     machine: &Machine,
     rows: &mut Vec<BenchRow>,
     failed: &mut Vec<String>,
+    not_run: &mut Vec<String>,
 ) -> Result<()> {
     let rounds = opts.repeat.max(1);
     for round in 0..rounds {
@@ -84,7 +93,8 @@ fn measure(
             this.out = opts.out.join(format!("round{}", round + 1));
         }
         let first = rows.len();
-        let done = scaling_round(&this, &opts.out.join("configs"), machine, rows, failed);
+        let configs = opts.out.join("configs");
+        let done = scaling_round(&this, &configs, machine, rows, (failed, not_run));
         // Numbered before the error goes up: an interrupted round's finished cases are
         // written too, under their own round.
         rows[first..].iter_mut().for_each(|r| r.repeat = round);
@@ -115,14 +125,15 @@ fn publish(
 
 /// One round of the scaling cases (every agent count, transport and wait mode, lockstep
 /// and the real-time rates), appended to `rows`; a failed peer case is added to `failed`
-/// instead. Their configs go to `configs`, the same for every round: the cases after the
-/// rounds (the recording's cost) read them there.
+/// instead, and a peer at a size it cannot run ([`crate::bench::sizes`]) to `not_run`.
+/// Their configs go to `configs`, the same for every round: the cases after the rounds
+/// (the recording's cost) read them there.
 fn scaling_round(
     opts: &BenchOptions,
     configs: &Path,
     machine: &Machine,
     rows: &mut Vec<BenchRow>,
-    failed: &mut Vec<String>,
+    (failed, not_run): (&mut Vec<String>, &mut Vec<String>),
 ) -> Result<()> {
     for &n in &opts.agents {
         let config = configs.join(format!("ring-{n}.toml"));
@@ -135,6 +146,14 @@ fn scaling_round(
                 rows.push(crate::bench::floor::case(
                     n, opts.ticks, &namespace, machine,
                 )?);
+                continue;
+            }
+            if let Some(why) = crate::bench::sizes::cannot_run(transport, n, machine.cores) {
+                let note = format!("{} with {n} agents: {why}", transport.label());
+                eprintln!("  skip {note}");
+                if !not_run.contains(&note) {
+                    not_run.push(note);
+                }
                 continue;
             }
             let (scn, config) = match transport {

@@ -224,7 +224,7 @@ pub struct BenchArgs {
     /// Transports, comma-separated (`limit`: the machine's floor, see the `floor` binary;
     /// `iceoryx2-events`: the per-agent event wake path; `zenoh`: every robot on a second
     /// host, over loopback TCP, needs the `zenoh` feature; the peer runtimes
-    /// `zenoh-pubsub`, `zenoh-pubsub-express`, `dora`, `dds`, `dds-lowlatency`: the same
+    /// `zenoh-pubsub`, `zenoh-pubsub-express`, `zenoh-pubsub-shm`, `dora`, `dds`, `dds-lowlatency`: the same
     /// workload over what a user would pick instead of iceoryx2, see
     /// docs/guides/benchmark-peers.md).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = vec![BenchTransport::Limit, BenchTransport::Iceoryx2, BenchTransport::Uds])]

@@ -160,6 +160,18 @@ pub fn dataflow(scn: &Scenario, opts: &RunOptions, world_args: &[String]) -> Res
     Ok(out)
 }
 
+/// The Zenoh configuration of `dora run`'s daemon and of every node it starts (dora 1.1
+/// opens a Zenoh session in each, for links to other machines; `ZENOH_CONFIG`, dora's
+/// documented override, names it): peer mode, no listener, no scouting, as the
+/// `zenoh-pubsub` rows run. A run is one machine, so no session needs another; with
+/// dora's default multicast scouting the 65 nodes of a 64-robot run dial each other into a
+/// full mesh of Zenoh links on loopback, and on two cores the world's node had not started
+/// after 94 s.
+const ZENOH_ONE_MACHINE: &str = "{ mode: \"peer\", listen: { endpoints: [] }, scouting: { multicast: { enabled: false }, gossip: { enabled: false } } }\n";
+
+/// The file in the dataflow's folder that holds [`ZENOH_ONE_MACHINE`].
+const ZENOH_CONFIG_FILE: &str = "zenoh.json5";
+
 /// The folder of the run directory that holds the dataflow file: dora runs the nodes in
 /// it and writes its own logs under it (`out/`).
 pub const DORA_DIR: &str = "dora";
@@ -191,8 +203,11 @@ pub fn spawn(scn: &Scenario, opts: &RunOptions, logs: &Path) -> Result<RunChild>
         .collect();
     let text = dataflow(scn, opts, &world_args)?;
     std::fs::write(&file, text).with_context(|| format!("write {}", file.display()))?;
+    let zenoh = dir.join(ZENOH_CONFIG_FILE);
+    std::fs::write(&zenoh, ZENOH_ONE_MACHINE)
+        .with_context(|| format!("write {}", zenoh.display()))?;
     let mut command = std::process::Command::new(cli);
-    command.arg("run").arg(&file);
+    command.arg("run").arg(&file).env("ZENOH_CONFIG", &zenoh);
     let spawned =
         RunChild::spawn_with("dora run".into(), &mut command, logs.join("dora.log"), None);
     Ok(spawned?)

@@ -193,3 +193,30 @@ pub fn bench_rows(out: &Path) -> (Vec<serde_json::Value>, String) {
     let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
     (rows, csv)
 }
+
+/// `supervisor bench --transport limit,PEER --agents N` (one round) does not start `peer`
+/// at `n` agents: the peer table says `not measured: PEER with N agents: not run above
+/// LIMIT agents…` with `why` in it, nothing is counted as failed, and the bench exits 0
+/// with only the floor's row.
+pub fn assert_not_run_at(peer: &str, n: usize, limit: usize, why: &str) {
+    let mut sb = Sandbox::new(&format!("peers-{peer}-size"));
+    let out = sb.out.to_str().unwrap().to_string();
+    let transports = format!("limit,{peer}");
+    let agents = n.to_string();
+    let mut args = small_bench(&transports, &out, &["--repeat", "1"]);
+    let at = args.iter().position(|a| *a == "--agents").unwrap() + 1;
+    args[at] = &agents;
+    let done = sb.run(&args);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let note = format!("not measured: {peer} with {n} agents: not run above {limit} agents");
+    assert!(done.stdout.contains(&note), "{note:?} in {}", done.stdout);
+    assert!(done.stdout.contains(why), "{why:?} in {}", done.stdout);
+    assert!(!sb.out.join("failed-cases.txt").exists());
+    let (rows, _) = bench_rows(&sb.out);
+    let measured: Vec<&str> = rows
+        .iter()
+        .map(|r| r["transport"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(measured, ["limit"], "{rows:?}");
+    sb.assert_clean();
+}

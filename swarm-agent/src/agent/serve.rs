@@ -65,12 +65,12 @@ pub fn serve(
             opts.wait,
         )?),
         #[cfg(feature = "zenoh")]
-        Transport::ZenohPubsub | Transport::ZenohPubsubExpress => {
+        Transport::ZenohPubsub | Transport::ZenohPubsubExpress | Transport::ZenohPubsubShm => {
             match crate::agent::zenoh_pubsub::ZenohAgent::open(
                 &opts.namespace,
                 robot,
                 opts.index,
-                opts.transport == Transport::ZenohPubsubExpress,
+                crate::transport::zenoh_pubsub::Setting::of(opts.transport),
                 opts.await_world,
             )? {
                 Some(agent) => Box::new(agent),
@@ -78,7 +78,9 @@ pub fn serve(
             }
         }
         #[cfg(not(feature = "zenoh"))]
-        other @ (Transport::ZenohPubsub | Transport::ZenohPubsubExpress) => {
+        other @ (Transport::ZenohPubsub
+        | Transport::ZenohPubsubExpress
+        | Transport::ZenohPubsubShm) => {
             return Err(AgentError::Port {
                 robot,
                 what: "transport",

@@ -13,24 +13,29 @@ use crate::wire::messages::{Command, Neighbour, ObservationHeader};
 
 type Result<T> = std::result::Result<T, AgentError>;
 
+/// An agent's shared-memory segment under [`zp::Setting::SharedMemory`]: its commands (24
+/// bytes each, one in flight a tick) and its hellos, many times over.
+const AGENT_SEGMENT: usize = 64 * 1024;
+
 /// The agent's session and its two keys.
 pub(crate) struct ZenohAgent {
     _session: zenoh::Session,
     observations: zp::SampleSubscriber,
     commands: zenoh::pubsub::Publisher<'static>,
+    outbox: zp::Outbox,
     index: u32,
     robot: u32,
 }
 
 impl ZenohAgent {
-    /// Connects robot `robot` (at `index`) to the world's session, waiting at most
+    /// Connects robot `robot` (at `index`) to the world's session with `setting`, waiting at most
     /// `patience` for the world's endpoint and its subscriber, and says hello; `None` when
     /// asked to stop while waiting.
     pub(crate) fn open(
         ns: &Namespace,
         robot: u32,
         index: usize,
-        express: bool,
+        setting: zp::Setting,
         patience: Duration,
     ) -> Result<Option<Self>> {
         crate::sys::signals::install();
@@ -41,11 +46,16 @@ impl ZenohAgent {
         else {
             return Ok(None);
         };
-        let session = zp::open(&[], &[endpoint]).map_err(failed("zenoh session"))?;
+        let session = zp::open(&[], &[endpoint], setting).map_err(failed("zenoh session"))?;
+        let outbox = zp::Outbox::new(setting, AGENT_SEGMENT).map_err(failed("zenoh session"))?;
         let observations = zp::subscriber(&session, zp::observation_key(&ns.prefix, index))
             .map_err(failed("zenoh subscriber"))?;
-        let commands = zp::publisher(&session, zp::command_key(&ns.prefix, index), express)
-            .map_err(failed("zenoh publisher"))?;
+        let commands = zp::publisher(
+            &session,
+            zp::command_key(&ns.prefix, index),
+            setting.express(),
+        )
+        .map_err(failed("zenoh publisher"))?;
         // The world subscribes before it publishes its endpoint: once the connection is up
         // its subscriber is known here, and a hello put before that would reach no one.
         if !zp::await_match(&commands, patience.max(Duration::from_secs(10)), &stop) {
@@ -56,12 +66,14 @@ impl ZenohAgent {
                 "the world's command subscriber did not appear".into(),
             ));
         }
-        zp::put(&commands, &crate::wire::uds::encode_hello(index as u32))
+        outbox
+            .put(&commands, &crate::wire::uds::encode_hello(index as u32))
             .map_err(failed("zenoh hello"))?;
         Ok(Some(Self {
             _session: session,
             observations,
             commands,
+            outbox,
             index: index as u32,
             robot,
         }))
@@ -93,7 +105,9 @@ impl AgentLink for ZenohAgent {
             let Some(out) = replier.reply(&bytes, respond)? else {
                 continue;
             };
-            zp::put(&self.commands, out).map_err(AgentError::port(robot, "zenoh send command"))?;
+            self.outbox
+                .put(&self.commands, out)
+                .map_err(AgentError::port(robot, "zenoh send command"))?;
         }
         Ok(())
     }

@@ -45,6 +45,11 @@ pub enum Transport {
     #[cfg_attr(feature = "clap", value(name = "zenoh-pubsub-express"))]
     #[serde(rename = "zenoh-pubsub-express")]
     ZenohPubsubExpress,
+    /// Zenoh pub/sub as `zenoh-pubsub`, every message written into a Zenoh shared-memory
+    /// buffer (needs the `zenoh-shm` feature).
+    #[cfg_attr(feature = "clap", value(name = "zenoh-pubsub-shm"))]
+    #[serde(rename = "zenoh-pubsub-shm")]
+    ZenohPubsubShm,
     /// Cyclone DDS between the world and each agent (a peer runtime the benchmark compares
     /// with): reliable, keyed topics, Cyclone's default configuration (needs the `dds`
     /// feature).
@@ -76,6 +81,7 @@ impl Transport {
             Self::ZenohPubsub | Self::ZenohPubsubExpress => {
                 Some(("zenoh", cfg!(feature = "zenoh")))
             }
+            Self::ZenohPubsubShm => Some(("zenoh-shm", cfg!(feature = "zenoh-shm"))),
             Self::Dds | Self::DdsLowlatency => Some(("dds", cfg!(feature = "dds"))),
             Self::Iceoryx2 | Self::Iceoryx2Events | Self::Uds | Self::Dora | Self::DoraShm => None,
         }
@@ -130,6 +136,7 @@ impl Named for Transport {
         Self::Uds,
         Self::ZenohPubsub,
         Self::ZenohPubsubExpress,
+        Self::ZenohPubsubShm,
         Self::Dds,
         Self::DdsLowlatency,
         Self::Dora,
@@ -142,6 +149,7 @@ impl Named for Transport {
             Self::Uds => "uds",
             Self::ZenohPubsub => "zenoh-pubsub",
             Self::ZenohPubsubExpress => "zenoh-pubsub-express",
+            Self::ZenohPubsubShm => "zenoh-pubsub-shm",
             Self::Dds => "dds",
             Self::DdsLowlatency => "dds-lowlatency",
             Self::Dora => "dora",

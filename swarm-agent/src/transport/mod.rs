@@ -5,7 +5,8 @@
 //! world/agent [`link`] interface both transports implement, and the lockstep tick
 //! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
 //! futex path's commands on a [`command_board`] per robot; with the `zenoh` feature, the
-//! Zenoh pub/sub peer transport's sessions and keys (`zenoh_pubsub`); with the `dds`
+//! Zenoh pub/sub peer transport's sessions and keys (`zenoh_pubsub`), with `zenoh-shm` its
+//! shared-memory buffers (`zenoh_shm`); with the `dds`
 //! feature, the Cyclone DDS peer transport's binding and topics (`dds`).
 
 pub mod command_board;
@@ -24,3 +25,5 @@ pub mod ticksync;
 pub mod waiter;
 #[cfg(feature = "zenoh")]
 pub mod zenoh_pubsub;
+#[cfg(feature = "zenoh-shm")]
+pub mod zenoh_shm;

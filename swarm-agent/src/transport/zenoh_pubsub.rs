@@ -10,8 +10,8 @@
 //! `swarm/<prefix>/cmd/K` (one key per robot), framed as the Unix-socket transport's
 //! datagrams ([`crate::wire::uds`]). Every message is sent reliably with blocking congestion
 //! control: lockstep must never lose one (Zenoh's default for a publisher drops under
-//! congestion). The `-express` variant also sends each message at once instead of batching
-//! it, Zenoh's documented low-latency setting.
+//! congestion). [`Setting`] picks Zenoh's defaults, express messages (Zenoh's documented
+//! low-latency setting) or Zenoh's shared memory (the `zenoh-shm` feature).
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
+use crate::transport::link::Transport;
 use crate::transport::namespace::Namespace;
 
 /// The Zenoh release this build links (checked against Cargo.lock by a test): the
@@ -57,17 +58,50 @@ pub fn all_commands(prefix: &str) -> String {
 pub type SampleSubscriber =
     zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
 
+/// Which Zenoh setting the processes of a run use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// Zenoh's defaults (messages batched), shared memory off.
+    Defaults,
+    /// Every message sent express (at once, not batched): Zenoh's documented low-latency
+    /// setting, shared memory off.
+    Express,
+    /// Every message written into a Zenoh shared-memory buffer ([`crate::transport::zenoh_shm`],
+    /// the `zenoh-shm` feature) and sent over a session with shared memory on; not express.
+    SharedMemory,
+}
+
+impl Setting {
+    /// The setting of `transport` (a Zenoh pub/sub one).
+    pub fn of(transport: Transport) -> Self {
+        match transport {
+            Transport::ZenohPubsubExpress => Self::Express,
+            Transport::ZenohPubsubShm => Self::SharedMemory,
+            _ => Self::Defaults,
+        }
+    }
+
+    /// Whether publishers send each message at once.
+    pub fn express(self) -> bool {
+        self == Self::Express
+    }
+}
+
 /// Opens a peer session that listens on `listen` and connects to `connect`, with multicast
-/// and gossip scouting off: it talks to exactly the endpoints given.
-pub fn open(listen: &[String], connect: &[String]) -> Result<Session, String> {
+/// and gossip scouting off (it talks to exactly the endpoints given) and Zenoh's shared
+/// memory on only for [`Setting::SharedMemory`] (a build with the `zenoh-shm` feature would
+/// otherwise announce it in every setting).
+pub fn open(listen: &[String], connect: &[String], setting: Setting) -> Result<Session, String> {
     let mut config = zenoh::Config::default();
     let json = |v: &[String]| serde_json::to_string(v).expect("strings serialise");
+    let shm = setting == Setting::SharedMemory;
     for (key, value) in [
         ("mode", "\"peer\"".to_string()),
         ("listen/endpoints", json(listen)),
         ("connect/endpoints", json(connect)),
         ("scouting/multicast/enabled", "false".into()),
         ("scouting/gossip/enabled", "false".into()),
+        ("transport/shared_memory/enabled", shm.to_string()),
     ] {
         config
             .insert_json5(key, &value)
@@ -128,12 +162,49 @@ pub fn await_match(
     true
 }
 
-/// Puts `bytes` on `publisher`'s key.
-pub fn put(publisher: &zenoh::pubsub::Publisher<'static>, bytes: &[u8]) -> Result<(), String> {
-    publisher
-        .put(bytes)
-        .wait()
-        .map_err(|e| format!("zenoh put on {}: {e}", publisher.key_expr()))
+/// How a process puts its messages: copied into Zenoh's own buffers, or (for
+/// [`Setting::SharedMemory`]) written into buffers of the process's shared-memory segment.
+pub struct Outbox {
+    #[cfg(feature = "zenoh-shm")]
+    shm: Option<crate::transport::zenoh_shm::ShmPool>,
+}
+
+impl Outbox {
+    /// The outbox of a process of `setting` whose messages in flight at once take at most
+    /// `segment` bytes (the size of its shared-memory segment; unused in other settings).
+    pub fn new(setting: Setting, segment: usize) -> Result<Self, String> {
+        match setting {
+            #[cfg(feature = "zenoh-shm")]
+            Setting::SharedMemory => Ok(Self {
+                shm: Some(crate::transport::zenoh_shm::ShmPool::new(segment)?),
+            }),
+            #[cfg(not(feature = "zenoh-shm"))]
+            Setting::SharedMemory => {
+                let _ = segment;
+                Err(Transport::ZenohPubsubShm.missing().unwrap_or_default())
+            }
+            Setting::Defaults | Setting::Express => Ok(Self {
+                #[cfg(feature = "zenoh-shm")]
+                shm: None,
+            }),
+        }
+    }
+
+    /// Puts `bytes` on `publisher`'s key.
+    pub fn put(
+        &self,
+        publisher: &zenoh::pubsub::Publisher<'static>,
+        bytes: &[u8],
+    ) -> Result<(), String> {
+        #[cfg(feature = "zenoh-shm")]
+        if let Some(shm) = &self.shm {
+            return shm.put(publisher, bytes);
+        }
+        publisher
+            .put(bytes)
+            .wait()
+            .map_err(|e| format!("zenoh put on {}: {e}", publisher.key_expr()))
+    }
 }
 
 /// Writes `endpoint` to the namespace's [`endpoint_file`] (a temporary file renamed into place,
