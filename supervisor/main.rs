@@ -27,6 +27,15 @@ fn main() -> ExitCode {
     swarm::ops::logging::init("warn");
     // Every file of a run, and of its children, owner-only.
     swarm::ops::owner_only::set_umask();
+    // The world and every agent read the observations switch: a bad value is refused here,
+    // before any of them starts.
+    if let Err(value) = swarm::transport::observation_board::boards_on(|n| std::env::var(n).ok()) {
+        eprintln!(
+            "error: {}={value:?}: expected \"board\" or \"queue\"",
+            swarm::transport::observation_board::ENV_OBSERVATIONS
+        );
+        return ExitCode::from(2);
+    }
     match Cli::parse().command {
         Cmd::Run(args) => with_scenario(&args.config.clone(), |scn| {
             commands::run::command(scn, args)

@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::mem::{align_of, offset_of, size_of};
 
+use swarm::transport::observation_board::{BoardObservation, BOARD_ENTRIES, ENV_OBSERVATIONS};
 use swarm::transport::protocol::PROTOCOL_VERSION;
 use swarm::wire::bridge::{HostBeat, Stop, WorldBeat, HEADER_LEN, VERSION};
 use swarm::wire::messages::{Command, Neighbour, ObservationHeader, RobotState, StateHeader};
@@ -93,6 +94,10 @@ fn actual() -> BTreeMap<&'static str, Layout> {
     m.insert(
         "RobotState",
         layout!(RobotState: id, status, position, velocity),
+    );
+    m.insert(
+        "BoardObservation",
+        layout!(BoardObservation: header, in_queue, reserved, entries),
     );
     m.insert("WorldBeat", layout!(WorldBeat: run, config));
     m.insert(
@@ -207,4 +212,17 @@ fn the_tick_sync_table_matches_the_layout() {
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/PROTOCOL.md")).unwrap();
     let path = format!("`<root>/{}`", file_name("<prefix>"));
     assert!(text.contains(&path), "PROTOCOL.md names the file {path}");
+}
+
+/// §2 and §5 name the observation board, its cell's type and size limit, and the switch
+/// that turns it off, as the code spells them.
+#[test]
+fn the_observation_board_is_documented_as_the_code_names_it() {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/PROTOCOL.md")).unwrap();
+    assert!(text.contains("| `swarm/agent/I/obs-board` | blackboard"));
+    assert!(text.contains("`swarm::BoardObservation`"));
+    assert!(text.contains(&format!("[`Neighbour`; {BOARD_ENTRIES}]")));
+    assert!(text.contains(&format!("at most {BOARD_ENTRIES} entries")));
+    assert!(text.contains(&format!("`{ENV_OBSERVATIONS}=queue`")));
 }

@@ -16,6 +16,7 @@ use swarm::config::model::Scenario;
 use swarm::ops::clock::now_ns;
 use swarm::transport::command_board::BoardReader;
 use swarm::transport::link::{Flow, OnCommand, WaitMode, WorldLink};
+use swarm::transport::observation_board::{self, ObservationWriter, ENV_OBSERVATIONS};
 use swarm::transport::protocol::{agent_present, agent_ready};
 use swarm::transport::services::{
     CommandService, EventService, ObservationService, NO_COMMAND_YET,
@@ -36,6 +37,9 @@ struct AgentPorts {
     /// Futex path only: the agent's command board, and the tick of the last command taken
     /// from it (each written command is handed on once).
     board: Option<(BoardReader, Cell<u64>)>,
+    /// Futex path only (unless `SWARM_OBSERVATIONS=queue`): the agent's observation board,
+    /// written while the agent reads it.
+    cell: Option<ObservationWriter>,
     observation_service: ObservationService,
     command_service: CommandService,
 }
@@ -88,7 +92,9 @@ impl ShmPorts {
     /// them early): the tick-sync file or the world's own wake event comes first, and of
     /// each robot's services its observation service comes last, so an agent that finds its
     /// observation service finds all it needs ([`swarm::transport::protocol`], "Who creates
-    /// what"). After each robot the tick-sync file's `created` word counts it.
+    /// what"). After each robot the tick-sync file's `created` word counts it. On the futex
+    /// path each robot's observation board comes before its observation service, unless
+    /// [`ENV_OBSERVATIONS`] is `queue`.
     pub fn create(
         node: &Node<ipc::Service>,
         scn: &Scenario,
@@ -96,6 +102,10 @@ impl ShmPorts {
         sync: &Path,
     ) -> Result<Self> {
         let max_entries = scn.robots.len() + scn.obstacles().len();
+        let cells = !events
+            && observation_board::boards_on(|name| std::env::var(name).ok()).map_err(|value| {
+                anyhow::anyhow!("{ENV_OBSERVATIONS}={value:?}: expected \"board\" or \"queue\"")
+            })?;
         let world_wake = if events {
             let service = swarm::transport::services::create_world_wake(node, scn.robots.len())?;
             let listener = service
@@ -121,6 +131,14 @@ impl ShmPorts {
                     Cell::new(NO_COMMAND_YET.tick),
                 ))
             };
+            let cell =
+                if cells {
+                    Some(ObservationWriter::create(node, robot.id).map_err(|e| {
+                        anyhow::anyhow!("robot {}'s observation board: {e}", robot.id)
+                    })?)
+                } else {
+                    None
+                };
             let wake = if events {
                 let service = swarm::transport::services::create_agent_wake(node, robot.id)?;
                 let notifier = service
@@ -143,6 +161,7 @@ impl ShmPorts {
                 commands,
                 wake,
                 board,
+                cell,
                 observation_service,
                 command_service,
             });
@@ -335,9 +354,14 @@ impl WorldLink for ShmLink<'_> {
         entries: &[Neighbour],
     ) -> Result<()> {
         let agent = &self.ports.agents[i];
-        match &mut self.loans {
-            Some(loans) => loans.send(i, &agent.observations, *header, entries)?,
-            None => send_exact(&agent.observations, *header, entries)?,
+        let loans = &mut self.loans;
+        let mut queue = || match loans {
+            Some(loans) => loans.send(i, &agent.observations, *header, entries),
+            None => send_exact(&agent.observations, *header, entries),
+        };
+        match &agent.cell {
+            Some(cell) => cell.send(self.ports.ids[i], header, entries, queue)?,
+            None => queue()?,
         }
         if let Some((wake, _)) = &agent.wake {
             wake.notify().context("wake agent")?;

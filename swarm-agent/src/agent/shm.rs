@@ -10,6 +10,7 @@ use crate::transport::command_board::BoardWriter;
 use crate::transport::iox;
 use crate::transport::link::{AgentLink, WaitMode, SPIN_BUDGET};
 use crate::transport::namespace::Namespace;
+use crate::transport::observation_board::{self, Found, ObservationCell};
 use crate::transport::protocol::world_wake_event;
 use crate::transport::services::{CommandService, EventService, ObservationService};
 use crate::transport::ticksync::{self, TickSync};
@@ -46,6 +47,9 @@ pub(crate) struct ShmAgent {
     commands: Publisher<ipc::Service, Command, ()>,
     /// Futex path: the board the commands go to; `None` sends them through `commands`.
     board: Option<BoardWriter>,
+    /// Futex path: the robot's observation board, when the run has one; `None` reads the
+    /// observations from `observations` alone.
+    cell: Option<ObservationCell>,
     wakeup: Wakeup,
     mode: WaitMode,
     _services: (ObservationService, CommandService),
@@ -68,9 +72,10 @@ fn port<E: std::error::Error + Send + Sync + 'static>(
 
 impl ShmAgent {
     /// Opens robot `id`'s services in the order docs/PROTOCOL.md §4 gives (on the futex
-    /// path the tick-sync file takes the place of the two events, followed by the command
-    /// board): the command publisher comes last, as the world takes it for the sign that this
-    /// agent is ready.
+    /// path the tick-sync file takes the place of the two events, followed by the
+    /// observation board's reader and the command board): the command publisher comes last,
+    /// as the world takes it for the sign that this agent is ready, and the world, seeing
+    /// the reader, writes this robot's observations to the board from then on.
     ///
     /// The world creates a robot's observation service last of its services, after the
     /// tick-sync file or the world's wake event: the agent opens it first, waiting up to
@@ -131,6 +136,10 @@ impl ShmAgent {
                     .map_err(|source| AgentError::TickSync { robot: id, source })?,
             ),
         };
+        let cell = match wakeup {
+            Wakeup::Futex(_) => Self::open_cell(&node, id)?,
+            Wakeup::Events(_) => None,
+        };
         let board = match wakeup {
             Wakeup::Futex(_) => BoardWriter::open(&node, id).map_err(|e| AgentError::Port {
                 robot: id,
@@ -150,10 +159,31 @@ impl ShmAgent {
             observations,
             commands,
             board,
+            cell,
             wakeup,
             mode,
             _services: (observation_service, command_service),
             robot: id,
+        }))
+    }
+
+    /// Robot `id`'s observation board, unless `SWARM_OBSERVATIONS=queue` turns it off or the
+    /// run has none. One that is there but cannot be read is left to the world's queue (the
+    /// world sends there to an agent that holds no reader).
+    fn open_cell(node: &Node<ipc::Service>, id: u32) -> Result<Option<ObservationCell>> {
+        let on =
+            observation_board::boards_on(|name| std::env::var(name).ok()).map_err(|value| {
+                AgentError::BadEnv {
+                    name: observation_board::ENV_OBSERVATIONS,
+                    value,
+                }
+            })?;
+        if !on {
+            return Ok(None);
+        }
+        Ok(ObservationCell::open(node, id).unwrap_or_else(|e| {
+            tracing::info!(robot = id, error = %e, "observation board unreadable; observations come through the queue");
+            None
         }))
     }
 
@@ -162,7 +192,7 @@ impl ShmAgent {
         &self,
         respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
     ) -> Result<usize> {
-        self.answer_queued(None, respond)
+        self.answer_new(None, respond)
     }
 
     /// Answers the observations waiting, oldest first, until the queue is empty or, with
@@ -185,34 +215,64 @@ impl ShmAgent {
             let header = sample.user_header();
             let entries =
                 &sample.payload()[..(header.entries as usize).min(sample.payload().len())];
-            let command = respond(header, entries)?;
-            match &self.board {
-                // Written before the countdown below: see crate::transport::command_board.
-                Some(board) => board.write(command),
-                None => {
-                    self.commands
-                        .send_copy(command)
-                        .map_err(port(self.robot, "send command"))?;
-                }
-            }
-            match &self.wakeup {
-                Wakeup::Futex(sync) => {
-                    sync.answered(command.tick);
-                }
-                Wakeup::Events(ports) if self.mode != WaitMode::Spin => {
-                    ports
-                        .world_wake
-                        .notify()
-                        .map_err(port(self.robot, "wake world"))?;
-                }
-                Wakeup::Events(_) => {}
-            }
+            self.answer_one(header, entries, respond)?;
             served += 1;
             if caught_up_at.is_some_and(|g| ticksync::caught_up(sample.user_header().tick, g)) {
                 break;
             }
         }
         Ok(served)
+    }
+
+    /// Answers one observation: the command to its board (or queue), then the countdown or
+    /// the world's wake event.
+    fn answer_one(
+        &self,
+        header: &ObservationHeader,
+        entries: &[Neighbour],
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<()> {
+        let command = respond(header, entries)?;
+        match &self.board {
+            // Written before the countdown below: see crate::transport::command_board.
+            Some(board) => board.write(command),
+            None => {
+                self.commands
+                    .send_copy(command)
+                    .map_err(port(self.robot, "send command"))?;
+            }
+        }
+        match &self.wakeup {
+            Wakeup::Futex(sync) => {
+                sync.answered(command.tick);
+            }
+            Wakeup::Events(ports) if self.mode != WaitMode::Spin => {
+                ports
+                    .world_wake
+                    .notify()
+                    .map_err(port(self.robot, "wake world"))?;
+            }
+            Wakeup::Events(_) => {}
+        }
+        Ok(())
+    }
+
+    /// Answers what is new: the board's cell when the agent reads one, and the queue
+    /// ([`Self::answer_queued`]) when the cell holds nothing new or says the observation is
+    /// there (the world sends through the queue to an agent it does not see reading).
+    /// Returns how many.
+    fn answer_new(
+        &self,
+        caught_up_at: Option<u32>,
+        respond: &mut dyn FnMut(&ObservationHeader, &[Neighbour]) -> Result<Command>,
+    ) -> Result<usize> {
+        if let Some(cell) = &self.cell {
+            if let Found::Observation(value) = cell.look() {
+                self.answer_one(&value.header, value.entries(), respond)?;
+                return Ok(1);
+            }
+        }
+        self.answer_queued(caught_up_at, respond)
     }
 
     /// Whether the process was asked to stop (a flag: cheap enough for every pass).
@@ -257,7 +317,7 @@ impl ShmAgent {
             // Read the generation before looking: a tick published after this read changes
             // it, so the wait below returns at once instead of sleeping through it.
             let seen = sync.generation();
-            self.answer_queued(Some(seen), respond)?;
+            self.answer_new(Some(seen), respond)?;
             if self.mode == WaitMode::Adaptive && Self::spin_until(|| sync.generation() != seen) {
                 continue;
             }

@@ -197,12 +197,12 @@ fn first_free_cell(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::transport::namespace::Namespace;
 
     /// A node of its own namespace (no signal handlers: the test process keeps Ctrl-C).
-    fn node(ns: &Namespace, name: &str) -> Node<ipc::Service> {
+    pub(crate) fn node(ns: &Namespace, name: &str) -> Node<ipc::Service> {
         NodeBuilder::new()
             .name(&NodeName::new(name).unwrap())
             .config(&ns.config().unwrap())
@@ -212,11 +212,11 @@ mod tests {
     }
 
     /// A namespace of this test's own, removed when dropped, even by a failing assertion.
-    struct Scratch(Namespace);
+    pub(crate) struct Scratch(pub(crate) Namespace);
 
     impl Scratch {
         /// The namespace `swt_<tag><pid>_` (prefix) under the temporary directory (root).
-        fn new(tag: &str) -> Self {
+        pub(crate) fn new(tag: &str) -> Self {
             let id = std::process::id();
             Self(Namespace {
                 prefix: format!("swt_{tag}{id}_"),

@@ -4,7 +4,8 @@
 //! [`waiter`] that owns the drain-then-wait rule, the Unix datagram [`socket`]s, the
 //! world/agent [`link`] interface both transports implement, and the lockstep tick
 //! [`protocol`] both sides follow, woken through the futex words of [`ticksync`], with the
-//! futex path's commands on a [`command_board`] per robot; with the `zenoh` feature, the
+//! futex path's commands on a [`command_board`] per robot and its observations on an
+//! [`observation_board`] per robot for the agents that read one; with the `zenoh` feature, the
 //! Zenoh pub/sub peer transport's sessions and keys (`zenoh_pubsub`); with the `dds`
 //! feature, the Cyclone DDS peer transport's binding and topics (`dds`).
 
@@ -16,6 +17,7 @@ pub mod iox;
 pub mod link;
 pub mod mgmt_segment;
 pub mod namespace;
+pub mod observation_board;
 pub mod owner_only;
 pub mod protocol;
 pub mod services;

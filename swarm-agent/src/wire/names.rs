@@ -18,6 +18,11 @@ pub mod service {
     pub(crate) fn command_board(id: u32) -> String {
         format!("swarm/agent/{id}/cmd-board")
     }
+    /// Agent `id`'s latest observation on the futex path, written by the world alone while
+    /// that agent reads it.
+    pub(crate) fn observation_board(id: u32) -> String {
+        format!("swarm/agent/{id}/obs-board")
+    }
     /// Wakes agent `id` when its observation is ready.
     pub fn agent_wake(id: u32) -> String {
         format!("swarm/agent/{id}/wake")
