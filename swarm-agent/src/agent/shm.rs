@@ -168,8 +168,9 @@ impl ShmAgent {
     }
 
     /// Robot `id`'s observation board, unless `SWARM_OBSERVATIONS=queue` turns it off or the
-    /// run has none. One that is there but cannot be read is left to the world's queue (the
-    /// world sends there to an agent that holds no reader).
+    /// run has none. A board that is there but admits no reader is refused: its readers are
+    /// then a killed predecessor's the supervisor has not removed, and the world, seeing them,
+    /// would write a cell this agent does not read.
     fn open_cell(node: &Node<ipc::Service>, id: u32) -> Result<Option<ObservationCell>> {
         let on =
             observation_board::boards_on(|name| std::env::var(name).ok()).map_err(|value| {
@@ -181,10 +182,11 @@ impl ShmAgent {
         if !on {
             return Ok(None);
         }
-        Ok(ObservationCell::open(node, id).unwrap_or_else(|e| {
-            tracing::info!(robot = id, error = %e, "observation board unreadable; observations come through the queue");
-            None
-        }))
+        ObservationCell::open(node, id).map_err(|source| AgentError::Port {
+            robot: id,
+            what: "observation board reader",
+            source,
+        })
     }
 
     /// Answers every observation waiting; returns how many.

@@ -186,6 +186,8 @@ pub struct ObservationCell {
 }
 
 /// What a look at the cell found.
+// Returned by value once a tick and matched at once: a box would allocate every tick.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Found {
     /// Nothing since the last look: look at the queue (the world may send there).
@@ -200,8 +202,7 @@ impl ObservationCell {
     /// Opens robot `id`'s board and its cell. `Ok(None)`: the run has none (the world runs
     /// the event path, has the boards off, or was built without them), and every
     /// observation comes through the queue. `Err`: the board is there but this process
-    /// cannot read it (the world then sends through the queue, as to any agent without a
-    /// reader).
+    /// cannot read it (both readers taken: a killed predecessor's are still there).
     pub fn open(node: &Node<ipc::Service>, id: u32) -> Result<Option<Self>, BoardSetupError> {
         let (n, name) = service_name(id)?;
         let service = match node
