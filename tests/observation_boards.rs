@@ -106,6 +106,11 @@ fn an_agent_looking_for_a_board_the_world_did_not_create_is_served_through_the_q
     let cfg = grid16_with_examples("board");
     let (sb, done) = run("obs-noboard", cfg.arg(), Some("queue"));
     assert_eq!(done.code, 0, "{}\n{}", done.stderr, logs_text(&sb.out));
+    assert!(
+        !world_log(&sb).contains("through its board"),
+        "the world wrote no board\n{}",
+        world_log(&sb)
+    );
     assert_eq!(trajectory_bytes(&sb), trajectory_bytes(&reference));
     reference.assert_clean();
     sb.assert_clean();
