@@ -4,7 +4,9 @@
 //! to the protocol without boards) are served through their queues, and the swarm moves byte
 //! for byte as a run with every observation on the queue; an agent that looks for a board
 //! the world did not create is served through the queue too (no agent waits for a board
-//! nobody writes); and a bad `SWARM_OBSERVATIONS` is refused by name (exit 2) before anything starts.
+//! nobody writes); a world whose open-files limit has no room for every board gives boards
+//! to as many robots as fit and serves the rest through their queues, byte for byte as
+//! before; and a bad `SWARM_OBSERVATIONS` is refused by name (exit 2) before anything starts.
 
 mod common;
 
@@ -129,5 +131,56 @@ fn a_bad_observations_switch_is_refused_by_name() {
         "the variable and its value are named: {}",
         done.stderr
     );
+    sb.assert_clean();
+}
+
+#[test]
+fn robots_beyond_the_open_files_limit_read_the_queue_and_move_as_with_boards() {
+    let grid16 = config("grid16.toml");
+    let (queue, done) = run("obs-fdref", grid16.to_str().unwrap(), Some("queue"));
+    assert_eq!(done.code, 0, "{}", done.stderr);
+
+    // 16 robots' queues take 16 * 16 + 64 = 320 descriptors of the world's budget
+    // (world/descriptors.rs); a limit of 360 leaves room for (360 - 320) / 6 = 6 boards.
+    let mut sb = Sandbox::new("obs-fdlimit");
+    let mut cmd = sb.command(&["run", grid16.to_str().unwrap(), "--transport", "iceoryx2"]);
+    cmd.env_remove("SWARM_OBSERVATIONS");
+    // SAFETY: between fork and exec the closure only calls setrlimit, which is
+    // async-signal-safe, on a struct it owns.
+    unsafe {
+        use std::os::unix::process::CommandExt;
+        cmd.pre_exec(|| {
+            let limit = libc::rlimit {
+                rlim_cur: 360,
+                rlim_max: 360,
+            };
+            if libc::setrlimit(libc::RLIMIT_NOFILE, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    sb.spawn_command(cmd);
+    let done = sb.wait(std::time::Duration::from_secs(300));
+    assert_eq!(done.code, 0, "{}\n{}", done.stderr, logs_text(&sb.out));
+    let log = world_log(&sb);
+    assert!(
+        log.contains("observation boards for the first 6 robots only"),
+        "the world says how many robots got a board:\n{log}"
+    );
+    for robot in 1..=16 {
+        let line = format!("observations go through its board robot={robot}\n");
+        assert_eq!(
+            log.contains(&line),
+            robot <= 6,
+            "robot {robot}: a board for the first 6 only:\n{log}"
+        );
+    }
+    assert_eq!(
+        trajectory_bytes(&sb),
+        trajectory_bytes(&queue),
+        "robots with and without boards move as an all-queue run"
+    );
+    queue.assert_clean();
     sb.assert_clean();
 }

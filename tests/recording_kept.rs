@@ -4,7 +4,9 @@
 //!   (it was written last-but-one, before `run.mcap` was closed, which a replay then refused);
 //! - a SIGKILLed supervisor's `run.mcap` replays to verdict `incomplete` with every tick of
 //!   its complete chunks, the first rows of the same config's complete run (it was refused
-//!   whole: `Chunk ended in the middle of a record`).
+//!   whole: `Chunk ended in the middle of a record`);
+//! - a replay whose standard output is closed before it prints (`supervisor replay … | head
+//!   -1`) ends as `cat` would, without a panic, with every file written.
 
 mod common;
 
@@ -112,4 +114,40 @@ fn a_sigkilled_runs_recording_replays_to_incomplete_with_its_complete_chunks() {
     // The killed run's lock went with it: its directory can be written again.
     let again = sb.run(&["simulate", cfg.arg(), "--no-record"]);
     assert_eq!(again.code, 0, "{}\n{}", again.stdout, again.stderr);
+}
+
+#[test]
+fn a_replay_into_a_closed_pipe_writes_every_file_and_does_not_panic() {
+    let mut sb = Sandbox::new("replay-pipe");
+    let path = config("paper-fig2-d-large.toml");
+    let done = sb.run(&["run", path.to_str().unwrap()]);
+    assert_eq!(done.code, 0, "{}\n{}", done.stdout, done.stderr);
+    let out = sb.out.join("replay");
+    let mut cmd = sb.command(&[
+        "replay",
+        sb.out.join("run.mcap").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    cmd.stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    let mut child = cmd.spawn().unwrap();
+    // The reader goes away before the first line, as `head -1` does after it.
+    drop(child.stdout.take());
+    let replayed = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&replayed.stderr);
+    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
+    use std::os::unix::process::ExitStatusExt;
+    assert!(
+        replayed.status.signal() == Some(libc::SIGPIPE) || replayed.status.code() == Some(0),
+        "ended by SIGPIPE (or done before it printed): {:?} {stderr}",
+        replayed.status
+    );
+    assert_eq!(
+        std::fs::read(out.join("trajectory.csv")).unwrap(),
+        std::fs::read(sb.out.join("trajectory.csv")).unwrap(),
+        "the replayed trajectory is whole"
+    );
+    assert!(out.join("report.json").is_file(), "report.json is written");
+    sb.assert_clean();
 }

@@ -7,6 +7,7 @@
 
 #[cfg(feature = "dds")]
 mod dds_link;
+mod descriptors;
 mod measure;
 mod message_inbox;
 mod realtime;
@@ -103,7 +104,7 @@ fn main() -> ExitCode {
 fn run(args: &Args) -> anyhow::Result<()> {
     let started = swarm::ops::clock::now_ns();
     let scn = Scenario::load(&args.config)?;
-    swarm::ops::rlimit::raise_open_files(4 * scn.robots.len() as u64 + 64)?;
+    let boards = descriptors::boards_within_limit(scn.robots.len())?;
     let node = swarm::transport::iox::node(&args.namespace, swarm::wire::names::node::WORLD)?;
     let stop = swarm::transport::iox::stop_requested;
     let timeout = args
@@ -130,6 +131,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
                 &scn,
                 args.transport == Transport::Iceoryx2Events,
                 &swarm::transport::ticksync::path(&args.namespace),
+                boards,
             )?;
             waitset = swarm::transport::waiter::waitset()?;
             shm = shm_link::ShmLink::new(&shm_ports, &waitset, args.wait)?;

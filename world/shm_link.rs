@@ -94,12 +94,14 @@ impl ShmPorts {
     /// observation service finds all it needs ([`swarm::transport::protocol`], "Who creates
     /// what"). After each robot the tick-sync file's `created` word counts it. On the futex
     /// path each robot's observation board comes before its observation service, unless
-    /// [`ENV_OBSERVATIONS`] is `queue`.
+    /// [`ENV_OBSERVATIONS`] is `queue`, for the first `boards` robots (as many as the
+    /// open-files limit leaves room for: `crate::descriptors`).
     pub fn create(
         node: &Node<ipc::Service>,
         scn: &Scenario,
         events: bool,
         sync: &Path,
+        boards: usize,
     ) -> Result<Self> {
         let max_entries = swarm::run::motion_entries::max_entries(scn);
         let cells = !events
@@ -116,8 +118,18 @@ impl ShmPorts {
         } else {
             WorldWake::Futex(TickSync::create(sync)?)
         };
+        if cells && boards < scn.robots.len() {
+            tracing::warn!(
+                boards,
+                robots = scn.robots.len(),
+                "observation boards for the first {boards} robots only: the open-files limit \
+                 leaves no room for more (a board holds about {} descriptors in the world); \
+                 the other robots read their observations from the queue",
+                crate::descriptors::PER_BOARD
+            );
+        }
         let mut agents = Vec::with_capacity(scn.robots.len());
-        for robot in &scn.robots {
+        for (index, robot) in scn.robots.iter().enumerate() {
             let command_service = swarm::transport::services::create_command(node, robot.id)?;
             let commands = command_service
                 .subscriber_builder()
@@ -132,7 +144,7 @@ impl ShmPorts {
                 ))
             };
             let cell =
-                if cells {
+                if cells && index < boards {
                     Some(ObservationWriter::create(node, robot.id).map_err(|e| {
                         anyhow::anyhow!("robot {}'s observation board: {e}", robot.id)
                     })?)

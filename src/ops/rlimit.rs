@@ -1,5 +1,6 @@
-//! Process resource limits: the world holds ~4 file descriptors per agent, more than the
-//! usual soft limit of 1024 allows at 256 agents.
+//! Process resource limits: the world holds about 15 file descriptors per agent on the
+//! shared-memory path (20 with its observation board), far more than the usual soft limit of
+//! 1024 allows at 64 agents.
 
 /// Why the open-files limit could not be raised far enough (see [`raise_open_files`]).
 #[derive(Debug, thiserror::Error)]
@@ -26,8 +27,10 @@ pub enum RlimitError {
     },
 }
 
-/// Raises this process's soft `RLIMIT_NOFILE` to at least `needed` (up to the hard limit).
-pub fn raise_open_files(needed: u64) -> Result<(), RlimitError> {
+/// Raises this process's soft `RLIMIT_NOFILE` to at least `needed`, and on towards `wanted`
+/// as far as the hard limit allows; returns the soft limit it leaves. An error when the hard
+/// limit is below `needed` (only root may raise it) or the OS refuses.
+pub fn raise_open_files(needed: u64, wanted: u64) -> Result<u64, RlimitError> {
     let mut limit = libc::rlimit {
         rlim_cur: 0,
         rlim_max: 0,
@@ -37,8 +40,9 @@ pub fn raise_open_files(needed: u64) -> Result<(), RlimitError> {
         if libc::getrlimit(libc::RLIMIT_NOFILE, &mut limit) != 0 {
             return Err(RlimitError::Get(std::io::Error::last_os_error()));
         }
-        if limit.rlim_cur >= needed {
-            return Ok(());
+        let wanted = wanted.max(needed);
+        if limit.rlim_cur >= wanted {
+            return Ok(limit.rlim_cur);
         }
         if limit.rlim_max < needed {
             return Err(RlimitError::HardLimit {
@@ -46,13 +50,14 @@ pub fn raise_open_files(needed: u64) -> Result<(), RlimitError> {
                 hard: limit.rlim_max,
             });
         }
-        limit.rlim_cur = needed;
+        let soft = wanted.min(limit.rlim_max);
+        limit.rlim_cur = soft;
         if libc::setrlimit(libc::RLIMIT_NOFILE, &limit) != 0 {
             return Err(RlimitError::Set {
-                needed,
+                needed: soft,
                 source: std::io::Error::last_os_error(),
             });
         }
+        Ok(soft)
     }
-    Ok(())
 }

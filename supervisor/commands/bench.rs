@@ -59,7 +59,7 @@ pub fn command(args: BenchArgs) -> ExitCode {
         Err(code) => return code,
     };
     let most = opts.agents.iter().max().copied().unwrap_or(1) as u64;
-    if let Err(e) = swarm::ops::rlimit::raise_open_files(8 * most + 256) {
+    if let Err(e) = swarm::ops::rlimit::raise_open_files(8 * most + 256, 8 * most + 256) {
         eprintln!("warning: {:#}", anyhow::Error::from(e));
     }
     match plan::bench(&opts) {

@@ -32,6 +32,19 @@ pub fn take_out(dir: &Path) -> Result<out_lock::OutLock, ExitCode> {
     })
 }
 
+/// Lets a closed standard output end this process as it ends `cat` or `grep` (SIGPIPE), not
+/// with a panic in `println!`: for a command that has written all its files before it
+/// prints (`replay`), so that `supervisor replay run.mcap | head -1` loses nothing.
+/// Commands that supervise processes keep Rust's default (SIGPIPE ignored): a closed pipe
+/// to a child must not end the supervisor.
+pub fn end_quietly_on_closed_stdout() {
+    // SAFETY: signal(2) only sets the process's disposition of SIGPIPE back to its
+    // default; it touches no memory of ours and no handler is involved.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 /// Exit code 3 with the error's chain of causes.
 pub fn failure(e: anyhow::Error) -> ExitCode {
     eprintln!("error: {e:#}");

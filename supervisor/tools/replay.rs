@@ -53,6 +53,8 @@ pub fn command(args: ReplayArgs) -> ExitCode {
         Ok(done) => done,
         Err(e) => return crate::output::failure(e),
     };
+    // Every file is written: from here on the command only prints.
+    crate::output::end_quietly_on_closed_stdout();
     let ticks = done.report.ticks;
     let again = done.report.outcome.name();
     let cut = done
