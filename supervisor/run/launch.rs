@@ -80,6 +80,10 @@ pub fn run_costed(scn: &Scenario, opts: &RunOptions) -> Result<(Report, RunCost)
         crate::run::dora_flow::stop(&opts.namespace, dora, Duration::from_secs(10));
     }
     stop_all(&mut children, Duration::from_secs(3));
+    #[cfg(feature = "zenoh-shm")]
+    if opts.transport == swarm::transport::link::Transport::ZenohPubsubShm {
+        swarm::transport::zenoh_shm::remove_orphaned_segments();
+    }
     let cleanup = iox::remove_namespace(&opts.namespace);
     let followed = result?;
     let exit = |c: &mut RunChild| c.exited().map(|s| s.to_string());

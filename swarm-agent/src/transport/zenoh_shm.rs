@@ -46,3 +46,13 @@ impl ShmPool {
             .map_err(|e| format!("zenoh put on {}: {e}", publisher.key_expr()))
     }
 }
+
+/// Removes every Zenoh shared-memory segment (`/dev/shm/<id>.zenoh`) that no process holds
+/// any more. Each provider's segment outlives its process: Zenoh's own clean-up at exit skips
+/// a segment whose lock another exiting process of the run still holds, so a run of N
+/// processes left about 2N files (1.3 MB each for a provider's pool). The supervisor calls
+/// this once every process of a `zenoh-pubsub-shm` run is reaped; a segment some other
+/// Zenoh process still uses is left alone (Zenoh tells by the segment's lock).
+pub fn remove_orphaned_segments() {
+    zenoh::shm::cleanup_orphaned_shm_segments();
+}
