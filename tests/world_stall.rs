@@ -1,12 +1,14 @@
 //! A world that makes no progress is noticed: SIGSTOP the world mid-run. Stopped past the
 //! warning limit and let go, the run still converges and the report records the stall;
-//! stopped past the failure limit, the run fails naming the stall.
+//! stopped past the failure limit, the run fails naming the stall. A world stopped before
+//! its first tick fails the run once the first state is overdue (run::world_stall's
+//! first_state_deadline), instead of leaving the supervisor waiting for ever.
 
 mod common;
 
 use std::time::Duration;
 
-use common::{runs, Sandbox};
+use common::{runs, ConfigCopy, Sandbox};
 
 /// The world process of the supervisor `sb` runs.
 fn world_pid(sb: &mut Sandbox) -> i32 {
@@ -71,6 +73,51 @@ fn a_stopped_world_is_reported_and_past_the_limit_fails_the_run() {
     let reason = report["outcome"]["reason"].as_str().unwrap_or_default();
     assert!(
         reason.contains("the world made no progress") && reason.contains("--world-stall-limit"),
+        "{report:#}"
+    );
+    sb.assert_clean();
+}
+
+#[test]
+fn a_world_stopped_before_its_first_tick_fails_the_run_when_the_first_state_is_overdue() {
+    // Robot 2's agent starts 2 s late, so the world is still waiting for it (connect
+    // timeout 3 s) when it is stopped: no state ever comes. The deadline is 3 s + 10 s +
+    // 16 x 50 ms after the spawn.
+    let paper_law = std::path::PathBuf::from(env!("CARGO_BIN_EXE_supervisor"))
+        .with_file_name("examples")
+        .join("paper_law");
+    let late = format!(
+        "id = 2\nagent = [\"/bin/sh\", \"-c\", \"sleep 2; exec \\\"$0\\\" \\\"$@\\\"\", {:?}]\n",
+        paper_law.display().to_string()
+    );
+    let cfg = ConfigCopy::edited(
+        "grid16.toml",
+        &[
+            ("[run]\n", "[run]\nconnect_timeout_s = 3.0\n"),
+            ("id = 2\n", &late),
+        ],
+    );
+    let mut sb = Sandbox::new("stall-first");
+    sb.spawn(&["run", cfg.arg(), "--no-record"]);
+    // The supervisor starts the agents as the world creates their services: once the
+    // last robot's agent has a log, the world has created everything and waits for robot 2.
+    let started = std::time::Instant::now();
+    while !sb.out.join("logs/agent-16.log").exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(10),
+            "no agent started"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let world = world_pid(&mut sb);
+    signal(world, libc::SIGSTOP);
+    let done = sb.wait(Duration::from_secs(120));
+    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "failed");
+    let reason = report["outcome"]["reason"].as_str().unwrap_or_default();
+    assert!(
+        reason.contains("no state from the world") && reason.contains("logs/world.log"),
         "{report:#}"
     );
     sb.assert_clean();

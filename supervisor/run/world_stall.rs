@@ -2,7 +2,8 @@
 //! is overdue by [`StallLimits::warn`] is reported (a warning naming the tick it is stuck
 //! after), and one overdue by [`StallLimits::fail`] ends the run as failed — as hung agents
 //! are noticed. A world that was stopped (SIGSTOP), starved of CPU or blocked in a system call
-//! is indistinguishable from here, and all of them are worth a word.
+//! is indistinguishable from here, and all of them are worth a word. Before ticks begin,
+//! [`first_state_deadline`] bounds the wait for the first state.
 
 use std::time::{Duration, Instant};
 
@@ -29,6 +30,19 @@ impl StallLimits {
             fail: (4 * warn).max(Duration::from_secs(60)),
         }
     }
+}
+
+/// How long after the world's spawn its first state may arrive before the run fails. The
+/// world waits up to `connect_timeout` for every agent and ticks at once when they are
+/// there; the margin beyond that (the longer of 10 s and the connect timeout, plus 50 ms a
+/// robot for spawning the agents) is for a slow machine. A first state later still means
+/// the world's states do not reach the supervisor: a world stopped before its first tick,
+/// or one whose iceoryx2 connection to the supervisor failed (iceoryx2 logs that and goes
+/// on, and the world would tick to its tick limit unseen).
+pub fn first_state_deadline(connect_timeout: Duration, robots: usize) -> Duration {
+    connect_timeout
+        + connect_timeout.max(Duration::from_secs(10))
+        + Duration::from_millis(50) * robots as u32
 }
 
 /// What [`StallWatch::check`] found.
@@ -116,6 +130,24 @@ impl StallWatch {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_first_state_may_take_the_connect_timeout_twice_and_the_spawning() {
+        let secs = |s| Duration::from_secs(s);
+        assert_eq!(
+            first_state_deadline(secs(30), 16),
+            secs(60) + Duration::from_millis(800)
+        );
+        assert_eq!(
+            first_state_deadline(secs(3), 16),
+            secs(13) + Duration::from_millis(800)
+        );
+        assert_eq!(
+            first_state_deadline(secs(30), 1024),
+            Duration::from_millis(111_200)
+        );
+    }
+
     use super::*;
 
     const LIMITS: StallLimits = StallLimits {
