@@ -25,6 +25,21 @@ fn signal(pid: i32, sig: libc::c_int) {
     assert_eq!(unsafe { libc::kill(pid, sig) }, 0, "kill {pid} {sig}");
 }
 
+/// Waits for the run of `sb` to end: exit 3, verdict `failed`, a reason with every one of
+/// `words`, and nothing of the run left behind.
+fn fails_naming(sb: &mut Sandbox, words: &[&str]) {
+    let done = sb.wait(Duration::from_secs(120));
+    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
+    let report = sb.report();
+    assert_eq!(report["outcome"]["verdict"], "failed");
+    let reason = report["outcome"]["reason"].as_str().unwrap_or_default();
+    assert!(
+        words.iter().all(|w| reason.contains(w)),
+        "the reason names {words:?}: {report:#}"
+    );
+    sb.assert_clean();
+}
+
 #[test]
 fn a_stopped_world_is_reported_and_past_the_limit_fails_the_run() {
     let cfg = runs::slow_converging();
@@ -66,16 +81,10 @@ fn a_stopped_world_is_reported_and_past_the_limit_fails_the_run() {
     runs::wait_until_ticking(&mut sb, 20_000);
     let world = world_pid(&mut sb);
     signal(world, libc::SIGSTOP);
-    let done = sb.wait(Duration::from_secs(120));
-    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
-    let report = sb.report();
-    assert_eq!(report["outcome"]["verdict"], "failed");
-    let reason = report["outcome"]["reason"].as_str().unwrap_or_default();
-    assert!(
-        reason.contains("the world made no progress") && reason.contains("--world-stall-limit"),
-        "{report:#}"
+    fails_naming(
+        &mut sb,
+        &["the world made no progress", "--world-stall-limit"],
     );
-    sb.assert_clean();
 }
 
 #[test]
@@ -111,14 +120,5 @@ fn a_world_stopped_before_its_first_tick_fails_the_run_when_the_first_state_is_o
     }
     let world = world_pid(&mut sb);
     signal(world, libc::SIGSTOP);
-    let done = sb.wait(Duration::from_secs(120));
-    assert_eq!(done.code, 3, "{}\n{}", done.stdout, done.stderr);
-    let report = sb.report();
-    assert_eq!(report["outcome"]["verdict"], "failed");
-    let reason = report["outcome"]["reason"].as_str().unwrap_or_default();
-    assert!(
-        reason.contains("no state from the world") && reason.contains("logs/world.log"),
-        "{report:#}"
-    );
-    sb.assert_clean();
+    fails_naming(&mut sb, &["no state from the world", "logs/world.log"]);
 }

@@ -12,6 +12,7 @@ mod measure;
 mod message_inbox;
 mod realtime;
 mod shm_link;
+mod shm_ports;
 mod shm_publish;
 mod shm_wait;
 mod state;
@@ -126,7 +127,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
     let mut dora;
     let link: &mut dyn WorldLink<Error = anyhow::Error> = match args.transport {
         Transport::Iceoryx2 | Transport::Iceoryx2Events => {
-            shm_ports = shm_link::ShmPorts::create(
+            shm_ports = shm_ports::ShmPorts::create(
                 &node,
                 &scn,
                 args.transport == Transport::Iceoryx2Events,

@@ -9,7 +9,7 @@ use swarm::transport::ticksync::{remaining, TickSync, Waited};
 use swarm::transport::waiter::{Pass, Waiter, Wake};
 
 /// What the waits take commands from: the world's ports, one per robot, each taking the
-/// commands its agent wrote ([`crate::shm_link`] implements it for the world's iceoryx2
+/// commands its agent wrote ([`crate::shm_ports`] implements it for the world's iceoryx2
 /// ports).
 pub(crate) trait Commands {
     /// Robots served.

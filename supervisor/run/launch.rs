@@ -22,7 +22,7 @@ use crate::run::progress::Progress;
 use crate::run::state_batch::StateBatch;
 use crate::run::supervision::Supervision;
 use crate::run::world_progress::WorldProgress;
-use crate::run::world_stall::{first_state_deadline, StallCheck, StallWatch};
+use crate::run::world_stall::{StallCheck, StallWatch};
 use std::sync::Arc;
 use swarm::ops::children::{sibling_binary, stop_all, RunChild, Usage};
 use swarm::run::live::{LiveLog, LiveServer};
@@ -269,8 +269,11 @@ fn drive(
         live,
         stalls: Vec::new(),
     };
-    let mut stall = StallWatch::new(opts.stall);
-    let first_state_by = first_state_deadline(scn.connect_timeout, scn.robots.len());
+    let mut stall = StallWatch::new(opts.stall).with_first_state(
+        started,
+        scn.connect_timeout,
+        scn.robots.len(),
+    );
     let mut live_log = LiveLog::default();
     let mut waiter = Waiter::new(&waitset, &[&wake])?;
     let outcome = loop {
@@ -330,18 +333,6 @@ fn drive(
             if let Some(live) = &followed.live {
                 let (faults, restarts) = supervision.records();
                 live_log.follow(live, scn.dt, faults, restarts);
-            }
-            let waited = started.elapsed();
-            if expected_tick == 0 && waited > first_state_by {
-                break Outcome::Failed {
-                    reason: format!(
-                        "no state from the world {:.0} s after it was started (connect timeout \
-                         {:.0} s): it was stopped before its first tick, or its states do not \
-                         reach the supervisor; logs/world.log says what it did",
-                        waited.as_secs_f64(),
-                        scn.connect_timeout.as_secs_f64()
-                    ),
-                };
             }
             match stall.check(Instant::now(), expected_tick < scn.max_ticks) {
                 StallCheck::Fine => {}

@@ -2,8 +2,8 @@
 //! is overdue by [`StallLimits::warn`] is reported (a warning naming the tick it is stuck
 //! after), and one overdue by [`StallLimits::fail`] ends the run as failed — as hung agents
 //! are noticed. A world that was stopped (SIGSTOP), starved of CPU or blocked in a system call
-//! is indistinguishable from here, and all of them are worth a word. Before ticks begin,
-//! [`first_state_deadline`] bounds the wait for the first state.
+//! is indistinguishable from here, and all of them are worth a word. Before ticks begin, the
+//! watch bounds the wait for the first state ([`first_state_deadline`]).
 
 use std::time::{Duration, Instant};
 
@@ -56,10 +56,20 @@ pub enum StallCheck {
     Failed(String),
 }
 
+/// The wait for a run's first state: from the world's spawn, by [`first_state_deadline`].
+#[derive(Debug, Clone, Copy)]
+struct FirstState {
+    spawned: Instant,
+    connect_timeout: Duration,
+    deadline: Duration,
+}
+
 /// Follows the world's progress (one call per state taken) and its stalls.
 #[derive(Debug)]
 pub struct StallWatch {
     limits: StallLimits,
+    /// Before the first state, when it is overdue (none: no limit).
+    first: Option<FirstState>,
     last: Option<(Instant, u64)>,
     warned: bool,
     stalls: Vec<WorldStall>,
@@ -70,10 +80,28 @@ impl StallWatch {
     pub fn new(limits: StallLimits) -> Self {
         Self {
             limits,
+            first: None,
             last: None,
             warned: false,
             stalls: Vec::new(),
         }
+    }
+
+    /// The same watch, failing the run when no state has come [`first_state_deadline`]
+    /// after the world's spawn at `spawned`, for a run of `robots` robots whose world waits
+    /// `connect_timeout` for its agents.
+    pub fn with_first_state(
+        mut self,
+        spawned: Instant,
+        connect_timeout: Duration,
+        robots: usize,
+    ) -> Self {
+        self.first = Some(FirstState {
+            spawned,
+            connect_timeout,
+            deadline: first_state_deadline(connect_timeout, robots),
+        });
+        self
     }
 
     /// The state of `tick` arrived at `now`. Ends a stall that was reported, recording how
@@ -93,9 +121,21 @@ impl StallWatch {
 
     /// Whether the world has been without progress too long at `now`, when it still has
     /// ticks to run (`running`: a world past its last tick legitimately waits to be stopped).
+    /// Before the first state, whether it is overdue.
     pub fn check(&mut self, now: Instant, running: bool) -> StallCheck {
         let Some((since, after)) = self.last else {
-            return StallCheck::Fine;
+            return match self.first {
+                Some(first) if now.duration_since(first.spawned) > first.deadline => {
+                    StallCheck::Failed(format!(
+                        "no state from the world {:.0} s after it was started (connect \
+                         timeout {:.0} s): it was stopped before its first tick, or its \
+                         states do not reach the supervisor; logs/world.log says what it did",
+                        now.duration_since(first.spawned).as_secs_f64(),
+                        first.connect_timeout.as_secs_f64()
+                    ))
+                }
+                _ => StallCheck::Fine,
+            };
         };
         let quiet = now.duration_since(since);
         if !running || quiet < self.limits.warn {
@@ -131,6 +171,13 @@ impl StallWatch {
 #[cfg(test)]
 mod tests {
 
+    use super::*;
+
+    const LIMITS: StallLimits = StallLimits {
+        warn: Duration::from_secs(5),
+        fail: Duration::from_secs(60),
+    };
+
     #[test]
     fn the_first_state_may_take_the_connect_timeout_twice_and_the_spawning() {
         let secs = |s| Duration::from_secs(s);
@@ -148,12 +195,31 @@ mod tests {
         );
     }
 
-    use super::*;
-
-    const LIMITS: StallLimits = StallLimits {
-        warn: Duration::from_secs(5),
-        fail: Duration::from_secs(60),
-    };
+    #[test]
+    fn a_first_state_overdue_fails_the_run_and_one_in_time_starts_the_watch() {
+        let t = Instant::now();
+        let s = |secs: u64| t + Duration::from_secs(secs);
+        // Connect timeout 3 s, 16 robots: overdue 13.8 s after the spawn.
+        let mut watch = StallWatch::new(LIMITS).with_first_state(t, Duration::from_secs(3), 16);
+        assert_eq!(watch.check(s(13), true), StallCheck::Fine);
+        match watch.check(s(14), true) {
+            StallCheck::Failed(reason) => assert!(
+                reason.contains("no state from the world 14 s")
+                    && reason.contains("logs/world.log"),
+                "{reason}"
+            ),
+            other => panic!("{other:?}"),
+        }
+        // A first state in time: from then on only stalls count.
+        let mut watch = StallWatch::new(LIMITS).with_first_state(t, Duration::from_secs(3), 16);
+        watch.progressed(s(1), 0);
+        assert_eq!(watch.check(s(30), false), StallCheck::Fine);
+        // Without a first-state limit the wait is not bounded.
+        assert_eq!(
+            StallWatch::new(LIMITS).check(s(3600), true),
+            StallCheck::Fine
+        );
+    }
 
     #[test]
     fn defaults_cover_a_tick_waiting_for_a_hung_agent() {
